@@ -1,0 +1,8 @@
+# Small shared pieces: errors naming the bad input, atomic file writes, config access, JSON output.
+add_library(stickslip_common STATIC
+  src/atomic_file.cpp
+  src/config_reader.cpp
+  src/json_writer.cpp
+  src/hash.cpp)
+target_include_directories(stickslip_common PUBLIC include)
+target_link_libraries(stickslip_common PUBLIC PkgConfig::TOMLPP)

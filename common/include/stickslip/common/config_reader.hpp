@@ -1,0 +1,80 @@
+#pragma once
+// Typed, validated access to a TOML config. Every failure names the full key
+// (e.g. `string.section[1].id`) and why it is wrong; keys nobody read are refused as typos.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace stickslip {
+
+class ConfigTable {
+ public:
+  ConfigTable(const toml::table* t, std::string path);
+
+  bool has(std::string_view key) const;
+  const std::string& path() const { return path_; }
+  std::string key_path(std::string_view key) const;
+
+  // Numbers: integers are accepted where a float is asked for; NaN/inf are refused unless allowed.
+  double number(std::string_view key) const;
+  double number_or(std::string_view key, double fallback) const;
+  double positive(std::string_view key) const;
+  double positive_or(std::string_view key, double fallback) const;
+  double nonnegative_or(std::string_view key, double fallback) const;
+  double number_in(std::string_view key, double lo, double hi) const;
+  double number_in_or(std::string_view key, double lo, double hi, double fallback) const;
+  // Like number_or, but `inf` is allowed (for transition speeds meaning "never").
+  double positive_or_inf(std::string_view key, double fallback) const;
+  long integer_in(std::string_view key, long lo, long hi) const;
+  long integer_in_or(std::string_view key, long lo, long hi, long fallback) const;
+  std::string string(std::string_view key) const;
+  std::string string_or(std::string_view key, std::string fallback) const;
+  std::string choice(std::string_view key, const std::vector<std::string>& allowed,
+                     std::string fallback) const;
+  bool boolean_or(std::string_view key, bool fallback) const;
+  std::vector<double> numbers(std::string_view key) const;
+
+  std::optional<ConfigTable> table(std::string_view key) const;
+  ConfigTable required_table(std::string_view key) const;
+  std::vector<ConfigTable> tables(std::string_view key) const;  // array of tables
+
+  // Refuse any key in this table that was not read (typos, misplaced keys).
+  void reject_unknown() const;
+
+  [[noreturn]] void fail(std::string_view key, const std::string& why) const;
+
+ private:
+  const toml::table* t_;
+  std::string path_;
+  mutable std::set<std::string, std::less<>> seen_;
+};
+
+// A parsed config file; keeps the document alive for the tables taken from it.
+class ConfigDoc {
+ public:
+  static ConfigDoc load(const std::filesystem::path& file);
+  static ConfigDoc parse(std::string_view text, std::string source_name);
+  ConfigDoc(ConfigDoc&&) noexcept;
+  ConfigDoc& operator=(ConfigDoc&&) noexcept;
+  ~ConfigDoc();
+  ConfigTable root() const;
+  const std::string& source() const { return source_; }
+  const std::string& text() const { return text_; }
+
+ private:
+  ConfigDoc();
+  std::unique_ptr<toml::table> doc_;
+  std::string source_, text_;
+};
+
+}  // namespace stickslip

@@ -1,0 +1,20 @@
+#pragma once
+// Errors raised while loading inputs (config, artifacts, command lines). Never used on the
+// real-time path, which returns numeric codes instead.
+#include <stdexcept>
+#include <string>
+
+namespace stickslip {
+
+// A bad input value: `where` names the key or file position, `why` says what is wrong.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string where, const std::string& why)
+      : std::runtime_error(where + ": " + why), where_(std::move(where)) {}
+  const std::string& where() const { return where_; }
+
+ private:
+  std::string where_;
+};
+
+}  // namespace stickslip

@@ -1,0 +1,225 @@
+#include "stickslip/common/config_reader.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "stickslip/common/error.hpp"
+
+namespace stickslip {
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+}  // namespace
+
+ConfigTable::ConfigTable(const toml::table* t, std::string path) : t_(t), path_(std::move(path)) {}
+
+std::string ConfigTable::key_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+void ConfigTable::fail(std::string_view key, const std::string& why) const {
+  throw InputError(key_path(key), why);
+}
+
+bool ConfigTable::has(std::string_view key) const { return t_ && t_->contains(key); }
+
+double ConfigTable::number(std::string_view key) const {
+  seen_.emplace(key);
+  if (!has(key)) fail(key, "missing (a number is required)");
+  const toml::node* n = t_->get(key);
+  double v;
+  if (auto f = n->as_floating_point()) {
+    v = f->get();
+  } else if (auto i = n->as_integer()) {
+    v = static_cast<double>(i->get());
+  } else {
+    fail(key, "must be a number");
+  }
+  if (!std::isfinite(v)) fail(key, "must be finite, got " + fmt(v));
+  return v;
+}
+
+double ConfigTable::number_or(std::string_view key, double fallback) const {
+  seen_.emplace(key);
+  return has(key) ? number(key) : fallback;
+}
+
+double ConfigTable::positive(std::string_view key) const {
+  double v = number(key);
+  if (!(v > 0)) fail(key, "must be > 0, got " + fmt(v));
+  return v;
+}
+
+double ConfigTable::positive_or(std::string_view key, double fallback) const {
+  seen_.emplace(key);
+  return has(key) ? positive(key) : fallback;
+}
+
+double ConfigTable::nonnegative_or(std::string_view key, double fallback) const {
+  seen_.emplace(key);
+  if (!has(key)) return fallback;
+  double v = number(key);
+  if (v < 0) fail(key, "must be >= 0, got " + fmt(v));
+  return v;
+}
+
+double ConfigTable::number_in(std::string_view key, double lo, double hi) const {
+  double v = number(key);
+  if (v < lo || v > hi) fail(key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
+  return v;
+}
+
+double ConfigTable::number_in_or(std::string_view key, double lo, double hi,
+                                 double fallback) const {
+  seen_.emplace(key);
+  return has(key) ? number_in(key, lo, hi) : fallback;
+}
+
+double ConfigTable::positive_or_inf(std::string_view key, double fallback) const {
+  seen_.emplace(key);
+  if (!has(key)) return fallback;
+  const toml::node* n = t_->get(key);
+  if (auto f = n->as_floating_point(); f && std::isinf(f->get()) && f->get() > 0) return f->get();
+  return positive(key);
+}
+
+long ConfigTable::integer_in(std::string_view key, long lo, long hi) const {
+  seen_.emplace(key);
+  if (!has(key)) fail(key, "missing (an integer is required)");
+  auto i = t_->get(key)->as_integer();
+  if (!i) fail(key, "must be an integer");
+  long v = static_cast<long>(i->get());
+  if (v < lo || v > hi)
+    fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                  std::to_string(v));
+  return v;
+}
+
+long ConfigTable::integer_in_or(std::string_view key, long lo, long hi, long fallback) const {
+  seen_.emplace(key);
+  return has(key) ? integer_in(key, lo, hi) : fallback;
+}
+
+std::string ConfigTable::string(std::string_view key) const {
+  seen_.emplace(key);
+  if (!has(key)) fail(key, "missing (a string is required)");
+  auto s = t_->get(key)->as_string();
+  if (!s) fail(key, "must be a string");
+  return s->get();
+}
+
+std::string ConfigTable::string_or(std::string_view key, std::string fallback) const {
+  seen_.emplace(key);
+  return has(key) ? string(key) : fallback;
+}
+
+std::string ConfigTable::choice(std::string_view key, const std::vector<std::string>& allowed,
+                                std::string fallback) const {
+  std::string v = string_or(key, std::move(fallback));
+  for (const auto& a : allowed)
+    if (a == v) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  fail(key, "must be one of " + list + ", got \"" + v + "\"");
+}
+
+bool ConfigTable::boolean_or(std::string_view key, bool fallback) const {
+  seen_.emplace(key);
+  if (!has(key)) return fallback;
+  auto b = t_->get(key)->as_boolean();
+  if (!b) fail(key, "must be true or false");
+  return b->get();
+}
+
+std::vector<double> ConfigTable::numbers(std::string_view key) const {
+  seen_.emplace(key);
+  if (!has(key)) fail(key, "missing (an array of numbers is required)");
+  auto a = t_->get(key)->as_array();
+  if (!a) fail(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const toml::node& n = *a->get(i);
+    double v;
+    if (auto f = n.as_floating_point())
+      v = f->get();
+    else if (auto k = n.as_integer())
+      v = static_cast<double>(k->get());
+    else
+      fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a number");
+    if (!std::isfinite(v)) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be finite");
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
+  seen_.emplace(key);
+  if (!has(key)) return std::nullopt;
+  auto t = t_->get(key)->as_table();
+  if (!t) fail(key, "must be a table");
+  return ConfigTable(t, key_path(key));
+}
+
+ConfigTable ConfigTable::required_table(std::string_view key) const {
+  auto t = table(key);
+  if (!t) fail(key, "missing (a table [" + key_path(key) + "] is required)");
+  return *t;
+}
+
+std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
+  seen_.emplace(key);
+  std::vector<ConfigTable> out;
+  if (!has(key)) return out;
+  auto a = t_->get(key)->as_array();
+  if (!a) fail(key, "must be an array of tables ([[" + key_path(key) + "]])");
+  for (size_t i = 0; i < a->size(); ++i) {
+    auto t = a->get(i)->as_table();
+    if (!t) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a table");
+    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+void ConfigTable::reject_unknown() const {
+  if (!t_) return;
+  for (const auto& [k, v] : *t_) {
+    if (!seen_.count(k.str())) fail(k.str(), "unknown key (misspelt, or in the wrong table?)");
+  }
+}
+
+ConfigDoc::ConfigDoc() = default;
+ConfigDoc::ConfigDoc(ConfigDoc&&) noexcept = default;
+ConfigDoc& ConfigDoc::operator=(ConfigDoc&&) noexcept = default;
+ConfigDoc::~ConfigDoc() = default;
+
+ConfigDoc ConfigDoc::parse(std::string_view text, std::string source_name) {
+  ConfigDoc d;
+  d.source_ = std::move(source_name);
+  d.text_ = std::string(text);
+  try {
+    d.doc_ = std::make_unique<toml::table>(toml::parse(d.text_, d.source_));
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(d.source_ + ":" + std::to_string(b.line) + ":" + std::to_string(b.column),
+                     std::string("TOML syntax: ") + std::string(e.description()));
+  }
+  return d;
+}
+
+ConfigDoc ConfigDoc::load(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), "cannot open config file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), file.string());
+}
+
+ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), ""); }
+
+}  // namespace stickslip

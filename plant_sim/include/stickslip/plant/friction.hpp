@@ -1,0 +1,36 @@
+#pragma once
+// The thesis's smooth friction law (section 3.3):
+//   T(w) = mu*N*r * ( w/sqrt(w^2+W0^2) + p*W0*w/(w^2+W0^2) ) - D*w*(w/W1 - 1)
+// Coulomb-like with a Stribeck peak of height ~(1+p/2) near w = W0, plus a quadratic term.
+// W1 = +inf makes the last term the linear viscous D*w.
+#include <cmath>
+
+namespace stickslip::plant {
+
+struct FrictionLaw {
+  double mu = 0;         // friction coefficient [-]
+  double normal = 0;     // normal force (weight on bit, or wall contact force) [N]
+  double radius = 0;     // contact radius [m]
+  double omega0 = 1;     // Stribeck transition speed [rad/s]
+  double p = 0;          // start (static) friction parameter [-]
+  double D = 0;          // damping coefficient [N m s/rad]
+  double omega1 = INFINITY;  // transition speed of the well [rad/s]
+
+  double scale() const { return mu * normal * radius; }
+
+  double torque(double w) const {
+    const double w0 = omega0, s2 = w * w + w0 * w0;
+    const double quad = std::isinf(omega1) ? -1.0 : (w / omega1 - 1.0);
+    return scale() * (w / std::sqrt(s2) + p * w0 * w / s2) - D * w * quad;
+  }
+
+  // dT/dw, analytic (used by the Jacobian, linearization and the reduced model).
+  double slope(double w) const {
+    const double w0 = omega0, s2 = w * w + w0 * w0;
+    const double dquad = std::isinf(omega1) ? -1.0 : (2.0 * w / omega1 - 1.0);
+    return scale() * (w0 * w0 / (s2 * std::sqrt(s2)) + p * w0 * (w0 * w0 - w * w) / (s2 * s2)) -
+           D * dquad;
+  }
+};
+
+}  // namespace stickslip::plant
