@@ -1,0 +1,11 @@
+# Reduced models used by the controllers, and their commissioning artifact (load/save).
+file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(MODEL_SOURCES)
+  add_library(stickslip_model STATIC ${MODEL_SOURCES})
+  target_include_directories(stickslip_model PUBLIC include)
+  target_link_libraries(stickslip_model PUBLIC stickslip_plant stickslip_common)
+else()
+  add_library(stickslip_model INTERFACE)
+  target_include_directories(stickslip_model INTERFACE include)
+  target_link_libraries(stickslip_model INTERFACE stickslip_plant stickslip_common)
+endif()
