@@ -17,6 +17,15 @@ inline CLI::Option* add_config(CLI::App& sub, std::string& path) {
       ->check(CLI::ExistingFile);
 }
 
+// A subcommand group (e.g. `bench`) shared by several files: the existing one, or a new one.
+inline CLI::App* group(CLI::App& app, const std::string& name, const std::string& about) {
+  for (CLI::App* s : app.get_subcommands({}))
+    if (s->get_name() == name) return s;
+  auto* g = app.add_subcommand(name, about);
+  g->require_subcommand(1);
+  return g;
+}
+
 }  // namespace stickslip::cli
 
 #define STICKSLIP_COMMAND(fn) \
