@@ -17,7 +17,11 @@ add_library(stickslip_proto STATIC
   ${PROTO_GEN_HEADER}
   src/codec_support.cpp
   src/e2e.cpp
-  src/receiver.cpp)
+  src/receiver.cpp
+  src/can_socket.cpp
+  src/candump_writer.cpp
+  src/candump_reader.cpp
+  src/log_flusher.cpp)
 add_dependencies(stickslip_proto stickslip_proto_codegen)
 target_include_directories(stickslip_proto PUBLIC include ${PROTO_GEN_DIR})
 target_link_libraries(stickslip_proto PUBLIC stickslip_common)
@@ -26,3 +30,10 @@ target_link_libraries(stickslip_proto PUBLIC stickslip_common)
 add_test(NAME proto_doc_table
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen_codec.py
           ${CMAKE_CURRENT_SOURCE_DIR}/rig.dbc --check-doc ${PROJECT_SOURCE_DIR}/docs/protocol.md)
+
+find_package(Threads REQUIRED)
+target_link_libraries(stickslip_proto PUBLIC Threads::Threads)
+
+# Replays a candump log through the codec: one decoded line per frame, then the bus counters.
+add_executable(stickslip-bus-replay apps/bus_replay.cpp)
+target_link_libraries(stickslip-bus-replay PRIVATE stickslip_proto)

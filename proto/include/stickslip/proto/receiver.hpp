@@ -46,3 +46,40 @@ class Receiver {
 };
 
 }  // namespace stickslip::proto
+
+#include <tuple>
+
+namespace stickslip::proto {
+
+// The receive side of one node: a Receiver per consumed message, dispatching by id. Frames
+// with any other id are counted as unknown_ids and dropped.
+template <class... Msgs>
+class RxSet {
+ public:
+  explicit RxSet(BusStats& stats) noexcept : stats_(&stats), rx_(Receiver<Msgs>(stats)...) {}
+
+  RxResult on_frame(const can_frame& f, uint64_t now_ns) noexcept {
+    ++stats_->rx_frames;
+    RxResult r = RxResult::UnknownId;
+    const bool known = !(f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) &&
+                       ((dispatch<Msgs>(f, now_ns, r)) || ...);
+    if (!known) count_rejection(r, *stats_);
+    return r;
+  }
+  template <class M>
+  Receiver<M>& get() noexcept { return std::get<Receiver<M>>(rx_); }
+  // The ids to pass to CanSocket::open.
+  static constexpr std::array<uint32_t, sizeof...(Msgs)> ids() noexcept { return {Msgs::kId...}; }
+
+ private:
+  template <class M>
+  bool dispatch(const can_frame& f, uint64_t now_ns, RxResult& r) noexcept {
+    if ((f.can_id & CAN_SFF_MASK) != M::kId) return false;
+    r = get<M>().on_frame(f, now_ns);
+    return true;
+  }
+  BusStats* stats_;
+  std::tuple<Receiver<Msgs>...> rx_;
+};
+
+}  // namespace stickslip::proto
