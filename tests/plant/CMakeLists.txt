@@ -1,0 +1,7 @@
+# Plant model: thesis Example 3.1, code-to-code against RK4, physics checks, preset facts,
+# config validation, allocation-free stepping.
+add_executable(plant_tests
+  test_example31.cpp test_code_to_code.cpp test_physics.cpp test_presets.cpp
+  test_config_errors.cpp test_alloc.cpp helpers.cpp)
+target_link_libraries(plant_tests PRIVATE stickslip_plant stickslip_test_main stickslip_alloc_guard)
+catch_discover_tests(plant_tests TEST_PREFIX "plant: ")
