@@ -4,3 +4,12 @@ add_executable(proto_unit_tests test_crc8.cpp test_codec.cpp test_receiver.cpp
   test_candump_log.cpp test_socket_units.cpp)
 target_link_libraries(proto_unit_tests PRIVATE stickslip_proto stickslip_test_main)
 add_test(NAME proto_unit COMMAND proto_unit_tests)
+
+# Bus tests on a real vcan0 through the harness (one user-mode-linux boot for all of them
+# when the host kernel has no CAN). Run from the build dir so their scratch files stay there.
+add_executable(proto_vcan_tests test_vcan_bus.cpp)
+target_link_libraries(proto_vcan_tests PRIVATE stickslip_proto stickslip_test_main)
+add_test(NAME proto_vcan
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-run --timeout 120 $<TARGET_FILE:proto_vcan_tests>
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(proto_vcan PROPERTIES TIMEOUT 150)
