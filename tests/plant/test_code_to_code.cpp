@@ -9,17 +9,21 @@
 using namespace stickslip;
 
 namespace {
+plant::SimOptions tight() {
+  plant::SimOptions o;
+  o.rtol = 1e-8;
+  o.atol_speed = 1e-8;
+  o.atol_twist = 1e-10;
+  return o;
+}
+
 struct Compare {
   double max_err = 0, range = 0;
 };
 
 template <class Setpoint>
 Compare compare(const plant::Model& m, const std::vector<double>& x0, double cmd0, double T,
-                Setpoint sp) {
-  plant::SimOptions o;
-  o.rtol = 1e-8;
-  o.atol_speed = 1e-8;
-  o.atol_twist = 1e-10;
+                Setpoint sp, plant::SimOptions o = tight()) {
   plant::Simulator cv(m, o);
   cv.reset(x0, cmd0);
   plant::Rk4Simulator rk(m, 2e-5);
@@ -46,7 +50,12 @@ TEST_CASE("CVODE matches RK4 through stick-slip", "[plant][verification]") {
                          [](double) { return 7.0; });
   INFO("max |bit speed difference| " << c.max_err << " rad/s over a range of " << c.range);
   CHECK(c.range > 10.0);        // it is a stick-slip run
-  CHECK(c.max_err < 2e-3 * c.range);
+  CHECK(c.max_err < 1e-4 * c.range);
+  // and with the preset's own (looser) tolerances, what users run
+  const auto p = compare(m, std::vector<double>(m.states(), 0.0), 7.0, 12.0,
+                         [](double) { return 7.0; }, test::preset_options("thesis-1200m"));
+  INFO("preset tolerances: max error " << p.max_err << " rad/s");
+  CHECK(p.max_err < 2e-3 * p.range);
 }
 
 TEST_CASE("CVODE matches RK4 through speed steps, with the PI drive too", "[plant][verification]") {
@@ -60,6 +69,6 @@ TEST_CASE("CVODE matches RK4 through speed steps, with the PI drive too", "[plan
     const auto x0 = plant::steady_state(m, m.nominal, 10.0);
     const auto c = compare(m, x0, 10.0, 8.0, [](double t) { return t < 4 ? 15.0 : 10.0; });
     INFO("drive " << drive << ": max error " << c.max_err << " rad/s, range " << c.range);
-    CHECK(c.max_err < 2e-3 * c.range);
+    CHECK(c.max_err < 1e-4 * c.range);
   }
 }
