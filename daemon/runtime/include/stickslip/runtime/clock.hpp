@@ -1,0 +1,35 @@
+#pragma once
+// CLOCK_MONOTONIC in integer nanoseconds, and absolute sleeps on it. Real-time safe: no
+// allocation; clock_gettime is a vDSO call (no syscall) on x86-64 and arm64.
+#include <time.h>
+
+#include <cstdint>
+
+namespace stickslip::runtime {
+
+inline constexpr int64_t kNsPerSec = 1'000'000'000;
+inline constexpr int64_t kNsPerMs = 1'000'000;
+inline constexpr int64_t kNsPerUs = 1'000;
+
+inline int64_t now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+inline timespec to_timespec(int64_t ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / kNsPerSec);
+  ts.tv_nsec = static_cast<long>(ns % kNsPerSec);
+  return ts;
+}
+
+// Sleeps until CLOCK_MONOTONIC reaches t_ns (clock_nanosleep with TIMER_ABSTIME; an absolute
+// deadline does not drift when the sleep is interrupted and restarted).
+inline void sleep_until(int64_t t_ns) noexcept {
+  const timespec ts = to_timespec(t_ns);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  }
+}
+
+}  // namespace stickslip::runtime

@@ -1,0 +1,41 @@
+#pragma once
+// A background thread that calls fn() every `period` until stopped, then once more (final
+// drain). The logging side of the real-time queues: the control thread pushes plain records
+// into SpscQueues, this thread pops them and does the formatting and file I/O.
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <thread>
+
+namespace stickslip::runtime {
+
+class PeriodicThread {
+ public:
+  PeriodicThread() = default;
+  ~PeriodicThread() { stop(); }
+  PeriodicThread(const PeriodicThread&) = delete;
+  PeriodicThread& operator=(const PeriodicThread&) = delete;
+
+  void start(std::function<void()> fn, std::chrono::milliseconds period) {
+    stop();
+    stop_.store(false);
+    thread_ = std::thread([this, f = std::move(fn), period] {
+      while (!stop_.load(std::memory_order_acquire)) {
+        f();
+        std::this_thread::sleep_for(period);
+      }
+      f();
+    });
+  }
+  void stop() {
+    if (!thread_.joinable()) return;
+    stop_.store(true, std::memory_order_release);
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace stickslip::runtime

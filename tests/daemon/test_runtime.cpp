@@ -1,0 +1,318 @@
+// stickslip_runtime: fixed-rate loop, SPSC queue, deadline worker (with an injected hang),
+// fallback policy, setpoint guard, state machine, and an allocation/syscall-free tick.
+#include <catch2/catch.hpp>
+
+#include <sys/syscall.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <thread>
+
+#include "stickslip/runtime/deadline_worker.hpp"
+#include "stickslip/runtime/fallback.hpp"
+#include "stickslip/runtime/fixed_rate.hpp"
+#include "stickslip/runtime/histogram.hpp"
+#include "stickslip/runtime/spsc_queue.hpp"
+#include "stickslip/runtime/state_machine.hpp"
+#include "tick_probe.hpp"
+
+using namespace stickslip::runtime;
+using stickslip::testing::AllocProbe;
+using stickslip::testing::SyscallProbe;
+
+TEST_CASE("fixed-rate loop keeps its grid and measures lateness", "[runtime]") {
+  const int64_t period = 2 * kNsPerMs;
+  FixedRateLoop loop(period);
+  const int64_t first = loop.next_due_ns();
+  LatencyHistogram h;
+  for (int i = 0; i < 100; ++i) {
+    const Tick t = loop.wait_next();
+    CHECK(t.due_ns == first + static_cast<int64_t>(t.index) * period);
+    CHECK(t.lateness_ns >= 0);
+    h.record(t.lateness_ns);
+  }
+  CHECK(h.count() == 100);
+  // Generous bound for a shared CI machine; the benchmark figures are in docs/daemon.md.
+  CHECK(h.percentile(50) < 2 * kNsPerMs);
+}
+
+TEST_CASE("fixed-rate loop skips, not bunches, ticks after an overrun", "[runtime]") {
+  const int64_t period = 2 * kNsPerMs;
+  FixedRateLoop loop(period);
+  loop.wait_next();
+  std::this_thread::sleep_for(std::chrono::milliseconds(9));  // ~4 periods of work
+  const Tick t = loop.wait_next();
+  CHECK(t.skipped >= 3);
+  const Tick t2 = loop.wait_next();
+  CHECK(t2.index == t.index + 1);
+  CHECK(t2.skipped == 0);
+}
+
+TEST_CASE("SPSC queue: order, full queue refused and counted, threads", "[runtime]") {
+  SpscQueue<uint64_t, 8> q;
+  for (uint64_t i = 0; i < 8; ++i) CHECK(q.try_push(i));
+  CHECK_FALSE(q.try_push(99));
+  CHECK(q.dropped() == 1);
+  uint64_t v = 0;
+  for (uint64_t i = 0; i < 8; ++i) {
+    REQUIRE(q.try_pop(v));
+    CHECK(v == i);
+  }
+  CHECK_FALSE(q.try_pop(v));
+
+  auto big = std::make_unique<SpscQueue<uint64_t, 1024>>();
+  const uint64_t n = 200000;
+  std::thread prod([&] {
+    for (uint64_t i = 0; i < n; ++i)
+      while (!big->try_push(i)) std::this_thread::yield();
+  });
+  uint64_t expect = 0;
+  bool in_order = true;
+  while (expect < n) {
+    uint64_t x;
+    if (big->try_pop(x)) {
+      in_order = in_order && x == expect;
+      ++expect;
+    }
+  }
+  prod.join();
+  CHECK(in_order);
+}
+
+namespace {
+struct Job {
+  int64_t id;
+  int mode;  // 0 quick, 1 slow (past deadline), 2 hang, 3 NaN
+};
+struct HangSolver final : Solver<Job, Plan> {
+  std::atomic<bool> release{false};
+  std::atomic<int> solves{0};
+  void solve(const Job& j, Plan& out, const SolveContext& ctx) noexcept override {
+    ++solves;
+    if (j.mode == 1) std::this_thread::sleep_for(std::chrono::milliseconds(8));
+    if (j.mode == 2)
+      while (!release.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    (void)ctx;
+    out.length = 4;
+    for (int i = 0; i < 4; ++i) out.u[static_cast<std::size_t>(i)] = static_cast<double>(j.id) + 0.1 * i;
+    if (j.mode == 3) out.u[0] = std::numeric_limits<double>::quiet_NaN();
+  }
+};
+}  // namespace
+
+TEST_CASE("deadline worker: answers in time, misses late ones, survives a hang", "[runtime]") {
+  auto solver = std::make_shared<HangSolver>();
+  DeadlineWorker<Job, Plan> w(solver);
+  Plan p;
+  // In time.
+  REQUIRE(w.post({1, 0}, now_ns() + 5 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
+  REQUIRE(w.wait_answer(now_ns() + 5 * kNsPerMs, p));
+  CHECK(p.u[0] == 1.0);
+  // Too slow: a miss, and the late answer is never taken for a later job.
+  const int64_t dl = now_ns() + 2 * kNsPerMs;
+  REQUIRE(w.post({2, 1}, dl) == DeadlineWorker<Job, Plan>::Post::Posted);
+  const int64_t t0 = now_ns();
+  CHECK_FALSE(w.wait_answer(dl, p));
+  CHECK(now_ns() - t0 < 4 * kNsPerMs);  // gave up at the deadline
+  CHECK(w.post({3, 0}, now_ns() + kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Busy);
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  REQUIRE(w.post({4, 0}, now_ns() + 5 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
+  REQUIRE(w.wait_answer(now_ns() + 5 * kNsPerMs, p));
+  CHECK(p.u[0] == 4.0);
+  CHECK(w.late_answers() == 1);
+
+  // Hang: the loop keeps ticking at its rate with the fallback; nothing waits for the solver.
+  FallbackPolicy fb(3);
+  fb.on_answer(p);
+  FixedRateLoop loop(2 * kNsPerMs);
+  int posted = 0, busy = 0, answers = 0, shifted = 0, fallback = 0;
+  Job hang{5, 2};
+  const int64_t start = now_ns();
+  for (int k = 0; k < 50; ++k) {
+    const Tick t = loop.wait_next();
+    const int64_t deadline = t.due_ns + kNsPerMs;
+    if (w.post(hang, deadline) == DeadlineWorker<Job, Plan>::Post::Posted) ++posted; else ++busy;
+    double u = 0;
+    if (w.wait_answer(deadline, p)) {
+      ++answers;
+      u = fb.on_answer(p);
+    } else if (fb.on_miss(u)) {
+      ++shifted;
+    } else {
+      ++fallback;
+    }
+  }
+  const int64_t took = now_ns() - start;
+  CHECK(posted == 1);
+  CHECK(busy == 49);
+  CHECK(answers == 0);
+  CHECK(shifted == 3);  // the previous plan, shifted, for max_shifts ticks
+  CHECK(fallback == 47);  // then SoftSpeed
+  CHECK(took < 50 * 2 * kNsPerMs + 20 * kNsPerMs);
+  CHECK(w.busy());
+  // Stopping with a hung solver detaches it instead of blocking shutdown.
+  CHECK_FALSE(w.stop(std::chrono::milliseconds(20)));
+  solver->release.store(true);
+}
+
+TEST_CASE("fallback policy and NaN plans", "[runtime]") {
+  Plan p;
+  p.length = 3;
+  p.u = {1.0, 2.0, 3.0};
+  CHECK(p.usable());
+  Plan bad = p;
+  bad.u[1] = std::nan("");
+  CHECK_FALSE(bad.usable());
+  bad = p;
+  bad.status = -2;
+  CHECK_FALSE(bad.usable());
+  FallbackPolicy fb(5);
+  CHECK(fb.on_answer(p) == 1.0);
+  double u = 0;
+  CHECK(fb.on_miss(u));
+  CHECK(u == 2.0);
+  CHECK(fb.on_miss(u));
+  CHECK(u == 3.0);
+  CHECK_FALSE(fb.on_miss(u));  // plan exhausted before max_shifts
+  CHECK(fb.source() == Source::Fallback);
+  CHECK(fb.misses_in_row() == 3);
+  fb.on_answer(p);
+  CHECK(fb.misses_in_row() == 0);
+}
+
+TEST_CASE("setpoint guard: finite, in range, slew-limited whatever comes in", "[runtime]") {
+  const double dt = 0.02, slew = 10.0;
+  SetpointGuard g(0.0, 20.0, slew, dt);
+  g.reset(5.0);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> any(-1e6, 1e6);
+  const double specials[] = {std::nan(""), std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(), 1e308, -1e308, 0.0, 20.0};
+  double last = g.last();
+  for (int i = 0; i < 1'000'000; ++i) {
+    const double in = (i % 7 == 0) ? specials[(i / 7) % 7] : any(rng);
+    const double out = g.apply(in);
+    REQUIRE(std::isfinite(out));
+    REQUIRE(out >= 0.0);
+    REQUIRE(out <= 20.0);
+    REQUIRE(std::abs(out - last) <= slew * dt * (1 + 1e-12));
+    last = out;
+  }
+}
+
+TEST_CASE("state machine transitions", "[runtime]") {
+  StateMachine sm(StateMachineConfig{3, 5, 2});
+  Observations o;
+  o.plant_fresh = true;
+  o.operator_fresh = true;
+  CHECK_FALSE(sm.step(o));
+  CHECK(sm.mode() == Mode::Standby);
+  o.operator_enable = true;
+  auto t = sm.step(o);
+  CHECK(t.reason == Reason::OperatorEnable);
+  CHECK(sm.mode() == Mode::Active);
+  o.miss_streak = 3;
+  t = sm.step(o);
+  CHECK(t.reason == Reason::MissStreak);
+  CHECK(sm.mode() == Mode::Fallback);
+  o.miss_streak = 0;
+  o.good_streak = 5;
+  t = sm.step(o);
+  CHECK(t.reason == Reason::Recovered);
+  CHECK(sm.mode() == Mode::Active);
+  o.good_streak = 0;
+  o.estimator_ok = false;
+  CHECK(sm.step(o).reason == Reason::EstimatorDiverged);
+  o.estimator_ok = true;
+  o.plant_fresh = false;
+  CHECK(sm.step(o).reason == Reason::PlantLost);
+  CHECK(sm.mode() == Mode::Fault);
+  o.plant_fresh = true;
+  CHECK_FALSE(sm.step(o));
+  CHECK(sm.step(o).reason == Reason::PlantBack);
+  CHECK(sm.mode() == Mode::Standby);
+  CHECK(sm.step(o).reason == Reason::OperatorEnable);
+  o.fail_streak = 3;
+  CHECK(sm.step(o).reason == Reason::SolverFailures);
+  o.operator_enable = false;
+  CHECK(sm.step(o).reason == Reason::OperatorStandby);
+  o.operator_enable = true;
+  o.fail_streak = 0;
+  CHECK(sm.step(o).reason == Reason::OperatorEnable);
+  o.operator_fresh = false;
+  CHECK(sm.step(o).reason == Reason::OperatorLost);
+  o.operator_fresh = true;
+  sm.step(o);
+  o.bad_frame_burst = true;
+  CHECK(sm.step(o).reason == Reason::BadFrames);
+}
+
+namespace {
+struct Row {
+  int64_t t;
+  double u;
+  uint8_t mode;
+};
+// The runtime part of a control tick: hand the solver its job, take the answer by the deadline
+// or fall back, guard the setpoint, queue the telemetry row.
+struct MiniTick {
+  explicit MiniTick(DeadlineWorker<Job, Plan>& worker) : w(worker) {}
+  DeadlineWorker<Job, Plan>& w;
+  FallbackPolicy fb{3};
+  SetpointGuard guard{0, 20, 10, 0.002};
+  StateMachine sm;
+  SpscQueue<Row, 256> q;
+  double run(int64_t k, int mode) {
+    const int64_t deadline = now_ns() + kNsPerMs;
+    Plan p;
+    double u = guard.last();
+    const bool posted = w.post({k, mode}, deadline) == DeadlineWorker<Job, Plan>::Post::Posted;
+    if (posted && w.wait_answer(deadline, p) && p.usable())
+      u = fb.on_answer(p);
+    else if (!fb.on_miss(u))
+      u = 5.0;  // fallback law stand-in
+    Observations o;
+    o.plant_fresh = o.operator_fresh = o.operator_enable = true;
+    o.miss_streak = fb.misses_in_row();
+    sm.step(o);
+    u = guard.apply(u);
+    q.try_push(Row{deadline, u, static_cast<uint8_t>(sm.mode())});
+    return u;
+  }
+};
+}  // namespace
+
+TEST_CASE("a tick allocates nothing and makes no syscall but the solver hand-off", "[runtime][rt]") {
+  auto solver = std::make_shared<HangSolver>();
+  DeadlineWorker<Job, Plan> w(solver);
+  auto tick = std::make_unique<MiniTick>(w);
+  SyscallProbe probe;
+  uint64_t allocs = 99;
+  bool installed = false;
+  std::string why;
+  std::thread t([&] {
+    for (int k = 0; k < 3; ++k) tick->run(k, 0);  // warm-up (first-touch, lazy binding)
+    installed = probe.install_on_this_thread();
+    why = probe.why();
+    AllocProbe::arm();
+    if (installed) probe.arm();
+    for (int k = 3; k < 200; ++k) tick->run(k, k % 50 == 0 ? 1 : (k % 37 == 0 ? 3 : 0));
+    probe.disarm();
+    AllocProbe::disarm();
+    allocs = AllocProbe::count();
+  });
+  t.join();
+  CHECK(allocs == 0);
+  if (!installed) {
+    WARN("syscall probe skipped: " << why);
+    return;
+  }
+  for (long nr : probe.seen()) {
+    INFO("syscall " << SyscallProbe::name(nr) << " x" << probe.count(nr));
+    CHECK((nr == SYS_futex || nr == SYS_clock_gettime));
+  }
+  CHECK(probe.count(SYS_futex) > 0);  // the probe works: the hand-off is seen
+}
