@@ -13,3 +13,8 @@ add_test(NAME proto_vcan
   COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-run --timeout 120 $<TARGET_FILE:proto_vcan_tests>
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(proto_vcan PROPERTIES TIMEOUT 150)
+
+# The harness itself: vcan0 up, cwd/env carried over, exit status, missing UML, timeout.
+add_test(NAME proto_vcan_run_selftest
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan_run_selftest.sh ${PROJECT_SOURCE_DIR}/tools/vcan-run)
+set_tests_properties(proto_vcan_run_selftest PROPERTIES TIMEOUT 120)
