@@ -1,0 +1,6 @@
+# Controllers and estimators: baselines, EKF, NMPC/linear MPC (NLopt SLSQP), scenario runner.
+file(GLOB CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(stickslip_control STATIC ${CONTROL_SOURCES})
+target_include_directories(stickslip_control PUBLIC include)
+target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant stickslip_common
+                      PRIVATE NLopt::nlopt)

@@ -1,0 +1,74 @@
+#pragma once
+// Extended Kalman filter on the reduced model, augmented with an integrating disturbance
+// (Pannocchia & Rawlings 2003) so the loop is offset-free despite the reduced model's bias.
+//
+// Augmented state z = [x (r reduced states); d (bit-torque disturbance, N m)]:
+//   x' = f(x, u) + E0 d + w_x,   d' = w_d          (E0: how the bit torque enters)
+//   y  = surface torque = c_torque x + d_torque + e_torque u + v
+// One measurement (torque) and one integrating disturbance, nd = ny as Pannocchia & Rawlings
+// require. The top-drive speed is the model's input (the speed command, which the ideal drive
+// follows exactly), so it carries no information for the filter; it is used by the second
+// correction below.
+//
+// Bit-speed bias. Torque alone cannot make the bit-speed estimate offset-free: the friction law
+// is nearly flat in speed, so the steady torque hardly depends on the bit speed. But the physics
+// gives an exact identity: the string cannot wind up without bound, so the mean bit speed equals
+// the mean top-drive speed. The estimator keeps an output bias b on the model's bit speed,
+//   b' = (LP(w_td) - LP(w_bit,model) - b) / tau_b        (LP: first-order low-pass tau_lp),
+// and reports w_bit = c_bit x + d_bit + b. In steady state the estimate equals the measured
+// top-drive speed, so a controller that drives the estimate to r drives the bit to r.
+//
+// Discretisation: the state and the transition matrix come from the RK4 of predictor.hpp over
+// the control period (the input ramps from the previous command to the current one, as the
+// plant's slew-limited drive does). Process noise enters where the uncertainty is: the bit
+// friction (q_friction E0 E0^T) and the input (q_input B B^T).
+#include <Eigen/Dense>
+
+#include "stickslip/control/controller.hpp"
+#include "stickslip/control/predictor.hpp"
+
+namespace stickslip::control {
+
+struct EstimatorConfig {
+  double q_friction = 1e5;    // bit-torque white noise intensity [(N m)^2 s]
+  double q_input = 1e-3;      // input noise intensity [(rad/s)^2 s]
+  double q_disturbance = 1e5; // random-walk intensity of d [(N m)^2 / s]
+  double r_torque = 400.0;    // torque measurement variance [(N m)^2]
+  double tau_bias = 5.0;      // bias time constant [s]
+  double tau_lowpass = 2.0;   // low-pass of the identity [s]
+  double h_max = 0.01;        // RK4 step bound [s]
+};
+
+class Ekf {
+ public:
+  Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period);
+
+  // Start at the reduced model's steady state for input u; d from the measured torque.
+  void reset(double u, double torque);
+  // Propagate over one period while the input ramps u_from -> u_to, then update with m.
+  // Returns kOk or kEstimatorReset.
+  std::uint32_t update(double u_from, double u_to, const Measurement& m);
+
+  const Eigen::VectorXd& x() const { return x_; }
+  double disturbance() const { return d_; }
+  double bias() const { return bias_; }
+  double bit_speed() const;           // with the bias
+  double bit_speed_variance() const;  // c_bit P_xx c_bit^T
+  double predicted_torque(double u) const;
+  const Eigen::MatrixXd& covariance() const { return P_; }
+  int order() const { return r_; }
+
+ private:
+  const model::ReducedModel& m_;
+  EstimatorConfig cfg_;
+  double period_;
+  int r_, substeps_;
+  Predictor pred_;
+  Eigen::VectorXd x_, xs_;
+  double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0;
+  Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
+  Eigen::VectorXd H_, PH_;
+  Eigen::VectorXd x_init_;
+};
+
+}  // namespace stickslip::control

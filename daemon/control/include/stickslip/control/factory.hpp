@@ -1,0 +1,54 @@
+#pragma once
+// Controller settings (config/controllers.toml, documented in docs/controllers.md) and the
+// construction of every controller from them, the well's plant model and its commissioning
+// artifact. Loading allocates and throws InputError; the controllers it builds do not.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/control/baselines.hpp"
+#include "stickslip/control/controller.hpp"
+#include "stickslip/control/estimator.hpp"
+#include "stickslip/control/nmpc.hpp"
+#include "stickslip/model/reduced_model.hpp"
+#include "stickslip/plant/model.hpp"
+
+namespace stickslip::control {
+
+struct ControllerSettings {
+  double period = 0.02;       // [s] every controller's period
+  double omega_max = 25.0;    // [rad/s]
+  double torque_max = 6000.0; // soft torque limit of the MPCs [N m]
+  SoftSpeedConfig softspeed;  // impedance/inertia/period filled from the plant when 0
+  ImpedanceConfig impedance;
+  EstimatorConfig estimator;
+  NmpcConfig nmpc;
+  EstimatorConfig linear_estimator;
+  NmpcConfig linear_mpc;
+  double linear_period = 0.02;
+};
+
+// Reads [controller], [softspeed], [impedance], [estimator], [nmpc], [linear_mpc] of `root`
+// (unknown keys are refused). Missing tables keep the defaults.
+ControllerSettings load_controller_settings(const ConfigTable& root);
+ControllerSettings load_controller_settings(const std::filesystem::path& file);
+
+// The internal models a controller can be given.
+struct InternalModels {
+  const model::ReducedModel* nonlinear = nullptr;      // for "nmpc"
+  const model::LinearReducedModel* linear = nullptr;   // for "linear-mpc"
+};
+
+// Names: "stiff-pi", "softspeed", "impedance", "linear-mpc", "nmpc".
+const std::vector<std::string>& controller_names();
+
+// Builds one controller. The plant model gives what commissioning knows from the config: the
+// pipe impedance Z, the drive inertia and the first fixed-top mode (the expected stick-slip
+// period) for the baselines.
+std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSettings& s,
+                                            const plant::Model& plant, const InternalModels& im,
+                                            const Limits& limits);
+
+}  // namespace stickslip::control

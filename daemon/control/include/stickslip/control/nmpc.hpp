@@ -1,0 +1,125 @@
+#pragma once
+// Nonlinear MPC by single shooting on the reduced model, solved with NLopt's LD_SLSQP.
+//
+// Decision variables p_0..p_{m-1}: top-drive speed setpoints at the ends of m move blocks of
+// lengths T_0..T_{m-1} (thesis: 3 x 1.5 s; down to one move per control period). Between knots
+// the input is linear (first-order hold) starting from the setpoint in force u_prev, which is
+// what a slew-limited drive does: the slew limit becomes the linear constraints
+//   |p_j - p_{j-1}| <= s T_j   (p_{-1} = u_prev: the first move against the setpoint in force)
+// and the bounds 0 <= p_j <= omega_max are NLopt bounds. After the last knot the input may be
+// held for `hold` seconds more. The command applied for the next period is the first segment's
+// value at t + period, so every applied setpoint satisfies the limits by construction.
+//
+// Cost (per second of horizon):
+//   (1/H) * integral[ Q (w_bit - r)^2 + rho_band * max(0, |w_bit - r| - band r)^2
+//                     + rho_torque * max(0, T_surface - T_max)^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
+// The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
+// the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
+// bias. The gradient is exact (discrete forward sensitivities through the RK4, predictor.hpp).
+//
+// Robustness around NLopt 2.7.1's SLSQP: the warm start (the previous plan shifted by one
+// period) is projected into the feasible set, since a start outside the bounds throws; maxeval
+// and a wall-clock budget bound every solve (the budget is also checked inside the objective,
+// which calls nlopt_force_stop, because maxtime is only checked between evaluations); the
+// returned x is checked against every constraint (ftol/xtol can stop at an infeasible iterate,
+// nlopt#368) and if it fails, the best feasible point evaluated is used instead, flagged;
+// ROUNDOFF_LIMITED results are used when feasible. Nothing is clipped silently.
+// Allocation: everything of ours is preallocated; NLopt's SLSQP mallocs its own workspace in
+// every nlopt_optimize call (unavoidable without patching NLopt); the daemon runs the solve on a
+// worker thread behind a deadline watchdog.
+#include <Eigen/Dense>
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include "stickslip/control/controller.hpp"
+#include "stickslip/control/estimator.hpp"
+#include "stickslip/control/predictor.hpp"
+
+struct nlopt_opt_s;
+
+namespace stickslip::control {
+struct NmpcSlew;
+}
+
+namespace stickslip::control {
+
+struct NmpcConfig {
+  std::vector<double> blocks{1.5, 1.5, 1.5};  // move-block lengths [s]
+  double hold = 0.0;          // prediction past the last move, input held [s]
+  double h_max = 0.02;        // RK4 step bound [s]
+  double q = 1.0;             // weight on (w_bit - r)^2
+  double r_du = 0.0;          // weight on (p_j - p_{j-1})^2
+  double band = 0.2;          // soft band on bit speed, fraction of r
+  double rho_band = 100.0;    // its penalty weight
+  double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
+  int max_eval = 40;          // per solve
+  double max_time = 0.004;    // per solve [s]
+  double ftol_rel = 1e-8;
+  double xtol_rel = 1e-6;
+  double feas_tol = 1e-9;     // [rad/s] tolerance of the constraint check on NLopt's x
+};
+
+struct SolveStats {
+  int evaluations = 0;
+  int result = 0;             // nlopt_result
+  double seconds = 0;         // wall time of the solve
+  double cost = 0;
+  std::uint32_t flags = 0;
+};
+
+class Nmpc final : public Controller {
+ public:
+  // The model is copied and owned. `label` names the controller ("nmpc", "linear-mpc").
+  Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConfig& cfg,
+       double period, const Limits& limits, std::string_view label = "nmpc");
+  ~Nmpc() override;
+  Nmpc(const Nmpc&) = delete;
+  Nmpc& operator=(const Nmpc&) = delete;
+
+  std::string_view name() const override { return label_; }
+  void reset(const Measurement& m, double setpoint_in_force, double target) override;
+  void track(const Measurement& m, double setpoint_in_force, double t) override;
+  Command step(const Measurement& m, double t) override;
+  BitEstimate bit_estimate() const override;
+
+  const SolveStats& last_solve() const { return stats_; }
+  const Ekf& estimator() const { return est_; }
+  const NmpcConfig& config() const { return cfg_; }
+  int moves() const { return m_; }
+
+  // Cost and gradient at p (m values) from the current estimate; public for tests and bench.
+  double evaluate(const double* p, double* grad);
+  // The projected warm start for the current u_prev (public for tests).
+  const Eigen::VectorXd& warm_start() const { return warm_; }
+  bool feasible(const double* p, double tol) const;
+
+ private:
+  void shift_plan();
+  void project(Eigen::VectorXd& p) const;
+
+  model::ReducedModel model_;
+  NmpcConfig cfg_;
+  std::string label_;
+  Ekf est_;
+  Predictor pred_;
+  int m_ = 0;
+  std::vector<int> steps_;        // RK4 steps per block (and the hold segment last)
+  std::vector<double> h_;         // step size per segment
+  double horizon_ = 0;
+  nlopt_opt_s* opt_ = nullptr;
+  std::unique_ptr<NmpcSlew> slew_;
+  Eigen::VectorXd x_, plan_, warm_, best_, lb_, ub_;
+  Eigen::MatrixXd S_;
+  Eigen::RowVectorXd grow_;
+  double best_cost_ = 0, u_prev_ = 0, u_prev_prev_ = 0;
+  bool started_ = false;
+  std::chrono::steady_clock::time_point deadline_;
+  SolveStats stats_;
+};
+
+// The linear MPC of the thesis's comparison: the same optimiser and estimator on the linear
+// 4-state model (no friction channel; its prediction is linear, so each solve is a QP).
+model::ReducedModel as_reduced(const model::LinearReducedModel& lin);
+
+}  // namespace stickslip::control

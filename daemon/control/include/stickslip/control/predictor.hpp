@@ -1,0 +1,64 @@
+#pragma once
+// Fixed-step RK4 of the reduced model with exact discrete forward sensitivities, shared by the
+// estimator (sensitivity to the initial state: the transition matrix) and the NMPC (sensitivity
+// to the move-blocked inputs: the gradient of the cost).
+//
+//   x' = A x + B u + f0 + E0 * d + sum_c E_c T_c(cy_c x + dy_c)
+// d is a constant bit-torque disturbance (the estimator's integrating disturbance). Sensitivity
+// columns S_j = dx/dp_j follow  S_j' = Jx S_j + B du/dp_j (+ E0 for the column of d).
+// Differentiating the RK4 stages themselves makes the gradient exact for the discretised
+// prediction (what the optimiser minimises), not an approximation of the continuous one.
+// All workspaces are allocated by the constructor; step() allocates nothing.
+#include <Eigen/Dense>
+
+#include "stickslip/model/reduced_model.hpp"
+
+namespace stickslip::control {
+
+// The input at one RK4 stage time and its derivative with respect to the parameters:
+// du/dp_{i0} = w0, du/dp_{i1} = w1 (an index < 0 means none).
+struct InputPoint {
+  double u = 0;
+  int i0 = -1, i1 = -1;
+  double w0 = 0, w1 = 0;
+};
+
+class Predictor {
+ public:
+  // `columns`: number of sensitivity columns (0: none). `dist_column`: the column that is the
+  // sensitivity to d (forcing E0), or -1.
+  Predictor(const model::ReducedModel& m, int columns, int dist_column = -1);
+
+  // One step of size h. `u` holds the input at t, t + h/2, t + h. S may be null (no sensitivity).
+  void step(Eigen::VectorXd& x, Eigen::MatrixXd* S, double h, double d, const InputPoint u[3]);
+
+  // xdot = f(x, u) + E0 d
+  void f(const Eigen::VectorXd& x, double u, double d, Eigen::VectorXd& xdot) const;
+  // K = Jx S + (input and disturbance forcing)
+  void fs(const Eigen::VectorXd& x, const Eigen::MatrixXd& S, const InputPoint& u,
+          Eigen::MatrixXd& K);
+
+  const model::ReducedModel& model() const { return m_; }
+  int order() const { return m_.order(); }
+
+ private:
+  const model::ReducedModel& m_;
+  int cols_, dist_col_;
+  Eigen::VectorXd e_dist_, k1_, k2_, k3_, k4_, xs_;
+  Eigen::MatrixXd K1_, K2_, K3_, K4_, Ss_;
+  Eigen::RowVectorXd row_;
+};
+
+// Where the integrating disturbance d enters: the bit channel's E0; for a model without friction
+// channels (the linear MPC's), the input direction B scaled by 1e-3 (d then reads roughly in N m:
+// 1 kN m of bit torque ~ 1 rad/s of top-drive speed on a 339 N m s/rad string).
+Eigen::VectorXd disturbance_direction(const model::ReducedModel& m);
+
+// Largest |eigenvalue| of the model's Jacobian at its operating point: sets the RK4 step.
+double spectral_radius(const model::ReducedModel& m);
+
+// Steady state of the reduced model for input u and disturbance d by Newton's method
+// (allocates; not for the real-time path). Returns false if it did not converge.
+bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::VectorXd& x);
+
+}  // namespace stickslip::control

@@ -1,0 +1,121 @@
+// EKF with an integrating bit-torque disturbance and the mean-speed identity (estimator.hpp).
+#include "stickslip/control/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stickslip::control {
+
+Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period)
+    : m_(m),
+      cfg_(cfg),
+      period_(period),
+      r_(m.order()),
+      substeps_(std::max(1, static_cast<int>(std::ceil(period / cfg.h_max - 1e-9)))),
+      pred_(m, m.order() + 1, m.order()) {
+  const int n = r_ + 1;
+  x_ = m.x_op;
+  xs_.setZero(r_);
+  S_.setZero(r_, n);
+  F_.setZero(n, n);
+  P_.setZero(n, n);
+  tmp_.setZero(n, n);
+  H_.setZero(n);
+  PH_.setZero(n);
+  H_.head(r_) = m.c_torque.transpose();
+  // Continuous process noise, discretised to first order over one period.
+  Q_.setZero(n, n);
+  const Eigen::VectorXd e = disturbance_direction(m);
+  Q_.topLeftCorner(r_, r_) += cfg.q_friction * e * e.transpose();
+  Q_.topLeftCorner(r_, r_) += cfg.q_input * m.B * m.B.transpose();
+  Q_(r_, r_) = cfg.q_disturbance;
+  Q_ *= period;
+  const double eps = 1e-9 * (1.0 + Q_.trace() / n);
+  Q_.diagonal().array() += eps;
+  x_init_ = m.x_op;
+  // A converged covariance to start from: iterate the filter at the operating point.
+  P_ = Q_ * 100.0;
+  steady_state(m, m.u_op, 0.0, x_init_);
+  P0_ = P_;
+  reset(m.u_op, predicted_torque(m.u_op));
+  for (int i = 0; i < 400; ++i) {
+    Measurement meas{m.u_op, 0};
+    meas.torque = predicted_torque(m.u_op);
+    update(m.u_op, m.u_op, meas);
+  }
+  P0_ = P_;
+}
+
+double Ekf::bit_speed() const { return m_.c_bit.dot(x_) + m_.d_bit + bias_; }
+
+double Ekf::bit_speed_variance() const {
+  double v = 0;
+  for (int j = 0; j < r_; ++j)
+    for (int i = 0; i < r_; ++i) v += m_.c_bit(i) * P_(i, j) * m_.c_bit(j);
+  return v;
+}
+
+double Ekf::predicted_torque(double u) const {
+  return m_.c_torque.dot(x_) + m_.d_torque + m_.e_torque * u;
+}
+
+void Ekf::reset(double u, double torque) {
+  Eigen::VectorXd& x = x_;
+  x = x_init_;
+  if (!steady_state(m_, u, 0.0, x)) x = x_init_;
+  d_ = 0;
+  // d from the torque the model misses in steady state (dT/dd = 1 at steady rotation, roughly).
+  d_ = torque - predicted_torque(u);
+  Eigen::VectorXd xd = x;
+  if (steady_state(m_, u, d_, xd)) x = xd;
+  P_ = P0_;
+  lp_td_ = u;
+  lp_bit_ = m_.c_bit.dot(x_) + m_.d_bit;
+  bias_ = lp_td_ - lp_bit_;
+}
+
+std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
+  const int n = r_ + 1;
+  // Predict: RK4 with the transition matrix [dx/dx0, dx/dd].
+  S_.setZero();
+  for (int i = 0; i < r_; ++i) S_(i, i) = 1.0;
+  const double h = period_ / substeps_;
+  for (int s = 0; s < substeps_; ++s) {
+    const double a0 = static_cast<double>(s) / substeps_, a1 = (s + 1.0) / substeps_;
+    InputPoint u[3];
+    u[0].u = u_from + a0 * (u_to - u_from);
+    u[2].u = u_from + a1 * (u_to - u_from);
+    u[1].u = 0.5 * (u[0].u + u[2].u);
+    pred_.step(x_, &S_, h, d_, u);
+  }
+  F_.setZero();
+  F_.topRows(r_) = S_;
+  F_(r_, r_) = 1.0;
+  tmp_.noalias() = F_ * P_;
+  P_.noalias() = tmp_ * F_.transpose();
+  P_ += Q_;
+  // Update with the torque (scalar measurement).
+  const double y = m_.c_torque.dot(x_) + m_.d_torque + m_.e_torque * u_to;
+  PH_.noalias() = P_ * H_;
+  const double s = H_.dot(PH_) + cfg_.r_torque;
+  const double innov = meas.torque - y;
+  x_ += (innov / s) * PH_.head(r_);
+  d_ += (innov / s) * PH_(r_);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) P_(i, j) -= PH_(i) * PH_(j) / s;
+  tmp_ = 0.5 * (P_ + P_.transpose());
+  P_ = tmp_;
+  std::uint32_t flags = kOk;
+  if (!x_.allFinite() || !P_.allFinite() || !std::isfinite(d_)) {
+    reset(u_to, meas.torque);
+    flags |= kEstimatorReset;
+  }
+  // Mean-speed identity for the bit-speed bias.
+  const double a = period_ / (cfg_.tau_lowpass + period_);
+  lp_td_ += a * (meas.top_drive_speed - lp_td_);
+  lp_bit_ += a * (m_.c_bit.dot(x_) + m_.d_bit - lp_bit_);
+  bias_ += period_ / (cfg_.tau_bias + period_) * ((lp_td_ - lp_bit_) - bias_);
+  return flags;
+}
+
+}  // namespace stickslip::control

@@ -1,0 +1,135 @@
+// Controller settings loading and construction (factory.hpp).
+#include "stickslip/control/factory.hpp"
+
+#include <numbers>
+
+#include "stickslip/common/error.hpp"
+#include "stickslip/plant/linearize.hpp"
+
+namespace stickslip::control {
+
+namespace {
+
+void read_estimator(const ConfigTable& t, EstimatorConfig& e) {
+  e.q_friction = t.nonnegative_or("q_friction", e.q_friction);
+  e.q_input = t.nonnegative_or("q_input", e.q_input);
+  e.q_disturbance = t.nonnegative_or("q_disturbance", e.q_disturbance);
+  e.r_torque = t.positive_or("r_torque", e.r_torque);
+  e.tau_bias = t.positive_or("tau_bias", e.tau_bias);
+  e.tau_lowpass = t.positive_or("tau_lowpass", e.tau_lowpass);
+  e.h_max = t.positive_or("h_max", e.h_max);
+  t.reject_unknown();
+}
+
+void read_mpc(const ConfigTable& t, NmpcConfig& c) {
+  if (t.has("blocks")) {
+    c.blocks = t.numbers("blocks");
+    if (c.blocks.empty()) t.fail("blocks", "needs at least one move");
+    for (double b : c.blocks)
+      if (!(b > 0)) t.fail("blocks", "block lengths must be > 0");
+  }
+  if (t.has("moves")) {  // shorthand: `moves` equal blocks of `block` seconds
+    const long n = t.integer_in("moves", 1, 200);
+    const double b = t.positive("block");
+    c.blocks.assign(static_cast<size_t>(n), b);
+  }
+  c.hold = t.nonnegative_or("hold", c.hold);
+  c.h_max = t.positive_or("h_max", c.h_max);
+  c.q = t.positive_or("q", c.q);
+  c.r_du = t.nonnegative_or("r_du", c.r_du);
+  c.band = t.positive_or("band", c.band);
+  c.rho_band = t.nonnegative_or("rho_band", c.rho_band);
+  c.rho_torque = t.nonnegative_or("rho_torque", c.rho_torque);
+  c.max_eval = static_cast<int>(t.integer_in_or("max_eval", 1, 100000, c.max_eval));
+  c.max_time = t.positive_or("max_time", c.max_time);
+  c.ftol_rel = t.positive_or("ftol_rel", c.ftol_rel);
+  c.xtol_rel = t.positive_or("xtol_rel", c.xtol_rel);
+  t.reject_unknown();
+}
+
+}  // namespace
+
+ControllerSettings load_controller_settings(const ConfigTable& root) {
+  ControllerSettings s;
+  s.linear_mpc.blocks = {0.2};
+  s.linear_mpc.hold = 9.8;
+  if (auto t = root.table("controller")) {
+    s.period = t->number_in_or("period", 0.001, 1.0, s.period);
+    s.omega_max = t->positive_or("omega_max", s.omega_max);
+    s.torque_max = t->positive_or("torque_max", s.torque_max);
+    t->reject_unknown();
+  }
+  s.linear_period = s.period;
+  if (auto t = root.table("softspeed")) {
+    s.softspeed.a = t->positive_or("a", s.softspeed.a);
+    s.softspeed.period = t->nonnegative_or("period", 0.0);
+    s.softspeed.estimate_period = t->boolean_or("estimate_period", false);
+    s.softspeed.inertia = t->nonnegative_or("inertia", 0.0);
+    s.softspeed.inertia_compensation = t->nonnegative_or("inertia_compensation", 0.0);
+    t->reject_unknown();
+  } else {
+    s.softspeed.period = 0;
+    s.softspeed.inertia = 0;
+  }
+  s.softspeed.impedance = 0;
+  if (auto t = root.table("impedance")) {
+    s.impedance.alpha = t->positive_or("alpha", s.impedance.alpha);
+    s.impedance.tau_hp = t->positive_or("tau_hp", s.impedance.tau_hp);
+    s.impedance.tau_lp = t->nonnegative_or("tau_lp", s.impedance.tau_lp);
+    t->reject_unknown();
+  }
+  s.impedance.impedance = 0;
+  if (auto t = root.table("estimator")) read_estimator(*t, s.estimator);
+  s.linear_estimator = s.estimator;
+  if (auto t = root.table("nmpc")) read_mpc(*t, s.nmpc);
+  if (auto t = root.table("linear_mpc")) read_mpc(*t, s.linear_mpc);
+  if (auto t = root.table("linear_estimator")) read_estimator(*t, s.linear_estimator);
+  root.reject_unknown();
+  return s;
+}
+
+ControllerSettings load_controller_settings(const std::filesystem::path& file) {
+  auto doc = ConfigDoc::load(file);
+  return load_controller_settings(doc.root());
+}
+
+const std::vector<std::string>& controller_names() {
+  static const std::vector<std::string> n{"stiff-pi", "softspeed", "impedance", "linear-mpc",
+                                          "nmpc"};
+  return n;
+}
+
+std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSettings& s,
+                                            const plant::Model& pm, const InternalModels& im,
+                                            const Limits& limits_in) {
+  Limits limits = limits_in;
+  limits.torque_max = s.torque_max;
+  if (name == "stiff-pi") return std::make_unique<StiffPi>(s.period, limits);
+  if (name == "softspeed") {
+    SoftSpeedConfig c = s.softspeed;
+    c.impedance = pm.impedance;
+    if (c.inertia == 0) c.inertia = pm.drive.inertia;
+    if (c.period == 0) {
+      const auto f = plant::fixed_top_frequencies(pm);
+      c.period = 2.0 * std::numbers::pi / f.at(0);
+    }
+    return std::make_unique<SoftSpeed>(s.period, limits, c);
+  }
+  if (name == "impedance") {
+    ImpedanceConfig c = s.impedance;
+    c.impedance = pm.impedance;
+    return std::make_unique<Impedance>(s.period, limits, c);
+  }
+  if (name == "nmpc") {
+    if (!im.nonlinear) throw InputError("nmpc", "needs the reduced model (commissioning artifact)");
+    return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, s.nmpc, s.period, limits, "nmpc");
+  }
+  if (name == "linear-mpc") {
+    if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
+    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, s.linear_mpc,
+                                  s.linear_period, limits, "linear-mpc");
+  }
+  throw InputError("controller", "unknown controller '" + name + "'");
+}
+
+}  // namespace stickslip::control

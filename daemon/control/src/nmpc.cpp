@@ -1,0 +1,318 @@
+// NMPC: single shooting, move blocking with first-order hold, NLopt LD_SLSQP (nmpc.hpp).
+#include "stickslip/control/nmpc.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "stickslip/common/error.hpp"
+
+namespace stickslip::control {
+
+namespace {
+
+double objective_cb(unsigned n, const double* x, double* grad, void* data) {
+  (void)n;
+  return static_cast<Nmpc*>(data)->evaluate(x, grad);
+}
+
+struct SlewData {
+  const std::vector<double>* blocks;
+  double slew;
+  const double* u_prev;
+};
+
+// Constraints c(p) <= 0:  (p_j - p_{j-1}) - s T_j  and  -(p_j - p_{j-1}) - s T_j.
+void slew_cb(unsigned mc, double* result, unsigned n, const double* x, double* grad, void* data) {
+  (void)mc;
+  const auto* d = static_cast<const SlewData*>(data);
+  if (grad)
+    for (unsigned i = 0; i < 2 * n * n; ++i) grad[i] = 0;
+  for (unsigned j = 0; j < n; ++j) {
+    const double prev = j == 0 ? *d->u_prev : x[j - 1];
+    const double lim = d->slew * (*d->blocks)[j];
+    result[2 * j] = (x[j] - prev) - lim;
+    result[2 * j + 1] = -(x[j] - prev) - lim;
+    if (grad) {
+      grad[(2 * j) * n + j] = 1;
+      grad[(2 * j + 1) * n + j] = -1;
+      if (j > 0) {
+        grad[(2 * j) * n + j - 1] = -1;
+        grad[(2 * j + 1) * n + j - 1] = 1;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+struct NmpcSlew {
+  SlewData data;
+};
+
+model::ReducedModel as_reduced(const model::LinearReducedModel& lin) {
+  if (lin.order() == 0 || lin.C.rows() != 2)
+    throw InputError("linear model", "needs y = [bit speed; surface torque]");
+  if (std::abs(lin.D(0, 0)) > 1e-12)
+    throw InputError("linear model", "bit speed with direct feed-through is not supported");
+  model::ReducedModel m;
+  m.A = lin.A;
+  m.B = lin.B.col(0);
+  m.f0 = -lin.B.col(0) * lin.u_op;
+  m.c_bit = lin.C.row(0);
+  m.d_bit = lin.y_op(0);
+  m.c_torque = lin.C.row(1);
+  m.e_torque = lin.D(1, 0);
+  m.d_torque = lin.y_op(1) - lin.D(1, 0) * lin.u_op;
+  m.x_op = Eigen::VectorXd::Zero(lin.order());
+  m.u_op = lin.u_op;
+  return m;
+}
+
+Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConfig& cfg,
+           double period, const Limits& limits, std::string_view label)
+    : Controller(period, limits),
+      model_(std::move(model)),
+      cfg_(cfg),
+      label_(label),
+      est_(model_, est, period),
+      pred_(model_, static_cast<int>(cfg.blocks.size())),
+      m_(static_cast<int>(cfg.blocks.size())) {
+  if (m_ < 1) throw InputError("nmpc.blocks", "needs at least one move");
+  if (cfg.blocks[0] < period * (1 - 1e-9))
+    throw InputError("nmpc.blocks", "the first block must be at least one control period");
+  const double h_bound = std::min(cfg.h_max, 1.0 / std::max(1e-9, spectral_radius(model_)));
+  auto add_segment = [&](double len) {
+    const int k = std::max(1, static_cast<int>(std::ceil(len / h_bound - 1e-9)));
+    steps_.push_back(k);
+    h_.push_back(len / k);
+    horizon_ += len;
+  };
+  for (double b : cfg.blocks) {
+    if (!(b > 0)) throw InputError("nmpc.blocks", "block lengths must be > 0");
+    add_segment(b);
+  }
+  if (cfg.hold > 0) add_segment(cfg.hold);
+  const int r = model_.order();
+  x_.setZero(r);
+  S_.setZero(r, m_);
+  grow_.setZero(m_);
+  plan_.setZero(m_);
+  warm_.setZero(m_);
+  best_.setZero(m_);
+  lb_.setZero(m_);
+  ub_.setConstant(m_, limits.omega_max);
+
+  opt_ = nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(m_));
+  if (!opt_) throw std::runtime_error("nlopt_create failed");
+  nlopt_set_min_objective(opt_, objective_cb, this);
+  nlopt_set_lower_bounds(opt_, lb_.data());
+  nlopt_set_upper_bounds(opt_, ub_.data());
+  slew_ = std::make_unique<NmpcSlew>();
+  slew_->data = SlewData{&cfg_.blocks, limits.slew, &u_prev_};
+  std::vector<double> tol(2 * m_, 1e-10);
+  nlopt_add_inequality_mconstraint(opt_, static_cast<unsigned>(2 * m_), slew_cb, &slew_->data,
+                                   tol.data());
+  nlopt_set_maxeval(opt_, cfg.max_eval);
+  nlopt_set_maxtime(opt_, cfg.max_time);
+  nlopt_set_ftol_rel(opt_, cfg.ftol_rel);
+  nlopt_set_xtol_rel(opt_, cfg.xtol_rel);
+}
+
+Nmpc::~Nmpc() {
+  if (opt_) nlopt_destroy(opt_);
+}
+
+BitEstimate Nmpc::bit_estimate() const {
+  return {est_.bit_speed(), est_.bit_speed_variance()};
+}
+
+void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) {
+  target_ = target;
+  if (!started_) est_.reset(setpoint_in_force, m.torque);
+  started_ = true;
+  u_prev_ = u_prev_prev_ = setpoint_in_force;
+  plan_.setConstant(setpoint_in_force);
+}
+
+void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
+  if (!started_) {
+    est_.reset(setpoint_in_force, m.torque);
+    started_ = true;
+    u_prev_ = setpoint_in_force;
+  }
+  est_.update(u_prev_, setpoint_in_force, m);
+  u_prev_ = setpoint_in_force;
+  plan_.setConstant(setpoint_in_force);
+}
+
+bool Nmpc::feasible(const double* p, double tol) const {
+  double prev = u_prev_;
+  for (int j = 0; j < m_; ++j) {
+    if (!(p[j] >= -tol && p[j] <= limits_.omega_max + tol)) return false;
+    if (std::abs(p[j] - prev) > limits_.slew * cfg_.blocks[j] + tol) return false;
+    prev = p[j];
+  }
+  return true;
+}
+
+void Nmpc::project(Eigen::VectorXd& p) const {
+  double prev = u_prev_;
+  for (int j = 0; j < m_; ++j) {
+    const double d = limits_.slew * cfg_.blocks[j];
+    p(j) = std::clamp(p(j), prev - d, prev + d);
+    p(j) = std::clamp(p(j), 0.0, limits_.omega_max);
+    prev = p(j);
+  }
+}
+
+// Shift the previous plan by one period: the new knots are the old piecewise-linear input at
+// (knot time + period); held past the end.
+void Nmpc::shift_plan() {
+  const double dt = period_;
+  double tk = 0;
+  for (int j = 0; j < m_; ++j) {
+    tk += cfg_.blocks[j];
+    const double t = tk + dt;
+    // Locate t in the old plan (knots at cumulative block ends, value u_prev_prev at 0).
+    double t0 = 0, v0 = u_prev_prev_, val = plan_(m_ - 1);
+    for (int i = 0; i < m_; ++i) {
+      const double t1 = t0 + cfg_.blocks[i];
+      if (t <= t1) {
+        val = v0 + (plan_(i) - v0) * (t - t0) / (t1 - t0);
+        break;
+      }
+      t0 = t1;
+      v0 = plan_(i);
+    }
+    warm_(j) = val;
+  }
+  project(warm_);
+}
+
+double Nmpc::evaluate(const double* p, double* grad) {
+  if (std::chrono::steady_clock::now() > deadline_) nlopt_force_stop(opt_);
+  x_ = est_.x();
+  const double d = est_.disturbance(), bias = est_.bias(), r = target_;
+  const bool want_grad = grad != nullptr;
+  if (want_grad) S_.setZero();
+  Eigen::MatrixXd* S = want_grad ? &S_ : nullptr;
+  Eigen::Map<Eigen::VectorXd> g(grad, want_grad ? m_ : 0);
+  if (want_grad) g.setZero();
+  double J = 0;
+  const double band = cfg_.band * std::abs(r);
+  const double tmax = limits_.torque_max;
+  const int segs = static_cast<int>(steps_.size());
+  for (int s = 0; s < segs; ++s) {
+    const bool hold = s >= m_;
+    const double v0 = hold ? p[m_ - 1] : (s == 0 ? u_prev_ : p[s - 1]);
+    const double v1 = hold ? p[m_ - 1] : p[s];
+    const int i0 = hold ? m_ - 1 : s - 1, i1 = hold ? -1 : s;
+    const int k = steps_[s];
+    const double h = h_[s];
+    for (int i = 0; i < k; ++i) {
+      InputPoint u[3];
+      for (int q = 0; q < 3; ++q) {
+        const double th = (i + 0.5 * q) / k;
+        u[q].u = hold ? v1 : v0 + th * (v1 - v0);
+        u[q].i0 = i0;
+        u[q].w0 = hold ? 1.0 : 1.0 - th;
+        u[q].i1 = i1;
+        u[q].w1 = th;
+      }
+      pred_.step(x_, S, h, d, u);
+      const double w = model_.c_bit.dot(x_) + model_.d_bit + bias;
+      const double e = w - r;
+      double coef = cfg_.q * e;
+      J += h * cfg_.q * e * e;
+      const double over = std::abs(e) - band;
+      if (over > 0) {
+        J += h * cfg_.rho_band * over * over;
+        coef += cfg_.rho_band * over * (e > 0 ? 1.0 : -1.0);
+      }
+      if (want_grad) {
+        grow_.noalias() = model_.c_bit * S_;
+        g += (2.0 * h * coef) * grow_.transpose();
+      }
+      if (std::isfinite(tmax) && cfg_.rho_torque > 0) {
+        const double T = model_.c_torque.dot(x_) + model_.d_torque + model_.e_torque * u[2].u;
+        const double ot = T - tmax;
+        if (ot > 0) {
+          J += h * cfg_.rho_torque * ot * ot;
+          if (want_grad) {
+            grow_.noalias() = model_.c_torque * S_;
+            if (u[2].i0 >= 0) grow_(u[2].i0) += model_.e_torque * u[2].w0;
+            if (u[2].i1 >= 0) grow_(u[2].i1) += model_.e_torque * u[2].w1;
+            g += (2.0 * h * cfg_.rho_torque * ot) * grow_.transpose();
+          }
+        }
+      }
+    }
+  }
+  J /= horizon_;
+  if (want_grad) g /= horizon_;
+  double prev = u_prev_;
+  for (int j = 0; j < m_; ++j) {
+    const double du = p[j] - prev;
+    J += cfg_.r_du * du * du;
+    if (want_grad) {
+      g(j) += 2.0 * cfg_.r_du * du;
+      if (j > 0) g(j - 1) -= 2.0 * cfg_.r_du * du;
+    }
+    prev = p[j];
+  }
+  ++stats_.evaluations;
+  if (std::isfinite(J) && J < best_cost_ && feasible(p, cfg_.feas_tol)) {
+    best_cost_ = J;
+    for (int j = 0; j < m_; ++j) best_(j) = p[j];
+  }
+  return J;
+}
+
+Command Nmpc::step(const Measurement& meas, double) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Command c;
+  if (!started_) reset(meas, meas.top_drive_speed, target_);
+  c.flags |= est_.update(u_prev_prev_, u_prev_, meas);
+  // u_prev_prev_ now becomes the start of the old plan's line for the shift.
+  shift_plan();
+  stats_ = SolveStats{};
+  best_cost_ = INFINITY;
+  deadline_ = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(cfg_.max_time));
+  plan_ = warm_;
+  double f = 0;
+  const nlopt_result res = nlopt_optimize(opt_, plan_.data(), &f);
+  stats_.result = static_cast<int>(res);
+  if (res == NLOPT_MAXEVAL_REACHED || res == NLOPT_MAXTIME_REACHED) c.flags |= kSolverNotConverged;
+  if (res == NLOPT_MAXTIME_REACHED || res == NLOPT_FORCED_STOP) c.flags |= kTimeBudget;
+  const bool ok_code = res > 0 || res == NLOPT_ROUNDOFF_LIMITED || res == NLOPT_FORCED_STOP;
+  if (!ok_code) c.flags |= kSolverFailed;
+  if (!ok_code || !plan_.allFinite() || !feasible(plan_.data(), cfg_.feas_tol)) {
+    if (ok_code) c.flags |= kInfeasibleResult;
+    if (std::isfinite(best_cost_)) {
+      plan_ = best_;
+      f = best_cost_;
+    } else {
+      plan_ = warm_;  // feasible by construction
+      c.flags |= kSolverFailed;
+    }
+  } else if (res == NLOPT_FORCED_STOP && std::isfinite(best_cost_) && best_cost_ < f) {
+    plan_ = best_;
+    f = best_cost_;
+  }
+  stats_.cost = f;
+  // The first segment's value one period ahead: within the slew limit by construction.
+  const double a = period_ / cfg_.blocks[0];
+  const double u = u_prev_ + a * (plan_(0) - u_prev_);
+  u_prev_prev_ = u_prev_;
+  u_prev_ = u;
+  c.setpoint = u;
+  stats_.flags = c.flags;
+  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
+}  // namespace stickslip::control

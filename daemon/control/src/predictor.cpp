@@ -1,0 +1,96 @@
+// RK4 with exact discrete sensitivities on the reduced model (see predictor.hpp).
+#include "stickslip/control/predictor.hpp"
+
+#include <cmath>
+
+namespace stickslip::control {
+
+Predictor::Predictor(const model::ReducedModel& m, int columns, int dist_column)
+    : m_(m), cols_(columns), dist_col_(dist_column) {
+  const int r = m.order();
+  e_dist_ = disturbance_direction(m);
+  for (auto* v : {&k1_, &k2_, &k3_, &k4_, &xs_}) v->setZero(r);
+  for (auto* M : {&K1_, &K2_, &K3_, &K4_, &Ss_}) M->setZero(r, columns);
+  row_.setZero(columns);
+}
+
+void Predictor::f(const Eigen::VectorXd& x, double u, double d, Eigen::VectorXd& xdot) const {
+  xdot.noalias() = m_.A * x;
+  xdot += u * m_.B + m_.f0;
+  if (d != 0) xdot += d * e_dist_;
+  for (const auto& c : m_.channels) xdot += c.law.torque(c.cy.dot(x) + c.dy) * c.E;
+}
+
+void Predictor::fs(const Eigen::VectorXd& x, const Eigen::MatrixXd& S, const InputPoint& u,
+                   Eigen::MatrixXd& K) {
+  K.noalias() = m_.A * S;
+  for (const auto& c : m_.channels) {
+    const double slope = c.law.slope(c.cy.dot(x) + c.dy);
+    if (slope == 0) continue;
+    row_.noalias() = c.cy * S;
+    for (int j = 0; j < cols_; ++j) K.col(j) += (slope * row_(j)) * c.E;
+  }
+  if (u.i0 >= 0) K.col(u.i0) += u.w0 * m_.B;
+  if (u.i1 >= 0) K.col(u.i1) += u.w1 * m_.B;
+  if (dist_col_ >= 0) K.col(dist_col_) += e_dist_;
+}
+
+void Predictor::step(Eigen::VectorXd& x, Eigen::MatrixXd* S, double h, double d,
+                     const InputPoint u[3]) {
+  const double h2 = 0.5 * h;
+  f(x, u[0].u, d, k1_);
+  if (S) fs(x, *S, u[0], K1_);
+  xs_ = x + h2 * k1_;
+  if (S) Ss_ = *S + h2 * K1_;
+  f(xs_, u[1].u, d, k2_);
+  if (S) fs(xs_, Ss_, u[1], K2_);
+  xs_ = x + h2 * k2_;
+  if (S) Ss_ = *S + h2 * K2_;
+  f(xs_, u[1].u, d, k3_);
+  if (S) fs(xs_, Ss_, u[1], K3_);
+  xs_ = x + h * k3_;
+  if (S) Ss_ = *S + h * K3_;
+  f(xs_, u[2].u, d, k4_);
+  if (S) fs(xs_, Ss_, u[2], K4_);
+  x += (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+  if (S) *S += (h / 6.0) * (K1_ + 2.0 * K2_ + 2.0 * K3_ + K4_);
+}
+
+Eigen::VectorXd disturbance_direction(const model::ReducedModel& m) {
+  if (!m.channels.empty()) return m.channels[0].E;
+  return 1e-3 * m.B;
+}
+
+namespace {
+void jac(const model::ReducedModel& m, const Eigen::VectorXd& x, Eigen::MatrixXd& J) {
+  J = m.A;
+  for (const auto& c : m.channels)
+    J.noalias() += (c.law.slope(c.cy.dot(x) + c.dy) * c.E) * c.cy;
+}
+}  // namespace
+
+double spectral_radius(const model::ReducedModel& m) {
+  Eigen::MatrixXd J;
+  jac(m, m.x_op, J);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(J, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::VectorXd& x) {
+  const int r = m.order();
+  if (x.size() != r) x = m.x_op;
+  Predictor p(m, 0);
+  Eigen::VectorXd F(r);
+  Eigen::MatrixXd J(r, r);
+  for (int it = 0; it < 50; ++it) {
+    p.f(x, u, d, F);
+    jac(m, x, J);
+    Eigen::VectorXd dx = J.partialPivLu().solve(F);
+    if (!dx.allFinite()) return false;
+    x -= dx;
+    if (dx.norm() <= 1e-10 * (1.0 + x.norm())) return true;
+  }
+  return false;
+}
+
+}  // namespace stickslip::control
