@@ -8,3 +8,4 @@ add_library(stickslip_plant STATIC
   src/metrics.cpp)
 target_include_directories(stickslip_plant PUBLIC include)
 target_link_libraries(stickslip_plant PUBLIC stickslip_common Eigen3::Eigen SUNDIALS::cvode)
+add_subdirectory(app)

@@ -1,0 +1,34 @@
+#pragma once
+// The logging side of the control loop: a thread that drains the tick's telemetry queue into a
+// CSV (one row per tick) and its event queue (mode transitions) to stderr, i.e. the journal
+// under systemd. The control thread only pushes plain records.
+#include <cstdio>
+#include <string>
+
+#include "stickslip/daemon/core.hpp"
+#include "stickslip/runtime/periodic_thread.hpp"
+
+namespace stickslip::daemon {
+
+inline constexpr const char* kTelemetryHeader =
+    "t,tick,lateness_us,solve_us,latency_us,top_drive_speed,motor_torque,torque,bit_estimate,"
+    "target,setpoint,misses,status_word,mode,controller,source,sent";
+
+class TelemetryWriter {
+ public:
+  // path "" keeps no CSV (events are still printed). Throws InputError if it cannot open.
+  TelemetryWriter(Core& core, const std::string& path);
+  ~TelemetryWriter();
+  void start();
+  void stop();  // drains everything left
+  uint64_t rows() const { return rows_; }
+
+ private:
+  void drain();
+  Core& core_;
+  std::FILE* f_ = nullptr;
+  uint64_t rows_ = 0;
+  runtime::PeriodicThread th_;
+};
+
+}  // namespace stickslip::daemon

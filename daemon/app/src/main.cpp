@@ -1,0 +1,251 @@
+// stickslipd: the stick-slip controller daemon. Reads TopDriveStatus and DrillerCommand frames,
+// runs the configured controller at a fixed rate under the deadline watchdog, writes
+// SpeedSetpoint and ControllerStatus frames. docs/daemon.md describes running it.
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/daemon/config.hpp"
+#include "stickslip/daemon/controllers.hpp"
+#include "stickslip/daemon/core.hpp"
+#include "stickslip/daemon/telemetry.hpp"
+#include "stickslip/model/artifact.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/proto/can_socket.hpp"
+#include "stickslip/proto/rig_messages.hpp"
+#include "stickslip/rig/scenario.hpp"
+#include "stickslip/runtime/clock.hpp"
+#include "stickslip/runtime/fixed_rate.hpp"
+#include "stickslip/runtime/histogram.hpp"
+#include "stickslip/runtime/notify.hpp"
+#include "stickslip/runtime/realtime.hpp"
+
+namespace fs = std::filesystem;
+using namespace stickslip;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Args {
+  std::string config, interface_name, telemetry, state_dir, log_dir, inject, summary;
+  bool lockstep = false;
+  double duration = 0, lockstep_timeout = 2.0;
+  int fifo = -1, cpu = -2;
+  bool lock_memory = false;
+};
+
+int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * runtime::kNsPerSec + ts.tv_nsec;
+}
+
+// CanSocket as the tick's Bus. In lockstep, frames are read ahead until a TopDriveStatus (the
+// tick trigger) and buffered, so the tick sees exactly what arrived up to it.
+class SocketBus final : public daemon::Bus {
+ public:
+  explicit SocketBus(proto::CanSocket& s) : s_(s) {}
+  bool recv(can_frame& f) noexcept override {
+    if (head_ < n_) {
+      f = buf_[head_++];
+      return true;
+    }
+    return read_one(f);
+  }
+  void send(const can_frame& f) noexcept override {
+    s_.send(f);
+    if ((f.can_id & CAN_SFF_MASK) == proto::SpeedSetpoint::kId && last_status_rt_ > 0)
+      latency_ = realtime_ns() - last_status_rt_;
+  }
+  void flush() noexcept override { s_.flush(); }
+  int64_t setpoint_latency_ns() const noexcept override { return latency_; }
+  // Lockstep: buffer frames until a TopDriveStatus arrives or timeout_ms passes.
+  bool read_until_status(int timeout_ms) {
+    head_ = n_ = 0;
+    const int64_t until = runtime::now_ns() + int64_t{timeout_ms} * runtime::kNsPerMs;
+    for (;;) {
+      can_frame f;
+      while (n_ < buf_.size() && read_one(f)) {
+        buf_[n_++] = f;
+        if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::TopDriveStatus::kId)
+          return true;
+      }
+      if (n_ == buf_.size()) return true;
+      const int64_t left = until - runtime::now_ns();
+      if (left <= 0 || g_stop) return false;
+      s_.wait(static_cast<int>(std::min<int64_t>(left / runtime::kNsPerMs + 1, 20)));
+    }
+  }
+
+ private:
+  bool read_one(can_frame& f) noexcept {
+    proto::RxFrame rx;
+    for (;;) {
+      const proto::IoResult r = s_.recv(rx);
+      if (r == proto::IoResult::Ok) break;
+      if (r == proto::IoResult::ErrorFrame) continue;
+      return false;
+    }
+    f = rx.frame;
+    if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::TopDriveStatus::kId)
+      last_status_rt_ = static_cast<int64_t>(rx.timestamp_ns);
+    return true;
+  }
+  proto::CanSocket& s_;
+  std::array<can_frame, 256> buf_{};
+  std::size_t head_ = 0, n_ = 0;
+  int64_t last_status_rt_ = 0, latency_ = 0;
+};
+
+daemon::SolverFault parse_fault(const std::string& spec, double& at) {
+  at = 0;
+  if (spec.empty()) return daemon::SolverFault::None;
+  const auto p = spec.find('@');
+  const std::string k = spec.substr(0, p);
+  if (p != std::string::npos) at = std::stod(spec.substr(p + 1));
+  if (k == "hang") return daemon::SolverFault::Hang;
+  if (k == "nan") return daemon::SolverFault::Nan;
+  if (k == "slow") return daemon::SolverFault::Slow;
+  if (k == "fail") return daemon::SolverFault::Fail;
+  throw InputError("--inject-solver", "expected hang|nan|slow|fail[@T], got '" + spec + "'");
+}
+
+int run(const Args& a) {
+  daemon::DaemonConfig cfg = daemon::load_daemon_config(a.config);
+  if (!a.interface_name.empty()) cfg.interface_name = a.interface_name;
+  if (a.fifo >= 0) cfg.rt.fifo_priority = a.fifo;
+  if (a.cpu >= -1) cfg.rt.cpu = a.cpu;
+  if (a.lock_memory) cfg.rt.lock_memory = true;
+  if (!a.telemetry.empty()) cfg.telemetry = a.telemetry;
+  else if (!a.log_dir.empty() && cfg.telemetry.empty()) cfg.telemetry = fs::path(a.log_dir) / "telemetry.csv";
+
+  const ConfigDoc wdoc = ConfigDoc::load(cfg.well);
+  const plant::Model model = plant::load_model(wdoc.root());
+  const std::string hash = model::config_hash(model);
+  model::Artifact art;
+  try {
+    art = model::load_artifact(cfg.artifact, hash);
+  } catch (const InputError& e) {
+    throw InputError(cfg.artifact.string(),
+                     std::string(e.what()) + " (stickslipd needs the artifact commissioned for " +
+                         cfg.well.string() + ", config hash " + hash +
+                         "; run `stickslip commission " + cfg.well.string() + " --out DIR`)");
+  }
+
+  daemon::ControllerSet ctl(cfg, art);
+  double fault_at = 0;
+  const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
+  if (fault != daemon::SolverFault::None) ctl.solver()->inject(fault, fault_at);
+
+  proto::CanSocket sock;
+  const auto& ids = proto::rx::kStickslipd;
+  if (std::string e = sock.open(cfg.interface_name, ids); !e.empty())
+    throw InputError(cfg.interface_name, e);
+  SocketBus bus(sock);
+  daemon::Core core(cfg, model.drive.inertia, bus, ctl.laws(), ctl.fallback(), ctl.solver());
+
+  daemon::TelemetryWriter tw(core, cfg.telemetry.string());
+  const bool lockstep = a.lockstep;
+  const int64_t period = static_cast<int64_t>(1e9 * cfg.period());
+  const int64_t budget = static_cast<int64_t>(1e9 * cfg.budget);
+  runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
+
+  const runtime::RealtimeReport rr = runtime::apply_realtime(cfg.rt);
+  for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
+  std::fprintf(stderr,
+               "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s\n",
+               model.name.c_str(), cfg.interface_name.c_str(), cfg.rate_hz, 1e3 * cfg.budget,
+               rig::controller_name(cfg.controller), lockstep ? "lockstep" : "real time",
+               rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
+               rr.pinned ? ", pinned" : "");
+  tw.start();
+  notifier.start();
+
+  runtime::LatencyHistogram late;
+  int rc = 0;
+  if (!lockstep) {
+    runtime::FixedRateLoop loop(period);
+    const int64_t end = a.duration > 0 ? runtime::now_ns() + static_cast<int64_t>(a.duration * 1e9) : 0;
+    while (!g_stop && (end == 0 || runtime::now_ns() < end)) {
+      const runtime::Tick t = loop.wait_next();
+      late.record(t.lateness_ns);
+      core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
+      if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
+    }
+  } else {
+    int64_t k = 0;
+    while (!g_stop) {
+      if (!bus.read_until_status(static_cast<int>(a.lockstep_timeout * 1e3))) {
+        if (k > 0) break;  // the plant finished (or died): end of the run
+        continue;
+      }
+      const int64_t now = k * period;
+      core.tick(now, runtime::now_ns() + 5 * runtime::kNsPerSec, 0);
+      notifier.healthy_tick(runtime::now_ns());
+      ++k;
+      if (a.duration > 0 && static_cast<double>(now) / 1e9 >= a.duration) break;
+    }
+  }
+  notifier.stop();
+  tw.stop();
+  const daemon::CoreStats& st = core.stats();
+  std::fprintf(stderr,
+               "stickslipd: %llu ticks, %llu setpoints, %llu deadline misses, %llu busy, "
+               "%llu solver failures, %llu fallback ticks, %llu transitions; bus %s\n",
+               static_cast<unsigned long long>(st.ticks),
+               static_cast<unsigned long long>(st.setpoints_sent),
+               static_cast<unsigned long long>(st.misses), static_cast<unsigned long long>(st.busy),
+               static_cast<unsigned long long>(st.solver_failures),
+               static_cast<unsigned long long>(st.fallback_ticks),
+               static_cast<unsigned long long>(st.transitions),
+               proto::describe(core.bus_stats()).c_str());
+  if (late.count() > 0)
+    std::fprintf(stderr, "stickslipd: lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                 static_cast<double>(late.percentile(50)) / 1e3,
+                 static_cast<double>(late.percentile(99)) / 1e3,
+                 static_cast<double>(late.max()) / 1e3);
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stickslipd: stick-slip prevention controller on the rig CAN bus"};
+  Args a;
+  app.add_option("--config", a.config, "stickslipd config (TOML), e.g. config/stickslipd.toml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--interface", a.interface_name, "CAN interface (default: [bus] interface)");
+  app.add_flag("--lockstep", a.lockstep,
+               "tick on each TopDriveStatus instead of the clock (with plant_sim --lockstep)");
+  app.add_option("--duration", a.duration, "stop after this many seconds (default: run until stopped)");
+  app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: end after this silence [s]");
+  app.add_option("--telemetry", a.telemetry, "telemetry CSV (one row per tick)");
+  app.add_option("--state-dir", a.state_dir, "state directory (systemd StateDirectory)");
+  app.add_option("--log-dir", a.log_dir, "log directory: telemetry.csv goes there by default");
+  app.add_option("--fifo", a.fifo, "SCHED_FIFO priority (overrides [daemon] fifo_priority)");
+  app.add_option("--cpu", a.cpu, "pin the control thread to this CPU");
+  app.add_flag("--lock-memory", a.lock_memory, "mlockall");
+  app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail[@T] from time T");
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(a);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "stickslipd: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stickslipd: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,55 @@
+#include "stickslip/daemon/telemetry.hpp"
+
+#include <cmath>
+
+#include "stickslip/common/error.hpp"
+#include "stickslip/rig/scenario.hpp"
+#include "stickslip/runtime/state_machine.hpp"
+
+namespace stickslip::daemon {
+
+TelemetryWriter::TelemetryWriter(Core& core, const std::string& path) : core_(core) {
+  if (path.empty()) return;
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw InputError(path, "cannot open the telemetry file for writing");
+  std::fprintf(f_, "%s\n", kTelemetryHeader);
+}
+
+TelemetryWriter::~TelemetryWriter() {
+  stop();
+  if (f_) std::fclose(f_);
+}
+
+void TelemetryWriter::start() { th_.start([this] { drain(); }, std::chrono::milliseconds(20)); }
+void TelemetryWriter::stop() {
+  th_.stop();
+  drain();
+}
+
+void TelemetryWriter::drain() {
+  EventRecord e;
+  while (core_.events().try_pop(e)) {
+    std::fprintf(stderr, "stickslipd: t=%.3f s %s -> %s (%s)\n", e.t,
+                 runtime::to_string(static_cast<runtime::Mode>(e.from)),
+                 runtime::to_string(static_cast<runtime::Mode>(e.to)),
+                 runtime::to_string(static_cast<runtime::Reason>(e.reason)));
+  }
+  TelemetryRow r;
+  while (core_.telemetry().try_pop(r)) {
+    ++rows_;
+    if (!f_) continue;
+    std::fprintf(f_,
+                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u\n",
+                 r.t, static_cast<unsigned long long>(r.tick),
+                 static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
+                 static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
+                 r.torque, r.bit_estimate, r.target, r.setpoint,
+                 static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
+                 runtime::to_string(static_cast<runtime::Mode>(r.mode)),
+                 rig::controller_name(r.controller),
+                 runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent});
+  }
+  if (f_) std::fflush(f_);
+}
+
+}  // namespace stickslip::daemon

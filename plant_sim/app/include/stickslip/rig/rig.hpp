@@ -1,0 +1,98 @@
+#pragma once
+// The rig: the full-order plant behind a drive that takes speed setpoints from the bus, plus
+// the driller panel of a HIL run (scenario events). Bus-agnostic (frames in, frames out) and
+// clocked by simulation time, so the same object runs real time and lockstep.
+//
+// Drive-side setpoint watchdog (what a real drive does): a setpoint that stops arriving is held
+// for `hold_time` after `setpoint_timeout` (StatusWord SETPOINT_TIMEOUT), then the drive ramps
+// to `safe_speed` at `safe_ramp` (RAMP_TO_SAFE). A fresh setpoint takes over again at once.
+// Until the first setpoint, and in between, the drive runs at the driller's top-drive speed
+// (scenario `top_drive`).
+#include <linux/can.h>
+
+#include <cstdint>
+#include <memory>
+
+#include "stickslip/plant/config.hpp"
+#include "stickslip/plant/simulator.hpp"
+#include "stickslip/proto/bus_stats.hpp"
+#include "stickslip/rig/scenario.hpp"
+
+namespace stickslip::rig {
+
+struct RigConfig {
+  double rate_hz = 100;           // status publication and real-time step rate
+  double control_period = 0.02;   // lockstep: simulated time per controller tick
+  double setpoint_timeout = 0.06; // s without a setpoint before the drive holds
+  double hold_time = 1.0;         // s of holding before the ramp to the safe speed
+  double safe_speed = 0.0;        // rad/s
+  double safe_ramp = 1.0;         // rad/s^2
+  bool driller_panel = true;      // send DrillerCommand frames from the scenario
+  double driller_period = 0.1;    // s
+};
+
+// Loads [rig] and [driller] (validated, unknown keys refused).
+RigConfig load_rig_config(const ConfigTable& root);
+
+struct RigSample {  // one row of truth for telemetry / KPIs
+  double t, setpoint, command, top_drive_speed, motor_torque, surface_torque, bit_speed,
+      bit_torque;
+  uint16_t status_word;
+};
+
+class Rig {
+ public:
+  Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
+      Scenario scenario);
+  ~Rig();
+
+  // A frame from the bus (setpoints, controller heartbeat); others are counted and ignored.
+  void on_frame(const can_frame& f);
+  // Applies due events, runs the drive watchdog and advances the plant by dt.
+  // False if the integrator failed (the rig then reports FAULT in StatusWord).
+  bool advance(double dt);
+
+  // Frames to publish now: TopDriveStatus and SimTruth (faults applied). Returns the count.
+  int status_frames(can_frame out[2]);
+  can_frame heartbeat_frame();
+  // DrillerCommand, if the panel is on and not muted; false otherwise.
+  bool driller_frame(can_frame& out);
+
+  double time() const;
+  bool finished() const { return time() >= scenario_.duration - 1e-9; }
+  const RigSample& sample() const { return sample_; }
+  const Scenario& scenario() const { return scenario_; }
+  const RigConfig& config() const { return cfg_; }
+  proto::BusStats& stats() { return stats_; }
+  uint64_t setpoints_used() const { return setpoints_; }
+  uint16_t status_word() const { return status_word_; }
+
+ private:
+  struct Rx;
+  void apply_events();
+  double drive_command(double dt);
+  const plant::Model& model_;
+  RigConfig cfg_;
+  Scenario scenario_;
+  plant::Simulator sim_;
+  std::unique_ptr<Rx> rx_;
+  proto::BusStats stats_;
+  std::size_t next_event_ = 0;
+  // driller panel state
+  bool enable_ = false;
+  int controller_ = 0;
+  double target_ = 0, top_drive_ = 0;
+  // drive watchdog
+  double setpoint_ = 0, last_sp_t_ = -1e9, cmd_ = 0;
+  bool have_setpoint_ = false;
+  uint16_t status_word_ = 0;
+  // faults
+  Fault fault_ = Fault::None;
+  double fault_until_ = 0;
+  bool sim_failed_ = false;
+  uint8_t ctr_status_ = 0, ctr_truth_ = 0, ctr_hb_ = 0, ctr_drill_ = 0;
+  uint64_t setpoints_ = 0;
+  RigSample sample_{};
+};
+
+}  // namespace stickslip::rig

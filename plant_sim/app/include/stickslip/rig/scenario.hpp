@@ -1,0 +1,64 @@
+#pragma once
+// HIL scenario files (config/scenarios/*.toml): how a run starts and what happens when.
+//
+//   name = "step-7-10"
+//   duration = 40.0            # s
+//   start = "steady"           # "steady" (string turning at start_speed) or "rest"
+//   start_speed = 7.0          # rad/s, also the drive's command until a setpoint arrives
+//   [[event]]                  # any number, in time order
+//   t = 0.0
+//   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true)
+//   controller = "nmpc"        # nmpc | softspeed | impedance | linear-mpc | stiff-pi
+//   target = 7.0               # target bit speed [rad/s]
+//   top_drive = 7.0            # the driller's own top-drive speed (what the drive runs at
+//                              #   while no controller setpoint is in force)
+//   weight_on_bit = 180000.0   # N (bit friction normal force)
+//   mu = 0.12                  # bit friction coefficient
+//   fault = "mute_status"      # injected fault for `fault_duration` s, one of:
+//                              #   mute_status     plant_sim stops publishing TopDriveStatus
+//                              #   bad_crc         TopDriveStatus sent with a wrong CRC
+//                              #   stale_counter   TopDriveStatus alive counter frozen
+//                              #   ignore_setpoints setpoints not received (drive watchdog)
+//                              #   mute_driller    no DrillerCommand frames
+//   fault_duration = 1.0
+// Keys are validated (unknown keys and bad values are refused, naming the key).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stickslip {
+class ConfigTable;
+}
+
+namespace stickslip::rig {
+
+enum class Fault { None, MuteStatus, BadCrc, StaleCounter, IgnoreSetpoints, MuteDriller };
+const char* to_string(Fault f) noexcept;
+
+struct Event {
+  double t = 0;
+  std::optional<bool> enable;
+  std::optional<int> controller;  // proto::ControllerKind value
+  std::optional<double> target, top_drive, weight_on_bit, mu;
+  Fault fault = Fault::None;
+  double fault_duration = 0;
+};
+
+struct Scenario {
+  std::string name = "idle";
+  double duration = 10;
+  bool start_rest = false;
+  double start_speed = 0;
+  std::vector<Event> events;
+};
+
+// Controller names as in config and on the command line <-> ControllerKind values.
+int controller_kind(const std::string& name);  // -1 if unknown
+const char* controller_name(int kind) noexcept;
+const std::vector<std::string>& controller_names();
+
+Scenario load_scenario(const std::filesystem::path& file);
+Scenario parse_scenario(const ConfigTable& root);
+
+}  // namespace stickslip::rig

@@ -1,0 +1,265 @@
+// plant_sim: the rig simulator on the bus. The full-order plant from the well config behind a
+// drive with a setpoint watchdog; publishes TopDriveStatus and SimTruth at [rig] rate_hz,
+// PlantHeartbeat at 10 Hz and (as the HIL driller panel) DrillerCommand from the scenario.
+//   real time: paced by CLOCK_MONOTONIC with absolute sleeps; lateness measured and reported;
+//   lockstep:  advances one control period per ControllerStatus frame from stickslipd (which
+//              it sends at the end of every tick, after the setpoint): deterministic, as fast as
+//              both processes can go.
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/proto/can_socket.hpp"
+#include "stickslip/proto/rig_messages.hpp"
+#include "stickslip/rig/rig.hpp"
+#include "stickslip/runtime/fixed_rate.hpp"
+#include "stickslip/runtime/histogram.hpp"
+#include "stickslip/runtime/periodic_thread.hpp"
+#include "stickslip/runtime/realtime.hpp"
+#include "stickslip/runtime/spsc_queue.hpp"
+
+namespace fs = std::filesystem;
+using namespace stickslip;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Args {
+  std::string config, well, scenario, interface_name, csv, log_dir;
+  bool lockstep = false;
+  double duration = 0;  // 0: the scenario's (or forever without a scenario)
+  double lockstep_timeout = 5.0;
+  int fifo = 0, cpu = -1;
+  bool quiet = false;
+};
+
+struct Row {
+  rig::RigSample s;
+  int64_t lateness_ns;
+};
+
+class TruthLog {
+ public:
+  explicit TruthLog(const std::string& path) {
+    if (path.empty()) return;
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_) throw InputError(path, "cannot open for writing");
+    std::fputs("t,setpoint,command,top_drive_speed,motor_torque,surface_torque,bit_speed,"
+               "bit_torque,status_word,lateness_us\n", f_);
+    q_ = std::make_unique<runtime::SpscQueue<Row, 8192>>();
+    th_.start([this] { drain(); }, std::chrono::milliseconds(50));
+  }
+  ~TruthLog() {
+    th_.stop();
+    if (f_) std::fclose(f_);
+  }
+  void push(const Row& r) noexcept {
+    if (q_) q_->try_push(r);
+  }
+  uint64_t dropped() const { return q_ ? q_->dropped() : 0; }
+
+ private:
+  void drain() {
+    Row r;
+    while (q_->try_pop(r))
+      std::fprintf(f_, "%.4f,%.6g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%u,%.1f\n", r.s.t, r.s.setpoint,
+                   r.s.command, r.s.top_drive_speed, r.s.motor_torque, r.s.surface_torque,
+                   r.s.bit_speed, r.s.bit_torque, unsigned{r.s.status_word},
+                   static_cast<double>(r.lateness_ns) / 1e3);
+    std::fflush(f_);
+  }
+  std::FILE* f_ = nullptr;
+  std::unique_ptr<runtime::SpscQueue<Row, 8192>> q_;
+  runtime::PeriodicThread th_;
+};
+
+fs::path relative_to(const fs::path& base_file, const std::string& p) {
+  fs::path q(p);
+  return q.is_absolute() ? q : base_file.parent_path() / q;
+}
+
+int run(const Args& a) {
+  // Config: plant_sim.toml names the well config (or --well overrides it).
+  std::string ifname = "vcan0";
+  rig::RigConfig rc;
+  fs::path well_path;
+  std::string mode = "realtime";
+  if (!a.config.empty()) {
+    const ConfigDoc doc = ConfigDoc::load(a.config);
+    const ConfigTable root = doc.root();
+    if (root.has("well")) well_path = relative_to(a.config, root.string("well"));
+    if (auto b = root.table("bus")) {
+      ifname = b->string_or("interface", ifname);
+      b->reject_unknown();
+    }
+    rc = rig::load_rig_config(root);
+    mode = root.choice("mode", {"realtime", "lockstep"}, mode);
+    root.reject_unknown();
+  }
+  if (!a.well.empty()) well_path = a.well;
+  if (well_path.empty()) throw InputError("--well", "no well config (give --well or `well` in --config)");
+  if (!a.interface_name.empty()) ifname = a.interface_name;
+  const bool lockstep = a.lockstep || mode == "lockstep";
+
+  const ConfigDoc wdoc = ConfigDoc::load(well_path);
+  const plant::Model model = plant::load_model(wdoc.root());
+  const plant::SimOptions sopt = plant::load_sim_options(wdoc.root());
+  rig::Scenario sc;
+  if (!a.scenario.empty()) {
+    sc = rig::load_scenario(a.scenario);
+  } else {
+    sc.name = "service";
+    sc.duration = 1e12;
+  }
+  if (a.duration > 0) sc.duration = a.duration;
+
+  rig::Rig rig(model, sopt, rc, sc);
+  proto::CanSocket sock;
+  const uint32_t ids[] = {proto::SpeedSetpoint::kId, proto::ControllerStatus::kId,
+                          proto::ControllerHeartbeat::kId};
+  if (std::string e = sock.open(ifname, ids); !e.empty()) throw InputError(ifname, e);
+
+  runtime::RealtimeOptions ro;
+  ro.fifo_priority = a.fifo;
+  ro.cpu = a.cpu;
+  for (const auto& w : runtime::apply_realtime(ro).warnings)
+    std::fprintf(stderr, "plant_sim: warning: %s\n", w.c_str());
+
+  TruthLog log(a.csv);
+  runtime::LatencyHistogram late;
+  std::fprintf(stderr, "plant_sim: %s on %s, %s, %.0f Hz status, scenario '%s' (%.1f s)\n",
+               model.name.c_str(), ifname.c_str(), lockstep ? "lockstep" : "real time",
+               rc.rate_hz, sc.name.c_str(), sc.duration);
+
+  can_frame out[2];
+  auto publish = [&] {
+    const int n = rig.status_frames(out);
+    for (int i = 0; i < n; ++i) sock.send(out[i]);
+  };
+  double next_hb = 0, next_drill = 0;
+  auto periodic = [&] {
+    const double t = rig.time();
+    if (t >= next_hb - 1e-9) {
+      sock.send(rig.heartbeat_frame());
+      next_hb = t + 0.1;
+    }
+    can_frame d;
+    if (t >= next_drill - 1e-9) {
+      if (rig.driller_frame(d)) sock.send(d);
+      next_drill = t + rc.driller_period;
+    }
+  };
+  int rc_exit = 0;
+  proto::RxFrame rx;
+  if (!lockstep) {
+    const double dt = 1.0 / rc.rate_hz;
+    runtime::FixedRateLoop loop(static_cast<int64_t>(1e9 * dt));
+    while (!g_stop && !rig.finished()) {
+      const runtime::Tick t = loop.wait_next();
+      late.record(t.lateness_ns);
+      while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
+      if (!rig.advance(dt)) rc_exit = 3;
+      publish();
+      periodic();
+      sock.flush();
+      log.push(Row{rig.sample(), t.lateness_ns});
+    }
+  } else {
+    // Lockstep: one control period per ControllerStatus. The initial state is published until
+    // the controller's first tick.
+    const double dt = rc.control_period;
+    publish();
+    periodic();
+    log.push(Row{rig.sample(), 0});
+    double silent = 0;
+    while (!g_stop && !rig.finished()) {
+      if (!sock.wait(10)) {
+        silent += 0.01;
+        if (silent >= a.lockstep_timeout) {
+          std::fprintf(stderr, "plant_sim: no ControllerStatus for %.1f s in lockstep; stopping\n",
+                       a.lockstep_timeout);
+          rc_exit = 4;
+          break;
+        }
+        if (rig.setpoints_used() == 0) {  // nobody ticking yet: keep offering the start state
+          publish();
+          periodic();
+        }
+        continue;
+      }
+      silent = 0;
+      bool tick = false;
+      while (sock.recv(rx) == proto::IoResult::Ok) {
+        if ((rx.frame.can_id & CAN_SFF_MASK) == proto::ControllerStatus::kId)
+          tick = true;
+        else
+          rig.on_frame(rx.frame);
+      }
+      if (!tick) continue;
+      if (!rig.advance(dt)) rc_exit = 3;
+      publish();
+      periodic();
+      sock.flush();
+      log.push(Row{rig.sample(), 0});
+    }
+  }
+  const auto& st = rig.stats();
+  std::fprintf(stderr,
+               "plant_sim: stopped at t = %.2f s; setpoints used %llu, rx rejected %llu, "
+               "tx %llu (dropped %llu)%s\n",
+               rig.time(), static_cast<unsigned long long>(rig.setpoints_used()),
+               static_cast<unsigned long long>(st.rx_rejected()),
+               static_cast<unsigned long long>(sock.stats().tx_frames),
+               static_cast<unsigned long long>(sock.stats().tx_dropped),
+               log.dropped() ? " (telemetry rows dropped)" : "");
+  if (!lockstep && late.count() > 0)
+    std::fprintf(stderr, "plant_sim: lateness p50 %.0f us, p99 %.0f us, max %.0f us over %llu ticks\n",
+                 static_cast<double>(late.percentile(50)) / 1e3,
+                 static_cast<double>(late.percentile(99)) / 1e3,
+                 static_cast<double>(late.max()) / 1e3,
+                 static_cast<unsigned long long>(late.count()));
+  return rc_exit;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"plant_sim: the drill-string rig simulator on the CAN bus"};
+  Args a;
+  app.add_option("--config", a.config, "plant_sim config (TOML), e.g. config/plant_sim.toml")
+      ->check(CLI::ExistingFile);
+  app.add_option("--well", a.well, "well config (overrides `well` in --config)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--scenario", a.scenario, "scenario file (config/scenarios/*.toml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--interface", a.interface_name, "CAN interface (default: [bus] interface, vcan0)");
+  app.add_flag("--lockstep", a.lockstep, "advance one control period per controller tick");
+  app.add_option("--duration", a.duration, "simulated seconds (default: the scenario's)");
+  app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: give up after this silence [s]");
+  app.add_option("--csv", a.csv, "write simulator truth per step to this CSV");
+  app.add_option("--log-dir", a.log_dir, "directory for the truth CSV (truth.csv) if --csv is not given");
+  app.add_option("--fifo", a.fifo, "SCHED_FIFO priority (warns if not permitted)");
+  app.add_option("--cpu", a.cpu, "pin to this CPU (warns if not permitted)");
+  CLI11_PARSE(app, argc, argv);
+  if (a.csv.empty() && !a.log_dir.empty()) a.csv = (fs::path(a.log_dir) / "truth.csv").string();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    return run(a);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "plant_sim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plant_sim: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,184 @@
+#include "stickslip/rig/rig.hpp"
+
+#include <cmath>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/proto/receiver.hpp"
+
+namespace stickslip::rig {
+
+RigConfig load_rig_config(const ConfigTable& root) {
+  RigConfig c;
+  if (auto r = root.table("rig")) {
+    c.rate_hz = r->number_in_or("rate_hz", 1.0, 2000.0, c.rate_hz);
+    c.control_period = r->number_in_or("control_period", 1e-4, 1.0, c.control_period);
+    c.setpoint_timeout = r->number_in_or("setpoint_timeout", 1e-3, 10.0, c.setpoint_timeout);
+    c.hold_time = r->number_in_or("hold_time", 0.0, 60.0, c.hold_time);
+    c.safe_speed = r->number_in_or("safe_speed", 0.0, 50.0, c.safe_speed);
+    c.safe_ramp = r->number_in_or("safe_ramp", 1e-3, 100.0, c.safe_ramp);
+    r->reject_unknown();
+  }
+  if (auto d = root.table("driller")) {
+    c.driller_panel = d->boolean_or("panel", c.driller_panel);
+    c.driller_period = d->number_in_or("period", 1e-3, 10.0, c.driller_period);
+    d->reject_unknown();
+  }
+  return c;
+}
+
+struct Rig::Rx {
+  explicit Rx(proto::BusStats& s) : setpoint(s) {}
+  proto::Receiver<proto::SpeedSetpoint> setpoint;
+};
+
+Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
+         Scenario scenario)
+    : model_(model), cfg_(cfg), scenario_(std::move(scenario)), sim_(model, opts),
+      rx_(std::make_unique<Rx>(stats_)) {
+  top_drive_ = scenario_.start_speed;
+  cmd_ = top_drive_;
+  if (scenario_.start_rest)
+    sim_.reset(std::vector<double>(static_cast<std::size_t>(sim_.size()), 0.0), cmd_);
+  else
+    sim_.reset_steady(cmd_);
+  apply_events();
+  sample_ = RigSample{0, cmd_, sim_.command(), sim_.outputs().top_drive_speed,
+                      sim_.outputs().motor_torque, sim_.outputs().surface_torque,
+                      sim_.outputs().bit_speed, sim_.outputs().bit_torque, 0};
+}
+
+Rig::~Rig() = default;
+
+double Rig::time() const { return sim_.time(); }
+
+void Rig::on_frame(const can_frame& f) {
+  ++stats_.rx_frames;
+  const uint32_t id = f.can_id & CAN_SFF_MASK;
+  if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 && id == proto::SpeedSetpoint::kId) {
+    if (fault_ == Fault::IgnoreSetpoints) return;
+    const uint64_t now = static_cast<uint64_t>(std::llround(sim_.time() * 1e9));
+    if (rx_->setpoint.on_frame(f, now) == proto::RxResult::Ok) {
+      setpoint_ = rx_->setpoint.latest().speed;
+      last_sp_t_ = sim_.time();
+      have_setpoint_ = true;
+      ++setpoints_;
+    }
+    return;
+  }
+  if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 && id == proto::ControllerHeartbeat::kId) {
+    ++stats_.rx_ok;
+    return;
+  }
+  ++stats_.unknown_ids;
+}
+
+void Rig::apply_events() {
+  const double t = sim_.time();
+  while (next_event_ < scenario_.events.size() &&
+         scenario_.events[next_event_].t <= t + 1e-9) {
+    const Event& e = scenario_.events[next_event_++];
+    if (e.enable) enable_ = *e.enable;
+    if (e.controller) controller_ = *e.controller;
+    if (e.target) target_ = *e.target;
+    if (e.top_drive) top_drive_ = *e.top_drive;
+    if (e.weight_on_bit || e.mu) {
+      plant::Params p = sim_.params();
+      if (e.weight_on_bit) p.bit.normal = *e.weight_on_bit;
+      if (e.mu) p.bit.mu = *e.mu;
+      sim_.set_params(p);
+    }
+    if (e.fault != Fault::None) {
+      fault_ = e.fault;
+      fault_until_ = e.t + e.fault_duration;
+    }
+  }
+  if (fault_ != Fault::None && t >= fault_until_ - 1e-9) fault_ = Fault::None;
+}
+
+double Rig::drive_command(double dt) {
+  const double t = sim_.time();
+  status_word_ = proto::TopDriveStatus::kStatusWordEnabled;
+  if (!have_setpoint_) {
+    cmd_ = top_drive_;
+    return cmd_;
+  }
+  const double age = t - last_sp_t_;
+  if (age <= cfg_.setpoint_timeout + 1e-9) {
+    cmd_ = setpoint_;
+  } else if (age <= cfg_.setpoint_timeout + cfg_.hold_time + 1e-9) {
+    status_word_ |= proto::TopDriveStatus::kStatusWordSetpointTimeout;  // hold cmd_
+  } else {
+    status_word_ |= proto::TopDriveStatus::kStatusWordSetpointTimeout |
+                    proto::TopDriveStatus::kStatusWordRampToSafe;
+    const double step = cfg_.safe_ramp * dt;
+    if (cmd_ > cfg_.safe_speed + step)
+      cmd_ -= step;
+    else if (cmd_ < cfg_.safe_speed - step)
+      cmd_ += step;
+    else
+      cmd_ = cfg_.safe_speed;
+  }
+  return cmd_;
+}
+
+bool Rig::advance(double dt) {
+  apply_events();
+  const double u = drive_command(dt);
+  if (!sim_failed_ && sim_.step(dt, u) != plant::SimStatus::Ok) sim_failed_ = true;
+  if (sim_failed_) status_word_ |= proto::TopDriveStatus::kStatusWordFault;
+  const auto& o = sim_.outputs();
+  if (std::abs(o.motor_torque) >= model_.drive.torque_limit)
+    status_word_ |= proto::TopDriveStatus::kStatusWordTorqueLimit;
+  sample_ = RigSample{sim_.time(), have_setpoint_ ? setpoint_ : top_drive_, sim_.command(),
+                      o.top_drive_speed, o.motor_torque, o.surface_torque, o.bit_speed,
+                      o.bit_torque, status_word_};
+  return !sim_failed_;
+}
+
+namespace {
+double clampv(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+}  // namespace
+
+int Rig::status_frames(can_frame out[2]) {
+  int n = 0;
+  const auto& o = sim_.outputs();
+  if (fault_ != Fault::MuteStatus) {
+    proto::TopDriveStatus s;
+    s.speed = clampv(o.top_drive_speed, -60, 60);
+    // The drive reports its motor torque; with an ideal speed source that is the torque into
+    // the string (surface torque) plus the drive's own inertia term.
+    s.motor_torque = clampv(o.motor_torque, -100000, 100000);
+    s.status_word = status_word_;
+    const uint8_t ctr = fault_ == Fault::StaleCounter ? ctr_status_ : ctr_status_++;
+    if (proto::encode(s, ctr, out[n]) == proto::EncodeResult::Ok) {
+      if (fault_ == Fault::BadCrc) out[n].data[0] = static_cast<uint8_t>(out[n].data[0] ^ 0x5A);
+      ++n;
+    }
+  }
+  proto::SimTruth t;
+  t.bit_speed = clampv(o.bit_speed, -60, 60);
+  t.surface_torque = clampv(o.surface_torque, -100000, 100000);
+  if (proto::encode(t, ctr_truth_++, out[n]) == proto::EncodeResult::Ok) ++n;
+  return n;
+}
+
+can_frame Rig::heartbeat_frame() {
+  proto::PlantHeartbeat h;
+  h.state = sim_failed_ ? proto::NodeState::Error : proto::NodeState::Run;
+  h.uptime = std::floor(sim_.time());
+  can_frame f{};
+  proto::encode(h, ctr_hb_++, f);
+  return f;
+}
+
+bool Rig::driller_frame(can_frame& out) {
+  if (!cfg_.driller_panel || fault_ == Fault::MuteDriller) return false;
+  proto::DrillerCommand d;
+  d.enable = enable_;
+  d.mode_request = enable_ ? proto::ControllerMode::Active : proto::ControllerMode::Standby;
+  d.controller_request = static_cast<proto::ControllerKind>(controller_);
+  d.target_bit_speed = clampv(target_, 0, 50);
+  return proto::encode(d, ctr_drill_++, out) == proto::EncodeResult::Ok;
+}
+
+}  // namespace stickslip::rig

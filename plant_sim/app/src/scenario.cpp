@@ -1,0 +1,83 @@
+#include "stickslip/rig/scenario.hpp"
+
+#include <algorithm>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+
+namespace stickslip::rig {
+
+const char* to_string(Fault f) noexcept {
+  switch (f) {
+    case Fault::None: return "none";
+    case Fault::MuteStatus: return "mute_status";
+    case Fault::BadCrc: return "bad_crc";
+    case Fault::StaleCounter: return "stale_counter";
+    case Fault::IgnoreSetpoints: return "ignore_setpoints";
+    case Fault::MuteDriller: return "mute_driller";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& controller_names() {
+  static const std::vector<std::string> n{"nmpc", "softspeed", "impedance", "linear-mpc",
+                                          "stiff-pi"};
+  return n;
+}
+int controller_kind(const std::string& name) {
+  const auto& n = controller_names();
+  const auto it = std::find(n.begin(), n.end(), name);
+  return it == n.end() ? -1 : static_cast<int>(it - n.begin());
+}
+const char* controller_name(int kind) noexcept {
+  static const char* n[] = {"nmpc", "softspeed", "impedance", "linear-mpc", "stiff-pi"};
+  return kind >= 0 && kind < 5 ? n[kind] : "?";
+}
+
+Scenario parse_scenario(const ConfigTable& root) {
+  Scenario s;
+  s.name = root.string_or("name", "scenario");
+  root.string_or("description", "");
+  s.duration = root.number_in("duration", 1e-3, 1e6);
+  s.start_rest = root.choice("start", {"steady", "rest"}, "steady") == "rest";
+  s.start_speed = root.number_in_or("start_speed", 0.0, 50.0, 0.0);
+  double last_t = 0;
+  for (const ConfigTable& e : root.tables("event")) {
+    Event ev;
+    ev.t = e.number_in("t", 0.0, 1e6);
+    if (ev.t < last_t) e.fail("t", "events must be in time order (previous at " +
+                                       std::to_string(last_t) + " s)");
+    last_t = ev.t;
+    if (e.has("enable")) ev.enable = e.boolean_or("enable", false);
+    if (e.has("controller")) {
+      const std::string c = e.choice("controller", controller_names(), "nmpc");
+      ev.controller = controller_kind(c);
+    }
+    if (e.has("target")) ev.target = e.number_in("target", 0.0, 50.0);
+    if (e.has("top_drive")) ev.top_drive = e.number_in("top_drive", 0.0, 50.0);
+    if (e.has("weight_on_bit")) ev.weight_on_bit = e.number_in("weight_on_bit", 0.0, 1e7);
+    if (e.has("mu")) ev.mu = e.number_in("mu", 0.0, 5.0);
+    if (e.has("fault")) {
+      const std::string f = e.choice(
+          "fault", {"mute_status", "bad_crc", "stale_counter", "ignore_setpoints", "mute_driller"},
+          "mute_status");
+      ev.fault = f == "mute_status"      ? Fault::MuteStatus
+                 : f == "bad_crc"        ? Fault::BadCrc
+                 : f == "stale_counter"  ? Fault::StaleCounter
+                 : f == "ignore_setpoints" ? Fault::IgnoreSetpoints
+                                           : Fault::MuteDriller;
+      ev.fault_duration = e.number_in("fault_duration", 0.0, 1e6);
+    }
+    e.reject_unknown();
+    s.events.push_back(ev);
+  }
+  root.reject_unknown();
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  const ConfigDoc doc = ConfigDoc::load(file);
+  return parse_scenario(doc.root());
+}
+
+}  // namespace stickslip::rig
