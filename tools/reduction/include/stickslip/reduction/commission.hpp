@@ -1,0 +1,106 @@
+#pragma once
+// `stickslip commission`: from a well's config to a validated reduced-model artifact.
+// Steps: validate the config; modal analysis; operating point; linear and empirical Gramians
+// (scaled, section 3.2); balancing; automatic choice of perturbation sizes, order and
+// truncation/residualization by validation error on selection trajectories; validation on the
+// thesis's cases (Fig. 3.7-3.9); the linear-MPC model; the artifact, report and plots.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/model/artifact.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/plant/linearize.hpp"
+#include "stickslip/reduction/validate.hpp"
+
+namespace stickslip::reduction {
+
+// The optional [commission] table of a well config (every key has a default).
+struct CommissionOptions {
+  double omega = 10.0;                      // operating point [rad/s]
+  std::vector<double> size_pool{0.1, 0.5, 1.0, 2.0};  // candidate perturbation sizes [rad/s]
+  std::vector<double> sizes;                // fixed sizes (empty: choose from the pool)
+  int order = 0;                            // fixed order (0: choose)
+  int min_order = 2, max_order = 12;
+  std::string method = "auto";              // auto | truncation | residualization
+  double target_fit = 90.0;                 // [%] selection: smallest order reaching this
+  double horizon = 3.0;                     // Gramian simulation horizon [s] (+ tail closure)
+  double dt_max = 0.01;                     // Gramian sampling: coarsest step [s]
+  int threads = 2;
+  double linear_omega = 7.0;                // linear-MPC model operating point [rad/s]
+  int linear_order = 4;
+  std::vector<Case> selection;              // trajectories the choice is made on
+  std::vector<Case> validation;             // trajectories reported (thesis Fig. 3.7-3.9)
+  std::vector<double> stability_speeds{3, 5, 7, 10, 15, 20, 25, 30};
+};
+CommissionOptions load_commission_options(const ConfigTable& root);
+
+struct Candidate {
+  std::vector<int> subset;   // indices into the size pool
+  std::string method;
+  int order = 0;
+  double fit_selection = -1e9;   // mean bit-speed fit on the selection steps [%]
+  bool stick_ok = false;         // reproduces the selection stick-slip case
+  bool ok = false;               // all selection runs bounded
+};
+
+struct ModelReport {
+  std::string label;             // e.g. "empirical, truncation, r = 4"
+  std::string method;
+  int order = 0;
+  std::vector<CaseResult> cases;
+  std::vector<Trace> traces;     // reduced, per validation case
+  double max_real_eig = 0;       // of the reduced linearization at omega
+};
+
+struct StabilityPoint {
+  double omega = 0;
+  double full_max_re = 0, red_max_re = 0;  // linearizations at steady rotation
+  bool red_bounded = false;                // 20 s at constant u from the operating point
+  double red_bit_final = 0;
+};
+
+struct CommissionResult {
+  model::Artifact artifact;
+  CommissionOptions options;
+  std::string config_path;
+  int full_order = 0;
+  // modal analysis
+  std::vector<plant::Mode> modes;
+  std::vector<double> fixed_top;       // [rad/s]
+  double expected_period = 0;          // 2 pi / lowest fixed-top frequency [s]
+  double steady_torque = 0;
+  double max_re_op = 0;
+  // Gramians
+  std::vector<double> hankel_linear;   // Lyapunov Gramians of the scaled linearization
+  std::vector<double> hankel_empirical;// with the chosen sizes
+  std::vector<int> scale_replaced;     // thesis indices with zero steady value
+  int simulations = 0;
+  double sim_seconds = 0, gramian_wall = 0, tail_c = 0, tail_o = 0;
+  int validation_sims = 0;
+  double validation_seconds = 0;
+  std::vector<Candidate> candidates;
+  Candidate chosen;
+  double residual_loop_gain = 0;
+  // validation
+  std::vector<Case> cases;
+  std::vector<Trace> full_traces;
+  std::vector<ModelReport> models;     // [0] = the chosen one, then comparisons
+  std::vector<StabilityPoint> stability;
+  double linear_max_re = 0;            // of the full linearization at linear_omega
+  int linear_unstable_kept = 0;
+  double total_seconds = 0;
+};
+
+using Progress = std::function<void(const std::string& stage, int done, int total)>;
+
+// Throws InputError (config, operating point, Gramians) before anything is written.
+CommissionResult commission(const std::string& config_path, const Progress& progress);
+
+// Writes DIR/{reduced_model.toml, report.md, commission.json, *.csv} (+ plots if possible).
+// The caller wraps it in an AtomicDir. Returns false if the plots could not be drawn.
+bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* plot_warning);
+std::string json_summary(const CommissionResult& r);
+
+}  // namespace stickslip::reduction

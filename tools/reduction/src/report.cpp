@@ -1,0 +1,212 @@
+// Outputs of a commission run: artifact, Markdown report, JSON summary, CSV data and plots.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/json_writer.hpp"
+#include "stickslip/reduction/commission.hpp"
+
+namespace stickslip::reduction {
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+std::string sizes_text(const CommissionResult& r, const std::vector<int>& subset) {
+  const auto& pool = r.options.sizes.empty() ? r.options.size_pool : r.options.sizes;
+  std::string s;
+  for (int i : subset) s += (s.empty() ? "" : ", ") + fmt("%g", pool[static_cast<size_t>(i)]);
+  return "{" + s + "}";
+}
+std::string quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+}  // namespace
+
+std::string json_summary(const CommissionResult& r) {
+  JsonWriter j;
+  const auto& a = r.artifact;
+  j.begin_object().field("config", r.config_path).field("config_name", a.config_name);
+  j.field("config_hash", a.config_hash).field("full_order", r.full_order);
+  j.field("omega_op", a.omega_op).field("expected_stick_slip_period_s", r.expected_period);
+  j.field("method", a.method).field("order", a.nonlinear.order()).key("sizes").value(a.sizes);
+  j.key("hankel_empirical").value(r.hankel_empirical);
+  j.key("hankel_linear").value(r.hankel_linear);
+  j.key("linear_mpc").begin_object().field("omega", a.linear_omega).field("order", a.linear.order());
+  j.field("unstable_modes_kept", r.linear_unstable_kept).key("hankel_stable_part").value(a.linear_hankel);
+  j.end_object();
+  j.key("timing").begin_object().field("gramian_simulations", r.simulations);
+  j.field("gramian_sim_seconds", r.sim_seconds).field("gramian_wall_seconds", r.gramian_wall);
+  j.field("tail_fraction_c", r.tail_c).field("tail_fraction_o", r.tail_o);
+  j.field("reduced_simulations", r.validation_sims).field("selection_validation_seconds", r.validation_seconds);
+  j.field("total_seconds", r.total_seconds).end_object();
+  j.key("models").begin_array();
+  for (const auto& m : r.models) {
+    j.begin_object().field("label", m.label).field("method", m.method).field("order", m.order);
+    j.field("max_real_eig", m.max_real_eig).key("cases").begin_array();
+    for (const auto& c : m.cases)
+      j.begin_object().field("name", c.name).field("ok", c.ok).field("fit_bit", std::isfinite(c.fit_bit) ? c.fit_bit : -1e9)
+          .field("fit_torque", std::isfinite(c.fit_torque) ? c.fit_torque : -1e9).field("bias_bit", c.bias_bit)
+          .field("ssi_full", c.ssi_full).field("ssi_reduced", c.ssi_red).field("period_full", c.period_full)
+          .field("period_reduced", c.period_red).field("stick_slip_full", c.stick_full)
+          .field("stick_slip_reduced", c.stick_red).end_object();
+    j.end_array().end_object();
+  }
+  j.end_array();
+  j.key("stability").begin_array();
+  for (const auto& s : r.stability)
+    j.begin_object().field("omega", s.omega).field("full_max_real_eig", s.full_max_re)
+        .field("reduced_max_real_eig", s.red_max_re).field("reduced_bounded", s.red_bounded)
+        .field("reduced_bit_final", std::isfinite(s.red_bit_final) ? s.red_bit_final : -1e9).end_object();
+  j.end_array();
+  j.key("candidates").begin_array();
+  for (const auto& c : r.candidates)
+    j.begin_object().field("sizes", sizes_text(r, c.subset)).field("method", c.method).field("order", c.order)
+        .field("fit_selection", c.fit_selection).field("stick_ok", c.stick_ok).field("ok", c.ok).end_object();
+  j.end_array().end_object();
+  return j.str() + "\n";
+}
+
+bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* warn) {
+  namespace fs = std::filesystem;
+  const fs::path d(dir);
+  const auto& a = r.artifact;
+  model::save_artifact(d / model::kArtifactFileName, a);
+  write_file_atomic(d / "commission.json", json_summary(r));
+  // CSV data for the plots
+  {
+    std::ostringstream o;
+    o << "index,empirical,linear\n";
+    const size_t n = std::max(r.hankel_empirical.size(), r.hankel_linear.size());
+    for (size_t i = 0; i < n; ++i)
+      o << i + 1 << "," << (i < r.hankel_empirical.size() ? fmt("%.10g", r.hankel_empirical[i]) : "")
+        << "," << (i < r.hankel_linear.size() ? fmt("%.10g", r.hankel_linear[i]) : "") << "\n";
+    write_file_atomic(d / "hankel.csv", o.str());
+  }
+  for (size_t ci = 0; ci < r.cases.size(); ++ci) {
+    std::ostringstream o;
+    o << "t,u,full_bit,full_torque";
+    for (const auto& m : r.models) o << ",\"" << m.label << " bit\",\"" << m.label << " torque\"";
+    o << "\n";
+    const Trace& f = r.full_traces[ci];
+    for (size_t k = 0; k < f.t.size(); ++k) {
+      o << fmt("%.4f", f.t[k]) << "," << fmt("%.6g", f.u[k]) << "," << fmt("%.6g", f.bit[k]) << ","
+        << fmt("%.6g", f.torque[k]);
+      for (const auto& m : r.models) {
+        const Trace& t = m.traces[ci];
+        if (k < t.bit.size())
+          o << "," << fmt("%.6g", t.bit[k]) << "," << fmt("%.6g", t.torque[k]);
+        else
+          o << ",,";
+      }
+      o << "\n";
+    }
+    write_file_atomic(d / ("case" + std::to_string(ci + 1) + ".csv"), o.str());
+  }
+  // report
+  std::ostringstream o;
+  o << "# Commissioning report: " << a.config_name << "\n\n";
+  o << "Generated by `stickslip commission " << r.config_path << "` (stickslip " << a.tool_version
+    << ", " << a.created_utc << "). Config hash `" << a.config_hash << "`; artifact `"
+    << model::kArtifactFileName << "`.\n\n";
+  o << "## Plant and operating point\n\n";
+  o << "- full model: " << r.full_order << " states\n";
+  o << "- operating point: " << a.omega_op << " rad/s, surface torque " << fmt("%.1f", r.steady_torque)
+    << " N m; largest real part of the linearization's eigenvalues " << fmt("%.4g", r.max_re_op) << " 1/s\n";
+  o << "- lowest natural frequency, top fixed: " << fmt("%.4f", r.fixed_top[0]) << " rad/s, so the expected "
+    << "stick-slip period is about " << fmt("%.2f", r.expected_period) << " s\n";
+  o << "- lowest modes at the operating point (frequency rad/s, damping): ";
+  for (size_t i = 0; i < std::min<size_t>(4, r.modes.size()); ++i)
+    o << (i ? "; " : "") << fmt("%.3f", r.modes[i].frequency) << ", " << fmt("%.4f", r.modes[i].damping);
+  o << "\n";
+  if (!r.scale_replaced.empty())
+    o << "- " << r.scale_replaced.size() << " states have a zero steady value and got a replacement scale "
+      << "(docs/commissioning.md)\n";
+  o << "\n## Gramians and Hankel singular values\n\n";
+  o << "Empirical Gramians (Definitions 3.1/3.2) from " << r.simulations << " simulations of the full model ("
+    << fmt("%.2f", r.sim_seconds) << " s summed over threads, " << fmt("%.2f", r.gramian_wall)
+    << " s wall); horizon " << r.options.horizon << " s with tail closure (share of the trace: Wc "
+    << fmt("%.1f", 100 * r.tail_c) << " %, Wo " << fmt("%.1f", 100 * r.tail_o) << " %).\n\n";
+  o << "| i | empirical (sizes " << sizes_text(r, r.chosen.subset) << " rad/s) | Lyapunov, linearization |\n|---|---|---|\n";
+  for (size_t i = 0; i < std::min<size_t>(14, r.hankel_empirical.size()); ++i)
+    o << "| " << i + 1 << " | " << fmt("%.4g", r.hankel_empirical[i]) << " | "
+      << (i < r.hankel_linear.size() ? fmt("%.4g", r.hankel_linear[i]) : "") << " |\n";
+  o << "\n![Hankel singular values](hankel.png)\n\n";
+  o << "## Choice of perturbation sizes, order and method\n\n";
+  o << "Selection trajectories: ";
+  for (size_t i = 0; i < r.options.selection.size(); ++i) o << (i ? "; " : "") << r.options.selection[i].name;
+  o << ". Rule: the smallest order whose mean bit-speed fit on the selection steps is >= "
+    << r.options.target_fit << " % and that reproduces the selection stick-slip (SSI >= 0.5, period within 30 %), "
+       "best fit among those.\n\n";
+  o << "**Chosen: sizes " << sizes_text(r, r.chosen.subset) << " rad/s, " << r.chosen.method << ", "
+    << r.chosen.order << " states** (selection fit " << fmt("%.1f", r.chosen.fit_selection) << " %).";
+  if (r.chosen.method == "residualization")
+    o << " Dropped self-loop gain of the bit channel through the discarded states: " << fmt("%.3g", r.residual_loop_gain) << ".";
+  o << "\n\n| sizes | method | order | selection fit % | stick-slip |\n|---|---|---|---|---|\n";
+  for (const auto& c : r.candidates) {
+    if (c.order > 12 && c.order != r.chosen.order) continue;
+    o << "| " << sizes_text(r, c.subset) << " | " << c.method << " | " << c.order << " | "
+      << (c.ok ? fmt("%.1f", c.fit_selection) : std::string("diverged")) << " | " << (c.stick_ok ? "yes" : "no") << " |\n";
+  }
+  o << "\n## Validation against the full model (thesis Fig. 3.7-3.9)\n\n";
+  o << "NRMSE fit = 100 (1 - |y - y_r| / |y - mean(y)|) of the bit speed (and surface torque); bias: mean "
+       "bit-speed error over the last second; SSI over the second half (>= 0.5: stick-slip).\n\n";
+  o << "| model | case | fit bit % | fit torque % | bias rad/s | SSI full / reduced | period full / reduced s |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.models)
+    for (const auto& c : m.cases) {
+      if (!c.ok) {
+        o << "| " << m.label << " | " << c.name << " | diverged | | | | |\n";
+        continue;
+      }
+      o << "| " << m.label << " | " << c.name << " | " << fmt("%.1f", c.fit_bit) << " | " << fmt("%.1f", c.fit_torque)
+        << " | " << fmt("%.3f", c.bias_bit) << " | " << fmt("%.2f", c.ssi_full) << " / " << fmt("%.2f", c.ssi_red)
+        << " | " << fmt("%.2f", c.period_full) << " / " << fmt("%.2f", c.period_red) << " |\n";
+    }
+  o << "\n";
+  for (size_t ci = 0; ci < r.cases.size(); ++ci)
+    o << "![" << r.cases[ci].name << "](case" << ci + 1 << ".png)\n\n";
+  o << "## Stability of the chosen model, 3 to 30 rad/s\n\n"
+       "| u rad/s | full: max Re(eig) | reduced: max Re(eig) | reduced bounded (20 s) | reduced bit speed at 20 s |\n"
+       "|---|---|---|---|---|\n";
+  for (const auto& s : r.stability)
+    o << "| " << s.omega << " | " << fmt("%.4g", s.full_max_re) << " | " << fmt("%.4g", s.red_max_re) << " | "
+      << (s.red_bounded ? "yes" : "NO") << " | " << fmt("%.3f", s.red_bit_final) << " |\n";
+  o << "\n## Linear MPC model\n\nBalanced truncation of the linearization at " << a.linear_omega << " rad/s to "
+    << a.linear.order() << " states";
+  if (r.linear_unstable_kept > 0)
+    o << " (the linearization is unstable there: its " << r.linear_unstable_kept
+      << " unstable modes are kept whole, the stable part is balanced)";
+  o << ". Largest real part of the full linearization: " << fmt("%.4g", r.linear_max_re) << ".\n\n";
+  o << "## Timing\n\nTotal " << fmt("%.2f", r.total_seconds) << " s: Gramians " << fmt("%.2f", r.gramian_wall)
+    << " s wall (" << r.simulations << " full simulations, " << fmt("%.2f", r.sim_seconds)
+    << " s summed), selection and validation " << fmt("%.2f", r.validation_seconds) << " s ("
+    << r.validation_sims << " reduced simulations).\n";
+  write_file_atomic(d / "report.md", o.str());
+  // plots (after the numbers): a missing matplotlib only warns
+  const std::string script = std::string(STICKSLIP_REDUCTION_DIR) + "/plot_commission.py";
+  const std::string cmd = "python3 " + quote(script) + " " + quote(dir) + " 2>&1";
+  std::string out;
+  FILE* pp = ::popen(cmd.c_str(), "r");
+  int rc = -1;
+  if (pp) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, pp)) out += buf;
+    rc = ::pclose(pp);
+  }
+  if (rc != 0) {
+    if (warn) *warn = "plots not drawn (" + (out.empty() ? std::string("python3 failed") : out) + ")";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace stickslip::reduction

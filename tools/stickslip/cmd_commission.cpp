@@ -1,0 +1,89 @@
+// `stickslip commission`: a well's config -> validated reduced-model artifact, report and plots.
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "command.hpp"
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/reduction/commission.hpp"
+
+namespace stickslip::cli {
+namespace {
+
+struct Args {
+  std::string config, out, json;
+  bool quiet = false;
+};
+
+void run(const Args& a) {
+  const bool tty = ::isatty(2);
+  std::string last_stage;
+  auto progress = [&](const std::string& stage, int done, int total) {
+    if (a.quiet) return;
+    if (stage != last_stage) {
+      if (!last_stage.empty()) std::fprintf(stderr, "\n");
+      last_stage = stage;
+    } else if (!tty && done != total) {
+      return;  // no bar redraws into a log
+    }
+    const int width = 30;
+    const int fill = total > 0 ? width * done / total : width;
+    std::fprintf(stderr, "\r%-26s [%.*s%*s] %d/%d", stage.c_str(), fill,
+                 "##############################", width - fill, "", done, total);
+    std::fflush(stderr);
+  };
+  reduction::CommissionResult r = reduction::commission(a.config, progress);
+  if (!a.quiet) std::fprintf(stderr, "\n");
+  // everything is computed: write the directory atomically (a failure leaves no artifact)
+  AtomicDir dir(a.out);
+  std::string warn;
+  const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn);
+  dir.commit();
+  if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
+  if (!a.json.empty()) write_file_atomic(a.json, reduction::json_summary(r));
+  const auto& art = r.artifact;
+  std::printf("%-30s %s (%d states, hash %s)\n", "config", a.config.c_str(), r.full_order,
+              art.config_hash.c_str());
+  std::printf("%-30s %.3f rad/s (expected stick-slip period %.2f s)\n", "operating point",
+              art.omega_op, r.expected_period);
+  std::printf("%-30s", "Hankel values (empirical)");
+  for (size_t i = 0; i < std::min<size_t>(8, r.hankel_empirical.size()); ++i)
+    std::printf(" %.4g", r.hankel_empirical[i]);
+  std::printf(" ...\n%-30s", "perturbation sizes [rad/s]");
+  for (double s : art.sizes) std::printf(" %g", s);
+  std::printf("\n%-30s %s, %d states\n", "reduced model", art.method.c_str(), art.nonlinear.order());
+  const auto& m0 = r.models.at(0);
+  for (const auto& c : m0.cases)
+    std::printf("  %-40s fit %6.1f %%  bias %7.3f rad/s  SSI %.2f / %.2f\n", c.name.c_str(),
+                c.fit_bit, c.bias_bit, c.ssi_full, c.ssi_red);
+  std::printf("%-30s %d states at %.1f rad/s (%d unstable kept)\n", "linear MPC model",
+              art.linear.order(), art.linear_omega, r.linear_unstable_kept);
+  std::printf("%-30s %d simulations, %.2f s summed, %.2f s wall\n", "Gramian simulations",
+              r.simulations, r.sim_seconds, r.gramian_wall);
+  std::printf("%-30s %.2f s\n", "total", r.total_seconds);
+  std::printf("%-30s %s/%s (+ report.md, plots)\n", "artifact", a.out.c_str(),
+              model::kArtifactFileName);
+}
+
+void setup(CLI::App& app) {
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand(
+      "commission",
+      "reduce the string model by balancing empirical Gramians; validate; write the artifact");
+  add_config(*sub, a->config);
+  sub->add_option("--out", a->out, "output directory (replaced atomically)")->required();
+  sub->add_option("--json", a->json, "also write the summary figures as JSON");
+  sub->add_flag("-q,--quiet", a->quiet, "no progress bar");
+  sub->footer(
+      "Options of the reduction are in the config's [commission] table (docs/commissioning.md).\n"
+      "Examples:\n"
+      "  stickslip commission config/thesis-1200m.toml --out build/commission/thesis-1200m\n"
+      "  stickslip commission config/field-1200m.toml --out /tmp/field --json field.json");
+  sub->callback([a] { run(*a); });
+}
+STICKSLIP_COMMAND(setup);
+
+}  // namespace
+}  // namespace stickslip::cli
