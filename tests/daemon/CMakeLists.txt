@@ -19,3 +19,13 @@ add_test(NAME systemd_verify COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} ${PROJECT_BI
 add_test(NAME systemd_security COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" security)
 add_test(NAME systemd_network COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" network)
 set_tests_properties(systemd_verify systemd_security systemd_network PROPERTIES TIMEOUT 60 LABELS daemon)
+
+if(TARGET stickslipd_core)
+  add_executable(test_stickslipd_core test_stickslipd_core.cpp)
+  target_link_libraries(test_stickslipd_core PRIVATE stickslipd_core stickslip_test_main
+    $<TARGET_OBJECTS:stickslip_tick_probe>)
+  add_dependencies(test_stickslipd_core stickslip_tick_probe)
+  target_include_directories(test_stickslipd_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME daemon_core COMMAND test_stickslipd_core)
+  set_tests_properties(daemon_core PROPERTIES TIMEOUT 120 LABELS daemon)
+endif()

@@ -4,32 +4,43 @@
 #include <cmath>
 #include <thread>
 
+#include "stickslip/control/factory.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::daemon {
 
-OptimizerSolver::OptimizerSolver(const DaemonConfig& cfg, const model::Artifact& a)
-    : nmpc_(std::make_unique<control::Nmpc>(a.nonlinear, cfg.estimator, cfg.nmpc, cfg.period(),
-                                            cfg.limits, "nmpc")),
-      linear_(std::make_unique<control::Nmpc>(control::as_reduced(a.linear), cfg.estimator,
-                                              cfg.linear_mpc, cfg.period(), cfg.limits,
-                                              "linear-mpc")),
-      plan_len_(std::min(runtime::kMaxPlan, cfg.max_shifts + 1)) {}
+OptimizerSolver::OptimizerSolver(std::unique_ptr<control::Controller> nmpc,
+                                 std::unique_ptr<control::Controller> linear, int plan_length)
+    : nmpc_(std::move(nmpc)), linear_(std::move(linear)),
+      plan_len_(std::max(1, std::min(runtime::kMaxPlan, plan_length))) {}
 
 void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
                             const runtime::SolveContext& ctx) noexcept {
   const int64_t t0 = runtime::now_ns();
-  control::Nmpc* c = job.kind == static_cast<int>(proto::ControllerKind::Nmpc)        ? nmpc_.get()
-                     : job.kind == static_cast<int>(proto::ControllerKind::LinearMpc) ? linear_.get()
-                                                                                      : nullptr;
+  control::Controller* c =
+      job.kind == static_cast<int>(proto::ControllerKind::Nmpc)        ? nmpc_.get()
+      : job.kind == static_cast<int>(proto::ControllerKind::LinearMpc) ? linear_.get()
+                                                                       : nullptr;
   out = SolveAnswer{};
   if (c == nullptr) {
     out.plan.status = -1;
     return;
   }
+  if (job.track) {  // another law drives: keep the estimator converging
+    c->track(job.m, job.setpoint_in_force, job.t);
+    out.plan.status = 0;
+    out.plan.length = 1;
+    out.plan.u[0] = job.setpoint_in_force;
+    const control::BitEstimate be = c->bit_estimate();
+    out.bit_speed = be.speed;
+    out.bit_variance = be.variance;
+    out.plan.solve_ns = runtime::now_ns() - t0;
+    return;
+  }
   const auto fault = static_cast<SolverFault>(fault_.load());
-  if (fault != SolverFault::None && job.t >= fault_at_.load()) {
+  const bool faulty = fault != SolverFault::None && job.t >= fault_at_.load();
+  if (faulty) {
     switch (fault) {
       case SolverFault::Hang:
         for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -46,15 +57,14 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
     c->set_target(job.target);
     const control::Command cmd = c->step(job.m, job.t);
     // The plan: this period's move, then the first move block's ramp continued (the NMPC's
-    // input is linear within a block, so this is its plan shifted).
+    // input is linear within a move block, so this is its plan shifted).
     const double slope = cmd.setpoint - job.setpoint_in_force;
     out.plan.length = plan_len_;
     for (int i = 0; i < plan_len_; ++i)
       out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
-    if (fault == SolverFault::Nan && job.t >= fault_at_.load()) out.plan.u[0] = std::nan("");
+    if (faulty && fault == SolverFault::Nan) out.plan.u[0] = std::nan("");
     out.flags = cmd.flags;
-    out.plan.status =
-        (cmd.flags & (control::kSolverFailed | control::kInfeasibleResult)) ? -2 : 0;
+    out.plan.status = (cmd.flags & (control::kSolverFailed | control::kInfeasibleResult)) ? -2 : 0;
     const control::BitEstimate be = c->bit_estimate();
     out.bit_speed = be.speed;
     out.bit_variance = be.variance;
@@ -64,12 +74,20 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
   out.plan.solve_ns = runtime::now_ns() - t0;
 }
 
-ControllerSet::ControllerSet(const DaemonConfig& cfg, const model::Artifact& a)
-    : softspeed_(std::make_unique<control::SoftSpeed>(cfg.period(), cfg.limits, cfg.softspeed)),
-      fallback_(std::make_unique<control::SoftSpeed>(cfg.period(), cfg.limits, cfg.softspeed)),
-      impedance_(std::make_unique<control::Impedance>(cfg.period(), cfg.limits, cfg.impedance)),
-      stiff_(std::make_unique<control::StiffPi>(cfg.period(), cfg.limits)),
-      solver_(std::make_shared<OptimizerSolver>(cfg, a)) {}
+ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
+                             const model::Artifact& a) {
+  control::InternalModels im;
+  im.nonlinear = &a.nonlinear;
+  im.linear = &a.linear;
+  auto make = [&](const char* name) {
+    return control::make_controller(name, cfg.settings, plant, im, cfg.limits);
+  };
+  softspeed_ = make("softspeed");
+  fallback_ = make("softspeed");
+  impedance_ = make("impedance");
+  stiff_ = make("stiff-pi");
+  solver_ = std::make_shared<OptimizerSolver>(make("nmpc"), make("linear-mpc"), cfg.max_shifts + 1);
+}
 
 std::array<control::Controller*, 5> ControllerSet::laws() {
   // proto::ControllerKind order: NMPC, SOFTSPEED, IMPEDANCE, LINEAR_MPC, STIFF_PI.

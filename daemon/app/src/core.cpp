@@ -147,11 +147,26 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
     estimator_ok_ = true;
     guard_.reset(o.plant_fresh ? m.top_drive_speed : guard_.last());
     sp_in_force_ = prev_sp_in_force_ = guard_.last();
+    if (mode == Mode::Standby && o.plant_fresh) {
+      // Keep the selected controller's estimator converging on what the drive does, so that a
+      // switch-on starts from a settled estimate (as `stickslip eval` does before t_on).
+      control::Controller* law = laws_[static_cast<std::size_t>(kind_)];
+      if (law != nullptr) {
+        law->track(m, sp_in_force_, t);
+        bit_estimate_ = law->bit_estimate().speed;
+      } else {
+        SolveJob job{m, t, target_, sp_in_force_, kind_, false, true};
+        SolveAnswer ans;
+        if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted &&
+            worker_.wait_answer(deadline_ns, ans))
+          bit_estimate_ = ans.bit_speed;
+      }
+    }
   } else {
     double u = guard_.last();
     control::Controller* law = laws_[static_cast<std::size_t>(kind_)];
     if (law == nullptr) {  // optimizing controller on the worker, behind the deadline
-      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_ || from_fallback_};
+      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_ || from_fallback_, false};
       SolveAnswer ans;
       bool answered = false;
       if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted) {

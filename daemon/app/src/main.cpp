@@ -141,7 +141,7 @@ int run(const Args& a) {
                          "; run `stickslip commission " + cfg.well.string() + " --out DIR`)");
   }
 
-  daemon::ControllerSet ctl(cfg, art);
+  daemon::ControllerSet ctl(cfg, model, art);
   double fault_at = 0;
   const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
   if (fault != daemon::SolverFault::None) ctl.solver()->inject(fault, fault_at);
@@ -163,7 +163,7 @@ int run(const Args& a) {
   for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
   std::fprintf(stderr,
                "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s\n",
-               model.name.c_str(), cfg.interface_name.c_str(), cfg.rate_hz, 1e3 * cfg.budget,
+               model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
                rig::controller_name(cfg.controller), lockstep ? "lockstep" : "real time",
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "");

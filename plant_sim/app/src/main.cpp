@@ -5,6 +5,8 @@
 //   lockstep:  advances one control period per ControllerStatus frame from stickslipd (which
 //              it sends at the end of every tick, after the setpoint): deterministic, as fast as
 //              both processes can go.
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -148,12 +150,12 @@ int run(const Args& a) {
   double next_hb = 0, next_drill = 0;
   auto periodic = [&] {
     const double t = rig.time();
-    if (t >= next_hb - 1e-9) {
+    if (t >= next_hb - 1e-6) {
       sock.send(rig.heartbeat_frame());
       next_hb = t + 0.1;
     }
     can_frame d;
-    if (t >= next_drill - 1e-9) {
+    if (t >= next_drill - 1e-6 || rig.driller_changed()) {
       if (rig.driller_frame(d)) sock.send(d);
       next_drill = t + rc.driller_period;
     }
@@ -168,19 +170,22 @@ int run(const Args& a) {
       late.record(t.lateness_ns);
       while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
       if (!rig.advance(dt)) rc_exit = 3;
-      publish();
       periodic();
+      publish();
       sock.flush();
       log.push(Row{rig.sample(), t.lateness_ns});
     }
   } else {
     // Lockstep: one control period per ControllerStatus. The initial state is published until
     // the controller's first tick.
-    const double dt = rc.control_period;
-    publish();
+    // The plant advances in 1/rate_hz substeps (as `stickslip eval` steps it) per tick.
+    const int sub = std::max(1, static_cast<int>(std::lround(rc.control_period * rc.rate_hz)));
+    const double dt = rc.control_period / sub;
     periodic();
+    publish();
     log.push(Row{rig.sample(), 0});
     double silent = 0;
+    bool ever_ticked = false;
     while (!g_stop && !rig.finished()) {
       if (!sock.wait(10)) {
         silent += 0.01;
@@ -190,9 +195,12 @@ int run(const Args& a) {
           rc_exit = 4;
           break;
         }
-        if (rig.setpoints_used() == 0) {  // nobody ticking yet: keep offering the start state
-          publish();
+        // Nobody ticking yet: offer the start state again every 0.5 s (start stickslipd
+        // first, so it takes the first one).
+        if (!ever_ticked && std::fmod(silent, 0.5) < 0.0099) {
+          next_drill = next_hb = 0;
           periodic();
+          publish();
         }
         continue;
       }
@@ -205,9 +213,11 @@ int run(const Args& a) {
           rig.on_frame(rx.frame);
       }
       if (!tick) continue;
-      if (!rig.advance(dt)) rc_exit = 3;
-      publish();
+      ever_ticked = true;
+      for (int i = 0; i < sub; ++i)
+        if (!rig.advance(dt)) rc_exit = 3;
       periodic();
+      publish();
       sock.flush();
       log.push(Row{rig.sample(), 0});
     }

@@ -16,6 +16,7 @@ RigConfig load_rig_config(const ConfigTable& root) {
     c.hold_time = r->number_in_or("hold_time", 0.0, 60.0, c.hold_time);
     c.safe_speed = r->number_in_or("safe_speed", 0.0, 50.0, c.safe_speed);
     c.safe_ramp = r->number_in_or("safe_ramp", 1e-3, 100.0, c.safe_ramp);
+    c.report_motor_torque = r->choice("report_torque", {"surface", "motor"}, "surface") == "motor";
     r->reject_unknown();
   }
   if (auto d = root.table("driller")) {
@@ -38,7 +39,7 @@ Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConf
   top_drive_ = scenario_.start_speed;
   cmd_ = top_drive_;
   if (scenario_.start_rest)
-    sim_.reset(std::vector<double>(static_cast<std::size_t>(sim_.size()), 0.0), cmd_);
+    sim_.reset_rest();  // string at rest; the drive ramps to the driller's speed at its slew
   else
     sim_.reset_steady(cmd_);
   apply_events();
@@ -77,6 +78,7 @@ void Rig::apply_events() {
   while (next_event_ < scenario_.events.size() &&
          scenario_.events[next_event_].t <= t + 1e-9) {
     const Event& e = scenario_.events[next_event_++];
+    if (e.enable || e.controller || e.target) driller_dirty_ = true;
     if (e.enable) enable_ = *e.enable;
     if (e.controller) controller_ = *e.controller;
     if (e.target) target_ = *e.target;
@@ -125,6 +127,7 @@ bool Rig::advance(double dt) {
   apply_events();
   const double u = drive_command(dt);
   if (!sim_failed_ && sim_.step(dt, u) != plant::SimStatus::Ok) sim_failed_ = true;
+  apply_events();  // events due at the new time are in force for what is published now
   if (sim_failed_) status_word_ |= proto::TopDriveStatus::kStatusWordFault;
   const auto& o = sim_.outputs();
   if (std::abs(o.motor_torque) >= model_.drive.torque_limit)
@@ -145,9 +148,11 @@ int Rig::status_frames(can_frame out[2]) {
   if (fault_ != Fault::MuteStatus) {
     proto::TopDriveStatus s;
     s.speed = clampv(o.top_drive_speed, -60, 60);
-    // The drive reports its motor torque; with an ideal speed source that is the torque into
-    // the string (surface torque) plus the drive's own inertia term.
-    s.motor_torque = clampv(o.motor_torque, -100000, 100000);
+    // The drive reports the torque into the string: its motor torque less its own inertia
+    // term (the inertia-compensated torque drives report; `report_torque = "motor"` sends the
+    // raw motor torque instead).
+    s.motor_torque = clampv(cfg_.report_motor_torque ? o.motor_torque : o.surface_torque,
+                            -100000, 100000);
     s.status_word = status_word_;
     const uint8_t ctr = fault_ == Fault::StaleCounter ? ctr_status_ : ctr_status_++;
     if (proto::encode(s, ctr, out[n]) == proto::EncodeResult::Ok) {
@@ -172,6 +177,7 @@ can_frame Rig::heartbeat_frame() {
 }
 
 bool Rig::driller_frame(can_frame& out) {
+  driller_dirty_ = false;
   if (!cfg_.driller_panel || fault_ == Fault::MuteDriller) return false;
   proto::DrillerCommand d;
   d.enable = enable_;

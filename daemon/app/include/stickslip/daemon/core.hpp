@@ -44,6 +44,7 @@ struct SolveJob {
   double t = 0, target = 0, setpoint_in_force = 0;
   int kind = 0;
   bool reset = false;
+  bool track = false;  // not engaged: update the estimator only (Controller::track)
 };
 struct SolveAnswer {
   runtime::Plan plan;

@@ -27,6 +27,7 @@ struct RigConfig {
   double hold_time = 1.0;         // s of holding before the ramp to the safe speed
   double safe_speed = 0.0;        // rad/s
   double safe_ramp = 1.0;         // rad/s^2
+  bool report_motor_torque = false; // TopDriveStatus.MotorTorque: surface torque (default) or raw
   bool driller_panel = true;      // send DrillerCommand frames from the scenario
   double driller_period = 0.1;    // s
 };
@@ -66,6 +67,8 @@ class Rig {
   proto::BusStats& stats() { return stats_; }
   uint64_t setpoints_used() const { return setpoints_; }
   uint16_t status_word() const { return status_word_; }
+  // The panel's state changed since the last DrillerCommand (send one now).
+  bool driller_changed() const { return driller_dirty_; }
 
  private:
   struct Rx;
@@ -90,6 +93,7 @@ class Rig {
   Fault fault_ = Fault::None;
   double fault_until_ = 0;
   bool sim_failed_ = false;
+  bool driller_dirty_ = true;
   uint8_t ctr_status_ = 0, ctr_truth_ = 0, ctr_hb_ = 0, ctr_drill_ = 0;
   uint64_t setpoints_ = 0;
   RigSample sample_{};

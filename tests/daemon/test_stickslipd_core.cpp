@@ -1,0 +1,324 @@
+// stickslipd's tick (daemon::Core) driven with frames in memory: mode transitions, the deadline
+// watchdog with an injected hang, lost plant frames, the setpoint invariant over adversarial
+// streams, and the allocation/syscall-free tick.
+#include <catch2/catch.hpp>
+
+#include <sys/syscall.h>
+
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <random>
+#include <thread>
+
+#include "stickslip/control/baselines.hpp"
+#include "stickslip/daemon/core.hpp"
+#include "stickslip/proto/rig_messages.hpp"
+#include "stickslip/runtime/clock.hpp"
+#include "tick_probe.hpp"
+
+using namespace stickslip;
+using daemon::Core;
+using runtime::Mode;
+
+namespace {
+
+constexpr int64_t kPeriod = 20 * runtime::kNsPerMs;
+
+// A preallocated in-memory bus (no syscalls, no allocation in recv/send).
+class MemBus final : public daemon::Bus {
+ public:
+  bool recv(can_frame& f) noexcept override {
+    if (rx_head == rx_n) return false;
+    f = rx[rx_head++ % rx.size()];
+    return true;
+  }
+  void send(const can_frame& f) noexcept override {
+    if ((f.can_id & CAN_SFF_MASK) == proto::SpeedSetpoint::kId) {
+      proto::SpeedSetpoint sp;
+      // No Catch assertions here: they would write (a syscall) on the probed thread under -s.
+      if (proto::decode(f, sp) != proto::DecodeResult::Ok) ++bad_setpoints;
+      last_setpoint = sp.speed;
+      ++setpoints;
+    }
+    if ((f.can_id & CAN_SFF_MASK) == proto::ControllerStatus::kId) {
+      proto::ControllerStatus st;
+      if (proto::decode(f, st) == proto::DecodeResult::Ok) last_status = st;
+      ++statuses;
+    }
+  }
+  void push(const can_frame& f) noexcept { rx[rx_n++ % rx.size()] = f; }
+  std::array<can_frame, 1024> rx{};
+  std::size_t rx_head = 0, rx_n = 0;
+  double last_setpoint = -1;
+  uint64_t setpoints = 0, statuses = 0, bad_setpoints = 0;
+  proto::ControllerStatus last_status{};
+};
+
+struct FakeSolver final : runtime::Solver<daemon::SolveJob, daemon::SolveAnswer> {
+  std::atomic<int> mode{0};  // 0 ok, 1 hang, 2 garbage
+  std::atomic<bool> release{false};
+  std::mt19937_64 rng{3};
+  void solve(const daemon::SolveJob& j, daemon::SolveAnswer& a,
+             const runtime::SolveContext&) noexcept override {
+    a = daemon::SolveAnswer{};
+    if (mode == 1)
+      while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    a.plan.length = 4;
+    for (int i = 0; i < 4; ++i) a.plan.u[static_cast<std::size_t>(i)] = j.target;
+    if (mode == 2) {
+      const double bad[] = {std::nan(""), 1e300, -1e300, std::numeric_limits<double>::infinity(),
+                            -5.0, 1e6};
+      for (auto& u : a.plan.u) u = bad[rng() % 6];
+      a.plan.status = static_cast<int32_t>(rng() % 3) - 1;
+      if (rng() % 2) a.plan.u[0] = std::uniform_real_distribution<double>(-100, 100)(rng);
+    }
+  }
+};
+
+struct Rig {
+  daemon::DaemonConfig cfg;
+  MemBus bus;
+  control::Limits lim;
+  std::unique_ptr<control::SoftSpeed> soft, fb;
+  std::unique_ptr<control::StiffPi> stiff;
+  std::shared_ptr<FakeSolver> solver = std::make_shared<FakeSolver>();
+  std::unique_ptr<Core> core;
+  uint8_t c_status = 0, c_drill = 0;
+  int64_t now = 1'000'000'000;
+  explicit Rig(int controller) {
+    cfg.settings.period = 0.02;
+    cfg.limits.omega_max = 25;
+    cfg.limits.slew = 10;
+    cfg.controller = controller;
+    cfg.target = 7;
+    lim = cfg.limits;
+    control::SoftSpeedConfig sc;
+    sc.impedance = 339;
+    sc.period = 1.8;
+    soft = std::make_unique<control::SoftSpeed>(0.02, lim, sc);
+    fb = std::make_unique<control::SoftSpeed>(0.02, lim, sc);
+    stiff = std::make_unique<control::StiffPi>(0.02, lim);
+    core = std::make_unique<Core>(cfg, 2900.0, bus,
+                                  std::array<control::Controller*, 5>{nullptr, soft.get(), nullptr,
+                                                                      nullptr, stiff.get()},
+                                  *fb, solver);
+  }
+  void status(double speed, double torque) {
+    proto::TopDriveStatus s;
+    s.speed = speed;
+    s.motor_torque = torque;
+    s.status_word = proto::TopDriveStatus::kStatusWordEnabled;
+    can_frame f;
+    if (proto::encode(s, c_status++, f) != proto::EncodeResult::Ok) return;
+    bus.push(f);
+  }
+  void driller(bool enable, int controller, double target) {
+    proto::DrillerCommand d;
+    d.enable = enable;
+    d.mode_request = enable ? proto::ControllerMode::Active : proto::ControllerMode::Standby;
+    d.controller_request = static_cast<proto::ControllerKind>(controller);
+    d.target_bit_speed = target;
+    can_frame f;
+    if (proto::encode(d, c_drill++, f) != proto::EncodeResult::Ok) return;
+    bus.push(f);
+  }
+  void tick(int64_t budget = 5 * runtime::kNsPerMs) {
+    core->tick(now, runtime::now_ns() + budget, 0);
+    now += kPeriod;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("core: STANDBY -> ACTIVE on the driller's enable, setpoints only when engaged", "[daemon]") {
+  Rig r(1);
+  for (int k = 0; k < 5; ++k) {
+    r.status(7.0, 1800);
+    r.tick();
+  }
+  CHECK(r.core->mode() == Mode::Standby);
+  CHECK(r.bus.setpoints == 0);
+  CHECK(r.bus.statuses == 5);
+  for (int k = 0; k < 20; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 1, 7.0);
+    r.tick();
+  }
+  CHECK(r.core->mode() == Mode::Active);
+  CHECK(r.bus.setpoints == 20);
+  CHECK(r.bus.last_status.mode == proto::ControllerMode::Active);
+  CHECK(r.bus.last_status.active_controller == proto::ControllerKind::Softspeed);
+  // Driller disable -> STANDBY, no more setpoints.
+  r.status(7.0, 1800);
+  r.driller(false, 1, 7.0);
+  r.tick();
+  CHECK(r.core->mode() == Mode::Standby);
+  const auto n = r.bus.setpoints;
+  r.status(7.0, 1800);
+  r.tick();
+  CHECK(r.bus.setpoints == n);
+}
+
+TEST_CASE("core: plant frames lost -> FAULT within 3 periods, back to STANDBY then ACTIVE", "[daemon]") {
+  Rig r(4);
+  for (int k = 0; k < 10; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 4, 7.0);
+    r.tick();
+  }
+  REQUIRE(r.core->mode() == Mode::Active);
+  int detect = -1;
+  for (int k = 0; k < 10; ++k) {
+    if (k % 5 == 0) r.driller(true, 4, 7.0);
+    r.tick();  // no status frames
+    if (detect < 0 && r.core->mode() == Mode::Fault) detect = k + 1;
+  }
+  CHECK(detect > 0);
+  CHECK(detect <= 3);
+  const auto n = r.bus.setpoints;
+  for (int k = 0; k < 30; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 4, 7.0);
+    r.tick();
+  }
+  CHECK(r.core->mode() == Mode::Active);  // FAULT -> STANDBY (10 clean ticks) -> ACTIVE
+  CHECK(r.bus.setpoints > n);
+}
+
+TEST_CASE("core: bad CRC burst -> FAULT", "[daemon]") {
+  Rig r(4);
+  for (int k = 0; k < 10; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 4, 7.0);
+    r.tick();
+  }
+  REQUIRE(r.core->mode() == Mode::Active);
+  for (int k = 0; k < 15 && r.core->mode() != Mode::Fault; ++k) {
+    r.status(7.0, 1800);
+    r.bus.rx[(r.bus.rx_n - 1) % r.bus.rx.size()].data[0] ^= 0xFF;  // corrupt the CRC
+    if (k % 5 == 0) r.driller(true, 4, 7.0);
+    r.tick();
+  }
+  CHECK(r.core->mode() == Mode::Fault);
+}
+
+TEST_CASE("core: a hung solver never stops the setpoints; shifted plan, then SoftSpeed", "[daemon]") {
+  Rig r(0);  // NMPC (the fake solver)
+  for (int k = 0; k < 10; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 0, 7.0);
+    r.tick();
+  }
+  REQUIRE(r.core->mode() == Mode::Active);
+  REQUIRE(r.core->stats().misses == 0);
+  r.solver->mode = 1;  // hang from now on
+  const auto sent0 = r.bus.setpoints;
+  for (int k = 0; k < 50; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 0, 7.0);
+    const int64_t t0 = runtime::now_ns();
+    r.tick(2 * runtime::kNsPerMs);
+    CHECK(runtime::now_ns() - t0 < 15 * runtime::kNsPerMs);  // the tick gives up at its deadline
+  }
+  CHECK(r.bus.setpoints == sent0 + 50);  // a setpoint every tick
+  CHECK(r.core->mode() == Mode::Fallback);
+  CHECK(r.core->stats().misses == 50);   // every tick without an answer in time is a miss,
+  CHECK(r.core->stats().busy == 49);     // 49 of them because the worker was still busy
+  CHECK(r.core->stats().fallback_ticks >= 45);
+  CHECK(r.bus.last_status.active_controller == proto::ControllerKind::Softspeed);
+  CHECK(r.bus.last_status.mode == proto::ControllerMode::Fallback);
+  r.solver->mode = 0;
+  r.solver->release = true;
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the hung solve returns (late)
+  for (int k = 0; k < 80; ++k) {
+    r.status(7.0, 1800);
+    if (k % 5 == 0) r.driller(true, 0, 7.0);
+    r.tick();
+  }
+  INFO("misses " << r.core->stats().misses << " busy " << r.core->stats().busy << " failures "
+                 << r.core->stats().solver_failures);
+  CHECK(r.core->mode() == Mode::Active);  // recovered after recover_ticks good solves
+}
+
+TEST_CASE("core: every setpoint finite, in range and slew-limited over adversarial streams", "[daemon][property]") {
+  const long ticks = std::getenv("STICKSLIP_PROPERTY_TICKS")
+                         ? std::atol(std::getenv("STICKSLIP_PROPERTY_TICKS"))
+                         : 200000;
+  std::mt19937_64 rng(11);
+  Rig r(0);
+  r.solver->mode = 2;
+  std::uniform_real_distribution<double> sp(-60, 60), tq(-100000, 100000), tg(0, 50);
+  double last = -1;
+  long checked = 0;
+  for (long k = 0; k < ticks; ++k) {
+    const auto before = r.bus.setpoints;
+    const unsigned what = static_cast<unsigned>(rng() % 16);
+    if (what < 10) r.status(sp(rng), tq(rng));
+    if (what == 10 || what == 11 || k % 5 == 0)
+      r.driller(rng() % 8 != 0, static_cast<int>(rng() % 5), tg(rng));
+    if (what == 12) {  // random junk on our ids
+      can_frame f{};
+      f.can_id = (rng() % 2) ? proto::TopDriveStatus::kId : proto::DrillerCommand::kId;
+      f.len = static_cast<uint8_t>(rng() % 9);
+      for (auto& b : f.data) b = static_cast<uint8_t>(rng());
+      r.bus.push(f);
+    }
+    r.tick(200 * runtime::kNsPerUs);
+    if (r.bus.setpoints != before) {
+      const double u = r.bus.last_setpoint;
+      REQUIRE(std::isfinite(u));
+      REQUIRE(u >= 0.0);
+      REQUIRE(u <= r.cfg.limits.omega_max + 1e-9);
+      // Slew against the previous setpoint sent in an unbroken run (quantized to 1e-3 on the bus).
+      if (last >= 0) REQUIRE(std::abs(u - last) <= r.cfg.limits.slew * 0.02 + 1.001e-3);
+      last = u;
+      ++checked;
+    } else {
+      last = -1;  // not engaged: the next run starts from the measured speed
+    }
+  }
+  INFO("setpoints checked: " << checked);
+  CHECK(checked > ticks / 10);
+}
+
+TEST_CASE("core: the tick allocates nothing and makes no syscalls but the solver hand-off", "[daemon][rt]") {
+  for (int controller : {1, 0}) {
+    Rig r(controller);
+    stickslip::testing::SyscallProbe probe;
+    uint64_t allocs = 99;
+    bool installed = false;
+    std::thread t([&] {
+      for (int k = 0; k < 20; ++k) {
+        r.status(7.0, 1800);
+        if (k % 5 == 0) r.driller(true, controller, 7.0);
+        r.tick();
+      }
+      installed = probe.install_on_this_thread();
+      stickslip::testing::AllocProbe::arm();
+      if (installed) probe.arm();
+      for (int k = 0; k < 200; ++k) {
+        r.status(7.0 + 0.001 * k, 1800);
+        if (k % 5 == 0) r.driller(true, controller, 7.0 + (k > 100 ? 1.0 : 0.0));
+        r.tick();
+      }
+      probe.disarm();
+      stickslip::testing::AllocProbe::disarm();
+      allocs = stickslip::testing::AllocProbe::count();
+    });
+    t.join();
+    INFO("controller " << controller);
+    CHECK(allocs == 0);
+    CHECK(r.core->mode() == Mode::Active);
+    CHECK(r.bus.bad_setpoints == 0);
+    if (!installed) {
+      WARN("syscall probe unavailable: " << probe.why());
+      continue;
+    }
+    for (long nr : probe.seen()) {
+      INFO("syscall " << stickslip::testing::SyscallProbe::name(nr) << " x" << probe.count(nr));
+      CHECK((nr == SYS_futex || nr == SYS_clock_gettime));
+    }
+  }
+}
