@@ -27,5 +27,12 @@ test-asan:
 test-tsan:
 	@$(MAKE) test BUILD=build-tsan CMAKE_FLAGS="-DSTICKSLIP_TSAN=ON"
 
+# Long fuzzing run (clang-14, build-fuzz/): every target for FUZZ_SECONDS, FUZZ_JOBS at a time.
+# New corpus entries stay in build-fuzz/corpus-<target> (docs/reliability.md, "Fuzzing").
+FUZZ_SECONDS ?= 600
+FUZZ_JOBS ?= 2
+fuzz:
+	@bash tests/fuzz/run_fuzz.sh --seconds $(FUZZ_SECONDS) --jobs $(FUZZ_JOBS) $(FUZZ_TARGETS)
+
 clean:
 	rm -rf build build-asan build-tsan

@@ -7,7 +7,7 @@ target_compile_definitions(stickslip_test_main PUBLIC STICKSLIP_TEST_DATA="${CMA
 add_library(stickslip_alloc_guard STATIC support/alloc_guard.cpp)
 target_include_directories(stickslip_alloc_guard PUBLIC support)
 
-foreach(dir plant proto reduction control daemon)
+foreach(dir plant proto reduction control daemon fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,69 @@
+# Fuzz targets (docs/reliability.md, "Fuzzing"). Each fuzz_<name>.cpp defines
+# LLVMFuzzerTestOneInput and asserts invariants; its seeds are in corpus/<name>/.
+#
+#  - Normal build (any compiler): fuzz_<name>_replay runs the corpus once through the target
+#    with a plain main() (replay_main.cpp) -> ctest fuzz_replay_<name>; ctest fuzz_short runs
+#    run_fuzz.sh, which builds the real fuzzers in build-fuzz with clang-14 and fuzzes each for
+#    20 s (skipped when clang-14 or its libFuzzer runtime is missing).
+#  - -DSTICKSLIP_FUZZ=ON with clang: fuzz_<name> are libFuzzer binaries with ASan+UBSan, and the
+#    libraries they use are built with coverage instrumentation (fuzzer-no-link) and sanitizers.
+set(FUZZ_NAMES frame candump config)
+set(FUZZ_LIBS_frame stickslip_proto)
+set(FUZZ_LIBS_candump stickslip_proto)
+set(FUZZ_LIBS_config stickslip_plant)
+# The artifact loader, once daemon/model builds a real library with it.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_artifact.cpp AND TARGET stickslip_model)
+  get_target_property(_model_type stickslip_model TYPE)
+  if(NOT _model_type STREQUAL "INTERFACE_LIBRARY")
+    list(APPEND FUZZ_NAMES artifact)
+    set(FUZZ_LIBS_artifact stickslip_model)
+  endif()
+endif()
+
+if(STICKSLIP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(WARNING "STICKSLIP_FUZZ needs clang (CXX=clang++-14); no fuzz targets built")
+    return()
+  endif()
+  set(FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  # Coverage feedback and sanitizers inside the code under test, not only in the harness.
+  foreach(lib stickslip_common stickslip_proto stickslip_plant stickslip_model)
+    if(TARGET ${lib})
+      get_target_property(_type ${lib} TYPE)
+      if(NOT _type STREQUAL "INTERFACE_LIBRARY")
+        target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${FUZZ_SANITIZERS})
+      endif()
+    endif()
+  endforeach()
+  set(_all)
+  foreach(name ${FUZZ_NAMES})
+    add_executable(fuzz_${name} fuzz_${name}.cpp)
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${FUZZ_SANITIZERS})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${FUZZ_SANITIZERS})
+    target_link_libraries(fuzz_${name} PRIVATE ${FUZZ_LIBS_${name}})
+    list(APPEND _all fuzz_${name})
+  endforeach()
+  add_custom_target(fuzz_targets DEPENDS ${_all})
+  # For run_fuzz.sh: which targets this build has.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_names.txt "${FUZZ_NAMES}\n")
+  return()
+endif()
+
+# Normal build: corpus replay as regression tests.
+foreach(name ${FUZZ_NAMES})
+  add_executable(fuzz_${name}_replay fuzz_${name}.cpp replay_main.cpp)
+  target_link_libraries(fuzz_${name}_replay PRIVATE ${FUZZ_LIBS_${name}})
+  add_test(NAME fuzz_replay_${name}
+    COMMAND fuzz_${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set_tests_properties(fuzz_replay_${name} PROPERTIES TIMEOUT 120)
+endforeach()
+
+# A short libFuzzer run of every target (clang-14, its own build dir). 77 = skipped.
+add_test(NAME fuzz_short
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh --ci --seconds 20 --jobs 2)
+set_tests_properties(fuzz_short PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Regenerates corpus/frame and corpus/candump from the encoder and the log writer (on demand).
+add_executable(fuzz_gen_seeds EXCLUDE_FROM_ALL gen_seeds.cpp)
+target_link_libraries(fuzz_gen_seeds PRIVATE stickslip_proto)
