@@ -36,7 +36,7 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 struct Args {
-  std::string config, well, scenario, interface_name, csv, log_dir;
+  std::string config, well, scenario, interface_name, csv, log_dir, controller;
   bool lockstep = false;
   double duration = 0;  // 0: the scenario's (or forever without a scenario)
   double lockstep_timeout = 5.0;
@@ -123,6 +123,17 @@ int run(const Args& a) {
     sc.duration = 1e12;
   }
   if (a.duration > 0) sc.duration = a.duration;
+  if (!a.controller.empty()) {
+    const int k = rig::controller_kind(a.controller);
+    if (k < 0) throw InputError("--controller", "unknown controller '" + a.controller + "'");
+    for (auto& e : sc.events)
+      if (e.controller) e.controller = k;
+    if (sc.events.empty() || !sc.events.front().controller) {
+      rig::Event e;
+      e.controller = k;
+      sc.events.insert(sc.events.begin(), e);
+    }
+  }
 
   rig::Rig rig(model, sopt, rc, sc);
   proto::CanSocket sock;
@@ -252,6 +263,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", a.scenario, "scenario file (config/scenarios/*.toml)")
       ->check(CLI::ExistingFile);
   app.add_option("--interface", a.interface_name, "CAN interface (default: [bus] interface, vcan0)");
+  app.add_option("--controller", a.controller,
+                 "driller panel: request this controller instead of the scenario's");
   app.add_flag("--lockstep", a.lockstep, "advance one control period per controller tick");
   app.add_option("--duration", a.duration, "simulated seconds (default: the scenario's)");
   app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: give up after this silence [s]");

@@ -1,0 +1,233 @@
+// `stickslip soak --duration D`: plant_sim and stickslipd in real time on vcan for D, then the
+// timing figures: deadline misses, loop lateness, solve time and status-to-setpoint latency
+// percentiles with histograms, frames lost (alive-counter gaps in the candump log), worst
+// lateness; plant_sim's own lateness too. `--max-misses N` makes it a pass/fail check.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/common/json_writer.hpp"
+
+namespace fs = std::filesystem;
+
+// Defined in cmd_hil.cpp (the same program).
+namespace stickslip::cli::harness {
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> cols;
+  std::vector<std::vector<std::string>> text;
+  const std::vector<double>& col(const std::string& name) const;
+  const std::vector<std::string>& txt(const std::string& name) const;
+  std::size_t rows() const;
+};
+struct BusLogSummary {
+  std::map<unsigned, uint64_t> frames, gaps;
+};
+bool inside_vcan();
+int reexec_in_vcan(double timeout_s);
+std::string find_program(const std::string& name, const std::string& bin_dir);
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path);
+int wait_for(pid_t pid, double timeout_s);
+int terminate(pid_t pid, double grace_s);
+Csv read_csv(const fs::path& p);
+double percentile(std::vector<double> v, double p);
+BusLogSummary summarize_bus_log(const fs::path& p);
+}  // namespace stickslip::cli::harness
+
+namespace stickslip::cli {
+namespace {
+
+using namespace harness;
+
+struct Args {
+  double duration = 60;
+  std::string controller = "nmpc", out = "out/soak", json, bin_dir;
+  std::string daemon_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/stickslipd.toml";
+  std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
+  double speed = 7.0;
+  long max_misses = -1;
+  int fifo = 0;
+};
+
+struct Dist {
+  double p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0;
+  std::size_t n = 0;
+};
+Dist dist(const std::vector<double>& v) {
+  Dist d;
+  for (double x : v)
+    if (std::isfinite(x)) {
+      ++d.n;
+      d.max = std::max(d.max, x);
+    }
+  d.p50 = percentile(v, 50);
+  d.p90 = percentile(v, 90);
+  d.p99 = percentile(v, 99);
+  d.p999 = percentile(v, 99.9);
+  return d;
+}
+
+std::string histogram(const std::vector<double>& us) {
+  static const double edges[] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000, 20000, 50000};
+  std::vector<std::size_t> n(std::size(edges) + 1, 0);
+  std::size_t total = 0;
+  for (double x : us) {
+    if (!std::isfinite(x)) continue;
+    std::size_t i = 0;
+    while (i < std::size(edges) && x >= edges[i]) ++i;
+    ++n[i];
+    ++total;
+  }
+  std::string out;
+  double lo = 0;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const double hi = i < std::size(edges) ? edges[i] : INFINITY;
+    if (n[i] > 0) {
+      char line[160];
+      const int bar = static_cast<int>(std::ceil(50.0 * static_cast<double>(n[i]) / static_cast<double>(total)));
+      std::snprintf(line, sizeof line, "    %7.0f..%-7.0f us %10zu |%.*s\n", lo, hi, n[i], bar,
+                    "##################################################");
+      out += line;
+    }
+    lo = hi;
+  }
+  return out;
+}
+
+void print_dist(const char* what, const Dist& d) {
+  std::printf("  %-26s n=%-8zu p50 %8.0f  p90 %8.0f  p99 %8.0f  p99.9 %8.0f  max %8.0f us\n",
+              what, d.n, d.p50, d.p90, d.p99, d.p999, d.max);
+}
+
+void put(JsonWriter& js, const char* k, const Dist& d) {
+  js.key(k).begin_object().field("n", static_cast<long>(d.n)).field("p50_us", d.p50)
+      .field("p90_us", d.p90).field("p99_us", d.p99).field("p999_us", d.p999)
+      .field("max_us", d.max).end_object();
+}
+
+void run(const Args& a) {
+  if (!(a.duration > 0)) throw InputError("--duration", "must be > 0");
+  if (!inside_vcan()) {
+    const int rc = reexec_in_vcan(a.duration + 180);
+    if (rc != 0) throw std::runtime_error("soak failed (status " + std::to_string(rc) + ")");
+    return;
+  }
+  const fs::path out = a.out;
+  fs::create_directories(out);
+  // A scenario that runs the controller from the start at a constant target for the duration.
+  const fs::path scen = out / "soak_scenario.toml";
+  {
+    std::ostringstream s;
+    s << "name = \"soak\"\nduration = " << a.duration + 3.0 << "\nstart = \"steady\"\n"
+      << "start_speed = " << a.speed << "\n\n[[event]]\nt = 0.0\nenable = true\ncontroller = \""
+      << a.controller << "\"\ntarget = " << a.speed << "\ntop_drive = " << a.speed << "\n";
+    write_file_atomic(scen, s.str());
+  }
+  const fs::path tele = out / "telemetry.csv", truth = out / "truth.csv", bus = out / "bus.log";
+  std::error_code ec;
+  fs::remove(tele, ec);
+  const pid_t dump = spawn({"candump", "-L", "vcan0"}, bus.string());
+  std::vector<std::string> dargv{find_program("stickslipd", a.bin_dir), "--config",
+                                 a.daemon_config, "--telemetry", tele.string(), "--duration",
+                                 std::to_string(a.duration)};
+  if (a.fifo > 0) dargv.insert(dargv.end(), {"--fifo", std::to_string(a.fifo), "--lock-memory"});
+  const pid_t d = spawn(dargv, (out / "stickslipd.log").string());
+  for (int i = 0; i < 600 && !fs::exists(tele); ++i)
+    if (wait_for(d, 0.05) != -1) break;
+  const pid_t p = spawn({find_program("plant_sim", a.bin_dir), "--config", a.plant_config,
+                         "--scenario", scen.string(), "--csv", truth.string()},
+                        (out / "plant_sim.log").string());
+  int drc = wait_for(d, a.duration + 60);
+  if (drc == -1) drc = terminate(d, 3.0);
+  const int prc = terminate(p, 3.0);
+  terminate(dump, 2.0);
+  if (drc != 0) throw std::runtime_error("stickslipd exited with " + std::to_string(drc) +
+                                         " (see " + (out / "stickslipd.log").string() + ")");
+  (void)prc;
+
+  const Csv t = read_csv(tele);
+  const Csv tr = read_csv(truth);
+  const auto& mode = t.txt("mode");
+  const auto& source = t.txt("source");
+  const auto& solve = t.col("solve_us");
+  const auto& lat = t.col("latency_us");
+  const auto& sent = t.col("sent");
+  std::vector<double> solve_active, latency;
+  std::size_t active = 0, fallback = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (mode[i] == "ACTIVE") ++active;
+    if (mode[i] == "FALLBACK" || source[i] == "fallback") ++fallback;
+    if (source[i] == "solver" && solve[i] > 0) solve_active.push_back(solve[i]);
+    if (sent[i] == 1 && lat[i] > 0) latency.push_back(lat[i]);
+  }
+  const auto& misses = t.col("misses");
+  const long n_miss = misses.empty() ? 0 : static_cast<long>(misses.back());
+  const Dist late = dist(t.col("lateness_us"));
+  const Dist sol = dist(solve_active);
+  const Dist lt = dist(latency);
+  const Dist plate = dist(tr.col("lateness_us"));
+  const BusLogSummary bl = summarize_bus_log(bus);
+  uint64_t frames = 0, lost = 0;
+  for (auto& [id, n] : bl.frames) frames += n;
+  for (auto& [id, n] : bl.gaps) lost += n;
+
+  std::printf("soak: %.0f s real time, controller %s at %.1f rad/s, %zu ticks (%zu ACTIVE, %zu fallback)\n",
+              a.duration, a.controller.c_str(), a.speed, t.rows(), active, fallback);
+  std::printf("  deadline misses            %ld\n", n_miss);
+  std::printf("  frames on the bus          %llu, lost (alive-counter gaps) %llu\n",
+              static_cast<unsigned long long>(frames), static_cast<unsigned long long>(lost));
+  print_dist("stickslipd loop lateness", late);
+  std::printf("%s", histogram(t.col("lateness_us")).c_str());
+  print_dist("solve time (in time)", sol);
+  std::printf("%s", histogram(solve_active).c_str());
+  print_dist("status -> setpoint latency", lt);
+  std::printf("%s", histogram(latency).c_str());
+  print_dist("plant_sim loop lateness", plate);
+  std::printf("  worst stickslipd lateness  %.0f us\n", late.max);
+
+  JsonWriter js;
+  js.begin_object().field("duration_s", a.duration).field("controller", a.controller)
+      .field("ticks", static_cast<long>(t.rows())).field("active_ticks", static_cast<long>(active))
+      .field("fallback_ticks", static_cast<long>(fallback)).field("deadline_misses", n_miss)
+      .field("frames", static_cast<long>(frames)).field("lost_frames", static_cast<long>(lost));
+  put(js, "lateness", late);
+  put(js, "solve_time", sol);
+  put(js, "status_to_setpoint", lt);
+  put(js, "plant_lateness", plate);
+  js.end_object();
+  write_file_atomic(out / "soak.json", js.str() + "\n");
+  if (!a.json.empty()) write_file_atomic(a.json, js.str() + "\n");
+  std::printf("wrote %s/soak.json, telemetry.csv, truth.csv, bus.log\n", out.string().c_str());
+  if (a.max_misses >= 0 && n_miss > a.max_misses)
+    throw std::runtime_error("soak: " + std::to_string(n_miss) + " deadline misses (allowed " +
+                             std::to_string(a.max_misses) + ")");
+  if (active == 0) throw std::runtime_error("soak: the controller never became ACTIVE");
+}
+
+void setup(CLI::App& app) {
+  auto* sub = app.add_subcommand("soak", "real-time soak on vcan: deadline misses, latency percentiles");
+  auto a = std::make_shared<Args>();
+  sub->add_option("--duration", a->duration, "seconds of real time")->required();
+  sub->add_option("--controller", a->controller, "controller (default nmpc)");
+  sub->add_option("--speed", a->speed, "target and start speed [rad/s] (default 7)");
+  sub->add_option("--max-misses", a->max_misses, "fail if more deadline misses than this");
+  sub->add_option("--fifo", a->fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
+  sub->add_option("--daemon-config", a->daemon_config, "stickslipd config")->check(CLI::ExistingFile);
+  sub->add_option("--plant-config", a->plant_config, "plant_sim config")->check(CLI::ExistingFile);
+  sub->add_option("--out", a->out, "output directory (default out/soak)");
+  sub->add_option("--json", a->json, "also write the JSON here");
+  sub->add_option("--bin-dir", a->bin_dir, "where stickslipd and plant_sim are");
+  sub->callback([a] { run(*a); });
+}
+
+}  // namespace
+STICKSLIP_COMMAND(setup);
+}  // namespace stickslip::cli
