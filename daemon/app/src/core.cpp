@@ -141,7 +141,6 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
     // Not engaged: no setpoint (the drive's own watchdog holds and ramps); restart bumplessly.
     need_reset_ = true;
     fallback_engaged_ = false;
-    from_fallback_ = false;
     policy_.reset();
     good_streak_ = fail_streak_ = 0;
     estimator_ok_ = true;
@@ -165,8 +164,27 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
   } else {
     double u = guard_.last();
     control::Controller* law = laws_[static_cast<std::size_t>(kind_)];
-    if (law == nullptr) {  // optimizing controller on the worker, behind the deadline
-      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_ || from_fallback_, false};
+    if (law == nullptr && mode == Mode::Fallback) {
+      // FALLBACK: SoftSpeed drives; the optimizer only tracks (its estimator follows what is
+      // applied). Tracking answered in time, tick after tick, is the sign that the worker is
+      // healthy again; the optimizer then restarts bumplessly (reset) on the way back to ACTIVE.
+      SolveJob job{m, t, target_, sp_in_force_, kind_, false, true};
+      SolveAnswer ans;
+      const bool posted =
+          worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted;
+      if (!posted) ++stats_.busy;
+      if (posted && worker_.wait_answer(deadline_ns, ans) && ans.plan.status >= 0) {
+        ++good_streak_;
+        bit_estimate_ = ans.bit_speed;
+        estimator_ok_ = !(ans.bit_variance > cfg_.max_bit_variance);
+      } else {
+        good_streak_ = 0;
+        ++stats_.misses;
+      }
+      need_reset_ = true;
+      src = Source::Fallback;
+    } else if (law == nullptr) {  // optimizing controller on the worker, behind the deadline
+      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_, false};
       SolveAnswer ans;
       bool answered = false;
       if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted) {
@@ -216,10 +234,9 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
       fallback_.set_target(target_);
       u = fallback_.step(m, t).setpoint;
       ++stats_.fallback_ticks;
-      from_fallback_ = true;
     } else {
+      if (fallback_engaged_) need_reset_ = true;  // the optimizer restarts from what is applied
       fallback_engaged_ = false;
-      from_fallback_ = false;
     }
     u = guard_.apply(u);
     proto::SpeedSetpoint sp;

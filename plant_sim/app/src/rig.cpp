@@ -66,7 +66,8 @@ void Rig::on_frame(const can_frame& f) {
     }
     return;
   }
-  if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 && id == proto::ControllerHeartbeat::kId) {
+  if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 &&
+      (id == proto::ControllerHeartbeat::kId || id == proto::ControllerStatus::kId)) {
     ++stats_.rx_ok;
     return;
   }
