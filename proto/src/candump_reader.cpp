@@ -41,6 +41,7 @@ const char* parse_candump_line(std::string_view line, LogRecord& rec) noexcept {
   if (r1.ec != std::errc{} || r1.ptr != line.data() + dot || r2.ec != std::errc{} ||
       r2.ptr != us.data() + us.size() || us.size() != 6)
     return "bad timestamp, expected (seconds.microseconds) with 6 digits";
+  if (sec >= 18446744073u) return "timestamp too large (nanoseconds must fit in 64 bits)";
   rec.timestamp_ns = sec * 1000000000u + usec * 1000u;
   // " ifname "
   std::string_view rest = line.substr(close + 1);
@@ -48,6 +49,9 @@ const char* parse_candump_line(std::string_view line, LogRecord& rec) noexcept {
   rest.remove_prefix(1);
   const auto sp = rest.find(' ');
   if (sp == 0 || sp == std::string_view::npos || sp >= IFNAMSIZ) return "bad interface name";
+  for (char c : rest.substr(0, sp))
+    if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7f)
+      return "bad interface name (control character)";
   std::memcpy(rec.ifname, rest.data(), sp);
   rest.remove_prefix(sp + 1);
   while (!rest.empty() && (rest.back() == '\r' || rest.back() == ' ')) rest.remove_suffix(1);
@@ -60,6 +64,8 @@ const char* parse_candump_line(std::string_view line, LogRecord& rec) noexcept {
     if (id > CAN_SFF_MASK) return "standard id above 0x7FF";
     rec.frame.can_id = id;
   } else if (hash == 8) {
+    if ((id & CAN_ERR_FLAG) && (id & (CAN_EFF_FLAG | CAN_RTR_FLAG)))
+      return "error-frame id with extended/remote flag bits set";
     rec.frame.can_id = (id & CAN_ERR_FLAG) ? id : (id & CAN_EFF_MASK) | CAN_EFF_FLAG;
     if (!(id & CAN_ERR_FLAG) && id > CAN_EFF_MASK) return "extended id above 0x1FFFFFFF";
   } else {

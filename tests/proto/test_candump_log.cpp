@@ -93,6 +93,22 @@ TEST_CASE("parser rejects malformed lines with a reason") {
   CHECK(parse_candump_line("(1.000000) vcan0 123", r) != nullptr);
 }
 
+TEST_CASE("parser rejects what the fuzzer found: huge timestamps, control chars, bad error ids") {
+  LogRecord r;
+  // KI-1: nanoseconds would not fit in 64 bits
+  CHECK(parse_candump_line("(18446744073.000000) vcan0 123#00", r) != nullptr);
+  CHECK(parse_candump_line("(18446744072.000000) vcan0 123#00", r) == nullptr);
+  // KI-2: NUL or control characters in the interface name
+  for (char bad : {'\0', '\t', '\x7f'}) {
+    std::string line = "(1.000000) vcXan0 123#00";
+    line[13] = bad;
+    CHECK(parse_candump_line(line, r) != nullptr);
+  }
+  // KI-3: an error-frame id may not carry the extended or remote flag
+  CHECK(parse_candump_line("(1.000000) vcan0 E0000040#0000000000000000", r) != nullptr);
+  CHECK(parse_candump_line("(1.000000) vcan0 60000040#0000000000000000", r) != nullptr);
+}
+
 TEST_CASE("reader names the file and line of a malformed line; writer output reads back") {
   const std::string path = "proto_log_test.log";
   CandumpLogWriter w("vcan0");
