@@ -50,6 +50,7 @@ void slew_cb(unsigned mc, double* result, unsigned n, const double* x, double* g
 
 struct NmpcSlew {
   SlewData data;
+  std::vector<double> tol;
 };
 
 model::ReducedModel as_reduced(const model::LinearReducedModel& lin) {
@@ -112,9 +113,9 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   nlopt_set_upper_bounds(opt_, ub_.data());
   slew_ = std::make_unique<NmpcSlew>();
   slew_->data = SlewData{&cfg_.blocks, limits.slew, &u_prev_};
-  std::vector<double> tol(2 * m_, 1e-10);
+  slew_->tol.assign(static_cast<size_t>(2 * m_), 1e-9);
   nlopt_add_inequality_mconstraint(opt_, static_cast<unsigned>(2 * m_), slew_cb, &slew_->data,
-                                   tol.data());
+                                   slew_->tol.data());
   nlopt_set_maxeval(opt_, cfg.max_eval);
   nlopt_set_maxtime(opt_, cfg.max_time);
   nlopt_set_ftol_rel(opt_, cfg.ftol_rel);
