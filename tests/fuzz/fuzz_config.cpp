@@ -89,6 +89,7 @@ void expect_only_input_errors(const char* what, F&& f) {
   try {
     f();
   } catch (const InputError& e) {
+    fuzz_note("  %s: refused: %s", what, e.what());
     check_error(e);
   } catch (const std::exception& e) {
     FUZZ_CHECK(false, "%s threw %s: %s", what, typeid(e).name(), e.what());
@@ -106,6 +107,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::string canonical;
     expect_only_input_errors("load_model", [&] {
       const plant::Model m = plant::load_model(doc.root());
+      fuzz_note("  loaded: %d elements", m.elements());
       check_model(m);
       canonical = plant::canonical_model_text(m);
       FUZZ_CHECK(!canonical.empty(), "empty canonical text");

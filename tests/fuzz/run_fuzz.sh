@@ -72,7 +72,7 @@ run_one() {
     corpus="$BUILD/corpus-$t" crashes="$BUILD/crashes-$t"
   fi
   mkdir -p "$corpus" "$crashes"
-  local args=(-max_total_time="$SECONDS_PER" -timeout=10 -rss_limit_mb=2048 -max_len=8192
+  local args=(-max_total_time="$SECONDS_PER" -timeout=10 -rss_limit_mb=2048
               -print_final_stats=1 -artifact_prefix="$crashes/")
   [[ -f "$SRC/tests/fuzz/$t.dict" ]] && args+=(-dict="$SRC/tests/fuzz/$t.dict")
   local rc=0
