@@ -10,6 +10,14 @@ namespace stickslip::plant {
 
 namespace {
 
+constexpr long kMaxElements = 10000;
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
 struct Section {
   std::string name;
   int elements;
@@ -36,7 +44,10 @@ Section load_section(const ConfigTable& s, double default_el_len, double default
     const double G = s.positive("shear_modulus");
     const double rho = s.positive("density");
     const double el = s.positive_or("element_length", default_el_len);
-    const long n = std::lround(len / el);
+    const double count = len / el;
+    if (!(count <= kMaxElements))
+      s.fail("length", "gives more than " + std::to_string(kMaxElements) + " elements");
+    const long n = std::lround(count);
     if (n < 1) s.fail("length", "shorter than half an element; no elements");
     const double L = len / static_cast<double>(n);
     const double ip = std::numbers::pi / 32.0 * (std::pow(od, 4) - std::pow(id, 4));
@@ -47,7 +58,7 @@ Section load_section(const ConfigTable& s, double default_el_len, double default
     out.radius = od / 2;
     out.length = len;
   } else {
-    out.elements = static_cast<int>(s.integer_in("elements", 1, 100000));
+    out.elements = static_cast<int>(s.integer_in("elements", 1, kMaxElements));
     out.k = s.positive("stiffness");
     out.j = s.positive("inertia");
     out.radius = s.nonnegative_or("contact_radius", 0.0);
@@ -60,6 +71,13 @@ Section load_section(const ConfigTable& s, double default_el_len, double default
     out.c = s.nonnegative_or("damping", 0.0);
   else
     out.c = s.nonnegative_or("damping_time_constant", default_tau) * out.k;
+  // Derived values can overflow or underflow even when every input is finite.
+  const std::string what = s.has("od") ? "od" : "stiffness";
+  if (!(std::isfinite(out.k) && out.k > 0))
+    s.fail(what, "gives a stiffness per element that is not finite and > 0 (" + fmt(out.k) + ")");
+  if (!(std::isfinite(out.j) && out.j > 0))
+    s.fail(what, "gives an inertia per element that is not finite and > 0 (" + fmt(out.j) + ")");
+  if (!std::isfinite(out.c)) s.fail("damping_time_constant", "gives a non-finite damping");
   out.v = s.nonnegative_or("viscous_friction", 0.0);
   out.wall_normal = s.nonnegative_or("wall_normal_force", 0.0);
   if (out.wall_normal > 0 && !(out.radius > 0))
@@ -96,7 +114,13 @@ Model load_model(const ConfigTable& root) {
   auto secs = st.tables("section");
   if (secs.empty()) st.fail("section", "no sections: at least one [[string.section]] is required");
   std::vector<Section> sections;
-  for (const auto& s : secs) sections.push_back(load_section(s, m.element_length, tau));
+  long total = 0;
+  for (const auto& s : secs) {
+    sections.push_back(load_section(s, m.element_length, tau));
+    total += sections.back().elements;
+    if (total > kMaxElements)
+      st.fail("section", "more than " + std::to_string(kMaxElements) + " elements in all");
+  }
   st.reject_unknown();
 
   const ConfigTable bit = root.required_table("bit");
@@ -129,7 +153,6 @@ Model load_model(const ConfigTable& root) {
       }
     }
   }
-  if (m.elements() > 10000) st.fail("section", "more than 10000 elements");
 
   const ConfigTable td = root.required_table("top_drive");
   const std::string kind = td.choice("model", {"ideal", "pi"}, "ideal");
@@ -140,6 +163,9 @@ Model load_model(const ConfigTable& root) {
   // Default stiff PI: closed-loop speed bandwidth ~10 rad/s on the drive inertia.
   m.drive.kp = td.positive_or("kp", 10.0 * m.drive.inertia);
   m.drive.ki = td.positive_or("ki", 2.0 * m.drive.kp);
+  if (!std::isfinite(m.drive.kp) || !std::isfinite(m.drive.ki))
+    td.fail(td.has("kp") ? "kp" : "inertia", "gives non-finite PI gains (kp = " +
+                                                 fmt(m.drive.kp) + ", ki = " + fmt(m.drive.ki) + ")");
   // Lumped sections carry no geometry: sqrt(k j) = Ip sqrt(G rho) = Z of the top element.
   if (m.impedance == 0) m.impedance = std::sqrt(m.k[0] * m.j[0]);
   td.reject_unknown();

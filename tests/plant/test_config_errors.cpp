@@ -89,3 +89,18 @@ TEST_CASE("a friction law that is not finite is refused", "[plant][config]") {
   const std::string msg = error_of(replace(kBase, "p = 1.5", "p = 1.5\nomega1 = -3"));
   CHECK(msg.find("bit.omega1") != std::string::npos);
 }
+
+TEST_CASE("derived values that overflow are refused (fuzz KI-6..8)", "[plant][config]") {
+  // KI-6: default PI gains from a huge inertia
+  CHECK(error_of(replace(kBase, "slew_limit = 10.0", "slew_limit = 10.0\ninertia = 1e308"))
+            .find("top_drive.inertia") != std::string::npos);
+  // KI-7: geometry whose stiffness overflows or underflows
+  CHECK(error_of(replace(replace(kBase, "od = 0.127", "od = 1e100"), "shear_modulus = 79.3e9",
+                         "shear_modulus = 1e300"))
+            .find("string.section[0].od") != std::string::npos);
+  CHECK(error_of(replace(replace(kBase, "od = 0.127", "od = 1e-90"), "id = 0.1086", "id = 0"))
+            .find("string.section[0].od") != std::string::npos);
+  // KI-8: an element count far past the limit is refused before anything is built
+  CHECK(error_of(replace(kBase, "length = 948.0", "length = 1e9"))
+            .find("more than 10000 elements") != std::string::npos);
+}
