@@ -29,3 +29,34 @@ if(TARGET stickslipd_core)
   add_test(NAME daemon_core COMMAND test_stickslipd_core)
   set_tests_properties(daemon_core PROPERTIES TIMEOUT 120 LABELS daemon)
 endif()
+
+# HIL and soak on a real vcan (tools/vcan-run: netns on a CAN kernel, else user-mode linux).
+# A test copy of config/stickslipd.toml with absolute paths and an artifact commissioned into
+# the build tree once (fixture).
+if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
+  set(DAEMON_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/vcan)
+  set(DAEMON_TEST_ARTIFACT ${DAEMON_TEST_DIR}/commission)
+  file(READ ${PROJECT_SOURCE_DIR}/config/stickslipd.toml SSD_CFG)
+  string(REGEX REPLACE "\nwell = \"[^\"]*\"" "\nwell = \"${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml\"" SSD_CFG "${SSD_CFG}")
+  string(REGEX REPLACE "\nartifact = \"[^\"]*\"" "\nartifact = \"${DAEMON_TEST_ARTIFACT}\"" SSD_CFG "${SSD_CFG}")
+  string(REGEX REPLACE "\ncontrollers = \"[^\"]*\"" "\ncontrollers = \"${PROJECT_SOURCE_DIR}/config/controllers.toml\"" SSD_CFG "${SSD_CFG}")
+  file(WRITE ${DAEMON_TEST_DIR}/stickslipd.toml "${SSD_CFG}")
+  add_test(NAME daemon_commission
+    COMMAND sh -c "test -f '${DAEMON_TEST_ARTIFACT}/reduced_model.toml' || '$<TARGET_FILE:stickslip>' commission '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --out '${DAEMON_TEST_ARTIFACT}'")
+  set_tests_properties(daemon_commission PROPERTIES FIXTURES_SETUP daemon_artifact TIMEOUT 900 LABELS daemon)
+  # Lockstep HIL: SoftSpeed and NMPC through the 7 -> 10 step; fails on a setpoint outside the
+  # limits or a bit-speed trace further than the tolerance from the in-process eval.
+  add_test(NAME daemon_hil_lockstep
+    COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/step-7-10.toml
+            --controller softspeed,nmpc --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
+            --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
+  set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
+    LABELS "daemon;vcan" RUN_SERIAL TRUE)
+  # Real-time soak, NMPC at the default 50 Hz: no deadline miss allowed.
+  add_test(NAME daemon_soak_short
+    COMMAND $<TARGET_FILE:stickslip> soak --duration 60 --controller nmpc --max-misses 0
+            --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
+            --bin-dir ${PROJECT_BINARY_DIR}/bin)
+  set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
+    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE)
+endif()

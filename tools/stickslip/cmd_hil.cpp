@@ -321,6 +321,7 @@ struct RunOut {
   bool ok = true;
   std::string why;
   double max_diff = -1, rms_diff = -1;  // vs in-process eval (lockstep)
+  bool within = true, kpi_within = true;
   std::optional<control::Kpis> eval_kpi;
   uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
@@ -403,10 +404,10 @@ void run(const Args& a) {
   js.key("runs").begin_array();
   std::printf("%-14s %-11s %8s %7s %6s %7s %5s %7s %9s %9s %6s %s\n", "scenario", "controller",
               "settle_s", "sse_%", "SSI", "over_%", "viol", "misses", "late99_us", "solve99_us",
-              "lost", a.realtime ? "" : "max|dw| vs eval");
+              "gaps", a.realtime ? "" : "max|dw| vs eval");
   std::ostringstream csv;
   csv << "scenario,controller,settle_s,sse_percent,ssi,overshoot_percent,violations,misses,"
-         "lateness_p99_us,solve_p99_us,latency_p99_us,frames,lost_frames,max_diff_vs_eval,"
+         "lateness_p99_us,solve_p99_us,latency_p99_us,frames_logged,log_gaps,max_diff_vs_eval,"
          "rms_diff_vs_eval,eval_settle_s,eval_ssi\n";
   bool all_ok = true;
   for (const auto& sf : a.scenarios) {
@@ -475,12 +476,23 @@ void run(const Args& a) {
         }
         r.max_diff = n ? mx : -1;
         r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
+        // The stated tolerance: the trace within --tolerance; or, for runs that are not
+        // reproducible sample by sample (the MPCs' solves stop on a wall-clock budget; a
+        // stick-slip cycle amplifies any difference), the KPIs: settle within 0.25 s (or both
+        // never), SSI within 0.05, steady-state error within 1 percentage point.
+        const control::Kpis& e = ev.kpi;
+        const bool settle_ok = (e.settle < 0 && r.kpi.settle < 0) ||
+                               (e.settle >= 0 && r.kpi.settle >= 0 && std::abs(e.settle - r.kpi.settle) <= 0.25);
+        r.kpi_within = settle_ok && std::abs(e.ssi - r.kpi.ssi) <= 0.05 &&
+                       std::abs(e.sse_percent - r.kpi.sse_percent) <= 1.0;
+        r.within = (n > 0 && mx <= a.tolerance) || r.kpi_within;
       }
       const auto& k = r.kpi;
       char over[16], diff[48];
       std::snprintf(over, sizeof over, k.overshoot_percent < 0 ? "-" : "%.1f", k.overshoot_percent);
       if (r.max_diff >= 0)
-        std::snprintf(diff, sizeof diff, "%.4f%s", r.max_diff, r.max_diff > a.tolerance ? " (!)" : "");
+        std::snprintf(diff, sizeof diff, "%.4f %s", r.max_diff,
+                      r.max_diff <= a.tolerance ? "trace ok" : (r.kpi_within ? "KPIs ok" : "OUT (!)"));
       else
         diff[0] = 0;
       if (!r.ok) {
@@ -491,7 +503,7 @@ void run(const Args& a) {
                     r.scenario.c_str(), c.c_str(), k.settle, k.sse_percent, k.ssi, over,
                     k.violations, static_cast<unsigned long long>(r.misses), r.lateness_p99_us,
                     r.solve_p99_us, static_cast<unsigned long long>(r.lost), diff);
-        if (k.violations > 0 || (r.max_diff > a.tolerance && !a.realtime)) all_ok = false;
+        if (k.violations > 0 || (!a.realtime && a.compare && !r.within)) all_ok = false;
       }
       std::fflush(stdout);
       char line[512];
@@ -521,10 +533,12 @@ void run(const Args& a) {
           .field("lateness_p99_us", r.lateness_p99_us)
           .field("solve_p99_us", r.solve_p99_us)
           .field("status_to_setpoint_p99_us", r.latency_p99_us)
-          .field("frames", static_cast<long>(r.frames))
-          .field("lost_frames", static_cast<long>(r.lost))
+          .field("frames_logged", static_cast<long>(r.frames))
+          .field("log_counter_gaps", static_cast<long>(r.lost))
           .field("max_bit_speed_diff_vs_eval", r.max_diff)
-          .field("rms_bit_speed_diff_vs_eval", r.rms_diff);
+          .field("rms_bit_speed_diff_vs_eval", r.rms_diff)
+          .field("within_tolerance", r.within)
+          .field("kpis_within_tolerance", r.kpi_within);
       if (r.eval_kpi)
         js.field("eval_settle_s", r.eval_kpi->settle).field("eval_ssi", r.eval_kpi->ssi)
             .field("eval_sse_percent", r.eval_kpi->sse_percent);

@@ -135,6 +135,13 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
     m.torque -= drive_inertia_ * (sp_in_force_ - prev_sp_in_force_) / period_;
 
   const Mode mode = sm_.mode();
+  if ((mode == Mode::Active || mode == Mode::Fallback) && !engaged_) {
+    // Engaging (from STANDBY or FAULT): the setpoint in force is what the drive runs at now.
+    guard_.reset(m.top_drive_speed);
+    sp_in_force_ = prev_sp_in_force_ = guard_.last();
+    need_reset_ = true;
+  }
+  engaged_ = mode == Mode::Active || mode == Mode::Fallback;
   Source src = Source::Solver;
   sent_ = false;
   if (mode == Mode::Standby || mode == Mode::Fault) {

@@ -133,7 +133,7 @@ class Core {
   double target_ = 0;
   bool need_reset_ = true, fallback_engaged_ = false, sent_ = false, healthy_ = false;
   double prev_sent_ = 0, sp_in_force_ = 0, prev_sp_in_force_ = 0;
-  bool estimator_ok_ = true;
+  bool estimator_ok_ = true, engaged_ = false;
   int good_streak_ = 0, fail_streak_ = 0;
   int64_t last_solve_ns_ = 0;
   double bit_estimate_ = 0;
