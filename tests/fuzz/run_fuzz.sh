@@ -12,8 +12,9 @@
 #   --build     build dir (default <source>/build-fuzz)
 #
 # Exit status: 0 all targets ran without a crash; 1 a target crashed (its reproducer is in
-# DIR/crashes-<t>/, its log in DIR/logs/<t>.log); 77 clang-14 or libFuzzer is missing (skip).
-# Each run appends one line per target to DIR/fuzz-runs.tsv: date, target, seconds, execs,
+# DIR/crashes-<t>/, its log in DIR/logs/<t>.log); 77 clang-14 or libFuzzer is missing, or
+# STICKSLIP_SKIP_FUZZ=1 (skip).
+# Each run appends one line per target to DIR/fuzz-runs.tsv: date, target, seconds run, execs,
 # exec/s, coverage (edges), features, corpus size, result.
 set -euo pipefail
 
@@ -33,6 +34,7 @@ while (($#)); do
 done
 BUILD=${BUILD:-$SRC/build-fuzz}
 
+if [[ ${STICKSLIP_SKIP_FUZZ:-0} == 1 ]]; then echo "run_fuzz.sh: STICKSLIP_SKIP_FUZZ=1; skipped"; exit 77; fi
 CC_BIN=${FUZZ_CC:-clang-14} CXX_BIN=${FUZZ_CXX:-clang++-14}
 if ! command -v "$CXX_BIN" >/dev/null || ! command -v "$CC_BIN" >/dev/null; then
   echo "run_fuzz.sh: $CXX_BIN not found (apt-get install clang-14 libclang-rt-14-dev); skipped"
@@ -75,10 +77,10 @@ run_one() {
   local args=(-max_total_time="$SECONDS_PER" -timeout=10 -rss_limit_mb=2048
               -print_final_stats=1 -artifact_prefix="$crashes/")
   [[ -f "$SRC/tests/fuzz/$t.dict" ]] && args+=(-dict="$SRC/tests/fuzz/$t.dict")
-  local rc=0
+  local rc=0 t0=$SECONDS
   (cd "$crashes" && UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     nice -n 10 "$bin" "${args[@]}" "$corpus" "$seeds") >"$BUILD/logs/$t.log" 2>&1 || rc=$?
-  local execs rate cov ft corp
+  local elapsed=$((SECONDS - t0)) execs rate cov ft corp
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$BUILD/logs/$t.log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$BUILD/logs/$t.log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$BUILD/logs/$t.log" | tail -1 | cut -d' ' -f2)
@@ -86,10 +88,10 @@ run_one() {
   corp=$(ls "$corpus" | wc -l)
   local result=ok
   ((rc == 0)) || result="CRASH(rc=$rc)"
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%FT%TZ)" "$t" "$SECONDS_PER" \
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%FT%TZ)" "$t" "$elapsed" \
     "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corp" "$result" >>"$BUILD/fuzz-runs.tsv"
-  printf 'fuzz_%-10s %6ss  execs %-10s exec/s %-7s cov %-5s ft %-6s corpus %-5s %s\n' "$t" \
-    "$SECONDS_PER" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corp" "$result"
+  printf 'fuzz_%-10s %5ss  execs %-10s exec/s %-7s cov %-5s ft %-6s corpus %-5s %s\n' "$t" \
+    "$elapsed" "${execs:-?}" "${rate:-?}" "${cov:-?}" "${ft:-?}" "$corp" "$result"
   if ((rc != 0)); then
     echo "---- fuzz_$t log (tail) ----"
     tail -40 "$BUILD/logs/$t.log"
