@@ -56,12 +56,13 @@ CommissionOptions load_commission_options(const ConfigTable& root) {
     for (double x : *v)
       if (!(x > 0) || !std::isfinite(x)) t->fail(v == &o.sizes ? "sizes" : "size_pool", "sizes must be positive [rad/s]");
   if (o.size_pool.empty()) t->fail("size_pool", "must not be empty");
-  const std::string ord = t->has("order") ? "" : "auto";
   if (t->has("order")) o.order = static_cast<int>(t->integer_in("order", 1, 200));
   o.min_order = static_cast<int>(t->integer_in_or("min_order", 1, 200, o.min_order));
   o.max_order = static_cast<int>(t->integer_in_or("max_order", o.min_order, 200, o.max_order));
   o.method = t->choice("method", {"auto", "truncation", "residualization"}, o.method);
   o.target_fit = t->number_in_or("target_fit", 0.0, 100.0, o.target_fit);
+  o.torque_weight = t->number_in_or("torque_weight", 1e-6, 1e6, o.torque_weight);
+  o.stick_fit = t->number_in_or("stick_fit", -1e9, 100.0, o.stick_fit);
   o.horizon = t->number_in_or("horizon", 0.1, 600.0, o.horizon);
   o.dt_max = t->number_in_or("dt_max", 1e-4, 1.0, o.dt_max);
   o.threads = static_cast<int>(t->integer_in_or("threads", 1, 8, o.threads));
@@ -75,45 +76,6 @@ CommissionOptions load_commission_options(const ConfigTable& root) {
 }
 
 namespace {
-
-class PlantSource : public TrajectorySource {
- public:
-  PlantSource(const plant::Model& m, const plant::SimOptions& so, const Scaling& s,
-              const VectorXd& x_ss, double u_ss, const Eigen::Vector2d& y_ss)
-      : model_(m), sim_(model_, so), s_(s), x_ss_(x_ss), u_ss_(u_ss), y_ss_(y_ss) {
-    model_.drive.slew_limit = 1e12;  // the command never moves, but never rate-limit it
-  }
-  int states() const override { return static_cast<int>(x_ss_.size()); }
-  int outputs() const override { return 2; }
-  bool run(const VectorXd& dx0, const std::vector<double>& t, MatrixXd* dX, MatrixXd& dY,
-           VectorXd& xe) override {
-    const long N = static_cast<long>(t.size()), n = x_ss_.size();
-    const VectorXd x0 = x_ss_ + s_.x.cwiseProduct(dx0);
-    sim_.reset(plant::from_thesis_order(model_, x0), u_ss_);
-    if (dX) dX->resize(n, N);
-    dY.resize(2, N);
-    for (long k = 0; k < N; ++k) {
-      if (k > 0 && sim_.step(t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)], u_ss_) !=
-                       plant::SimStatus::Ok)
-        return false;
-      const VectorXd x = plant::to_thesis_order(model_, sim_.state());
-      xe = (x - x_ss_).cwiseQuotient(s_.x);
-      if (!xe.allFinite() || xe.cwiseAbs().maxCoeff() > 1e6) return false;
-      if (dX) dX->col(k) = xe;
-      dY(0, k) = (sim_.outputs().bit_speed - y_ss_(0)) / s_.y(0);
-      dY(1, k) = (sim_.outputs().surface_torque - y_ss_(1)) / s_.y(1);
-    }
-    return true;
-  }
-
- private:
-  plant::Model model_;  // a copy: the simulator keeps a reference to it
-  plant::Simulator sim_;
-  Scaling s_;
-  VectorXd x_ss_;
-  double u_ss_;
-  Eigen::Vector2d y_ss_;
-};
 
 std::string utc_now() {
   std::time_t t = std::time(nullptr);
@@ -195,7 +157,8 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
                        " rad/s from the computed steady state within 2 s");
   }
   const PlantAffine pa = decompose(m, p);
-  const Scaling sc = make_scaling(m, p, w);
+  Scaling sc = make_scaling(m, p, w);
+  sc.y(1) /= O.torque_weight;
   R.scale_replaced = sc.replaced;
   const VectorXd& x_ss = lin.x0;
   const double u_ss = w;
@@ -212,6 +175,7 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   R.hankel_linear.assign(blin.sigma.data(), blin.sigma.data() + blin.sigma.size());
   EmpiricalOptions eo;
   const std::vector<double> pool_rad = O.sizes.empty() ? O.size_pool : O.sizes;
+  eo.sizes.clear();
   for (double c : pool_rad) eo.sizes.push_back(c / u_ss);  // rad/s -> scaled
   eo.horizon = O.horizon;
   eo.dt_max = std::min(O.dt_max, so.output_step);
@@ -220,7 +184,7 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   eo.tail_C = &Ct;
   eo.progress = [&](int d, int t) { tick("empirical Gramians", d, t); };
   const SourceFactory make = [&]() -> std::unique_ptr<TrajectorySource> {
-    return std::make_unique<PlantSource>(m, so, sc, x_ss, u_ss, y_ss);
+    return plant_source(m, so, sc, x_ss, u_ss, y_ss)();
   };
   const EmpiricalGramians eg = empirical_gramians(make, Bt, eo);
   R.simulations = eg.simulations;
@@ -319,9 +283,12 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
         cd.stick_ok = true;
         for (const auto& cr : res) {
           cd.ok = cd.ok && cr.ok;
-          if (cr.stick_full)
+          if (cr.stick_full) {
             cd.stick_ok = cd.stick_ok && cr.stick_red && cr.period_full > 0 &&
-                          std::abs(cr.period_red / cr.period_full - 1.0) < 0.3;
+                          std::abs(cr.period_red / cr.period_full - 1.0) < 0.3 &&
+                          cr.fit_bit >= O.stick_fit;
+            cd.fit_stick = cr.fit_bit;
+          }
           else {
             fit += cr.fit_bit;
             ++nf;
@@ -409,7 +376,8 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   {
     const plant::LinearModel l7 = plant::linearize(m, p, O.linear_omega);
     R.linear_max_re = max_real_eig(l7.A);
-    const Scaling s7 = make_scaling(m, p, O.linear_omega);
+    Scaling s7 = make_scaling(m, p, O.linear_omega);
+    s7.y(1) /= O.torque_weight;
     const MatrixXd S7 = s7.x.asDiagonal(), S7i = s7.x.cwiseInverse().asDiagonal();
     const Eigen::Matrix2d Y7 = s7.y.asDiagonal();
     StateSpace ss{S7i * l7.A * S7, S7i * l7.B * s7.u, Y7.inverse() * l7.C * S7, Y7.inverse() * l7.D * s7.u};

@@ -6,6 +6,7 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/linearize.hpp"
+#include "stickslip/plant/simulator.hpp"
 
 namespace stickslip::reduction {
 
@@ -174,28 +175,87 @@ model::ReducedModel project_residualization(const PlantAffine& pa, const MatrixX
     model::FrictionChannel fc;
     fc.E = Ez.head(r) - A12 * G[ci];
     const Eigen::RowVectorXd c1 = T1.row(c.state), c2 = T2.row(c.state);
-    fc.cy = c1 - c2 * X;
-    fc.du = -c2.dot(Y);
-    fc.dy = x_ss(c.state) - c2.dot(Fz);
+    const double w_ss = x_ss(c.state);
+    // speed a = c1' z1 + du u + dy, exact at the operating point; the channel's own torque acts
+    // back on its speed through z2 (self = -c2 G_c): linearized at the operating point and
+    // solved, w - w_ss = (a - w_ss) / (1 - self T'(w_ss)), so the linearization (and its DC
+    // gain) is exact; cross-channel deviations through z2 are dropped.
+    const double self = -c2.dot(G[ci]);
+    const double L = self * c.law.slope(w_ss);
+    if (!(std::abs(1.0 - L) > 1e-6))
+      throw InputError("residualization", "the bit channel's loop through the discarded states is singular");
+    const double kl = 1.0 / (1.0 - L);
+    fc.cy = kl * (c1 - c2 * X);
+    fc.du = -kl * c2.dot(Y);
+    fc.dy = w_ss - fc.du * u_ss;  // (a - w_ss) vanishes at the operating point
     fc.law = c.law;
     fc.element = c.element;
-    const double self = -c2.dot(G[ci]);  // d(speed)/d(own torque), dropped
-    worst = std::max(worst, std::abs(self * c.law.slope(x_ss(c.state))));
+    worst = std::max(worst, std::abs(L));
     // surface torque's direct dependence on this channel's torque
     fc.g_torque = -(pa.c_torque * T2).dot(G[ci]);
     rm.channels.push_back(fc);
   }
   if (loop_gain) *loop_gain = worst;
-  const Eigen::RowVectorXd cb2 = pa.c_bit * T2, ct2 = pa.c_torque * T2;
-  rm.c_bit = pa.c_bit * T1 - cb2 * X;
-  rm.e_bit = -cb2.dot(Y);
-  rm.d_bit = pa.c_bit.dot(x_ss) - cb2.dot(Fz);
+  const Eigen::RowVectorXd ct2 = pa.c_torque * T2;
+  // the bit speed is channel 0's speed
+  rm.c_bit = rm.channels[0].cy;
+  rm.e_bit = rm.channels[0].du;
+  rm.d_bit = rm.channels[0].dy;
   rm.c_torque = pa.c_torque * T1 - ct2 * X;
   rm.e_torque = pa.e_torque - ct2.dot(Y);
   rm.d_torque = pa.c_torque.dot(x_ss) - ct2.dot(Fz);
   rm.x_op = VectorXd::Zero(r);
   rm.u_op = u_ss;
   return rm;
+}
+
+namespace {
+class PlantSource : public TrajectorySource {
+ public:
+  PlantSource(const plant::Model& m, const plant::SimOptions& so, const Scaling& s,
+              const VectorXd& x_ss, double u_ss, const Eigen::Vector2d& y_ss)
+      : model_(m), sim_(model_, so), s_(s), x_ss_(x_ss), u_ss_(u_ss), y_ss_(y_ss) {
+    model_.drive.slew_limit = 1e12;  // the command never moves, but never rate-limit it
+  }
+  int states() const override { return static_cast<int>(x_ss_.size()); }
+  int outputs() const override { return 2; }
+  bool run(const VectorXd& dx0, const std::vector<double>& t, MatrixXd* dX, MatrixXd& dY,
+           VectorXd& xe) override {
+    const long N = static_cast<long>(t.size()), n = x_ss_.size();
+    const VectorXd x0 = x_ss_ + s_.x.cwiseProduct(dx0);
+    sim_.reset(plant::from_thesis_order(model_, x0), u_ss_);
+    if (dX) dX->resize(n, N);
+    dY.resize(2, N);
+    for (long k = 0; k < N; ++k) {
+      if (k > 0 && sim_.step(t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)], u_ss_) !=
+                       plant::SimStatus::Ok)
+        return false;
+      const VectorXd x = plant::to_thesis_order(model_, sim_.state());
+      xe = (x - x_ss_).cwiseQuotient(s_.x);
+      if (!xe.allFinite() || xe.cwiseAbs().maxCoeff() > 1e6) return false;
+      if (dX) dX->col(k) = xe;
+      dY(0, k) = (sim_.outputs().bit_speed - y_ss_(0)) / s_.y(0);
+      dY(1, k) = (sim_.outputs().surface_torque - y_ss_(1)) / s_.y(1);
+    }
+    return true;
+  }
+
+ private:
+  plant::Model model_;  // a copy: the simulator keeps a reference to it
+  plant::Simulator sim_;
+  Scaling s_;
+  VectorXd x_ss_;
+  double u_ss_;
+  Eigen::Vector2d y_ss_;
+};
+
+}  // namespace
+
+SourceFactory plant_source(const plant::Model& m, const plant::SimOptions& so, const Scaling& s,
+                           const VectorXd& x_ss, double u_ss, const Eigen::Vector2d& y_ss) {
+  return [=, &m]() -> std::unique_ptr<TrajectorySource> {
+    return std::make_unique<PlantSource>(m, so, s, x_ss, u_ss, y_ss);
+  };
 }
 
 }  // namespace stickslip::reduction

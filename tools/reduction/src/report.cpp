@@ -70,7 +70,7 @@ std::string json_summary(const CommissionResult& r) {
   j.key("candidates").begin_array();
   for (const auto& c : r.candidates)
     j.begin_object().field("sizes", sizes_text(r, c.subset)).field("method", c.method).field("order", c.order)
-        .field("fit_selection", c.fit_selection).field("stick_ok", c.stick_ok).field("ok", c.ok).end_object();
+        .field("fit_selection", c.fit_selection).field("fit_stick", c.fit_stick).field("stick_ok", c.stick_ok).field("ok", c.ok).end_object();
   j.end_array().end_object();
   return j.str() + "\n";
 }
@@ -144,17 +144,18 @@ bool write_outputs(const CommissionResult& r, const std::string& dir, std::strin
   o << "Selection trajectories: ";
   for (size_t i = 0; i < r.options.selection.size(); ++i) o << (i ? "; " : "") << r.options.selection[i].name;
   o << ". Rule: the smallest order whose mean bit-speed fit on the selection steps is >= "
-    << r.options.target_fit << " % and that reproduces the selection stick-slip (SSI >= 0.5, period within 30 %), "
-       "best fit among those.\n\n";
+    << r.options.target_fit << " % and that reproduces the selection stick-slip (SSI >= 0.5, period within 30 %, bit-speed fit >= "
+    << r.options.stick_fit << " %), best fit among those.\n\n";
   o << "**Chosen: sizes " << sizes_text(r, r.chosen.subset) << " rad/s, " << r.chosen.method << ", "
     << r.chosen.order << " states** (selection fit " << fmt("%.1f", r.chosen.fit_selection) << " %).";
   if (r.chosen.method == "residualization")
     o << " Dropped self-loop gain of the bit channel through the discarded states: " << fmt("%.3g", r.residual_loop_gain) << ".";
-  o << "\n\n| sizes | method | order | selection fit % | stick-slip |\n|---|---|---|---|---|\n";
+  o << "\n\n| sizes | method | order | selection fit % (steps) | stick-slip fit % | stick-slip ok |\n|---|---|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
     if (c.order > 12 && c.order != r.chosen.order) continue;
     o << "| " << sizes_text(r, c.subset) << " | " << c.method << " | " << c.order << " | "
-      << (c.ok ? fmt("%.1f", c.fit_selection) : std::string("diverged")) << " | " << (c.stick_ok ? "yes" : "no") << " |\n";
+      << (c.ok ? fmt("%.1f", c.fit_selection) : std::string("diverged")) << " | " << fmt("%.1f", c.fit_stick)
+      << " | " << (c.stick_ok ? "yes" : "no") << " |\n";
   }
   o << "\n## Validation against the full model (thesis Fig. 3.7-3.9)\n\n";
   o << "NRMSE fit = 100 (1 - |y - y_r| / |y - mean(y)|) of the bit speed (and surface torque); bias: mean "

@@ -25,6 +25,11 @@ struct CommissionOptions {
   int min_order = 2, max_order = 12;
   std::string method = "auto";              // auto | truncation | residualization
   double target_fit = 90.0;                 // [%] selection: smallest order reaching this
+  // Weight of the surface torque against the bit speed in the observability Gramian: outputs
+  // are scaled by (omega, steady torque / torque_weight). 0.1: the bit speed leads (the NMPC's
+  // objective) and a 4-state cut does not split a mode pair (docs/commissioning.md).
+  double torque_weight = 0.1;
+  double stick_fit = 60.0;                  // [%] bit-speed fit required on stick-slip cases
   double horizon = 3.0;                     // Gramian simulation horizon [s] (+ tail closure)
   double dt_max = 0.01;                     // Gramian sampling: coarsest step [s]
   int threads = 2;
@@ -41,7 +46,8 @@ struct Candidate {
   std::string method;
   int order = 0;
   double fit_selection = -1e9;   // mean bit-speed fit on the selection steps [%]
-  bool stick_ok = false;         // reproduces the selection stick-slip case
+  bool stick_ok = false;         // reproduces the selection stick-slip case (SSI, period, fit)
+  double fit_stick = 0;          // bit-speed fit on the selection stick-slip case(s) [%]
   bool ok = false;               // all selection runs bounded
 };
 

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "stickslip/model/reduced_model.hpp"
+#include "stickslip/plant/config.hpp"
 #include "stickslip/plant/model.hpp"
+#include "stickslip/reduction/empirical.hpp"
 
 namespace stickslip::reduction {
 
@@ -62,5 +64,11 @@ model::ReducedModel project_residualization(const PlantAffine& pa, const Eigen::
                                             const Eigen::MatrixXd& Tinv_full, int r,
                                             const Eigen::VectorXd& x_ss, double u_ss,
                                             double* loop_gain);
+
+// Trajectories of the full string (CVODE Simulator) for the empirical Gramians: scaled
+// deviations of the thesis-order state and of [bit speed; surface torque] from the steady state.
+// The factory keeps a reference to m; every source it makes owns its own simulator.
+SourceFactory plant_source(const plant::Model& m, const plant::SimOptions& so, const Scaling& s,
+                           const Eigen::VectorXd& x_ss, double u_ss, const Eigen::Vector2d& y_ss);
 
 }  // namespace stickslip::reduction

@@ -1,0 +1,14 @@
+# Model reduction (issue 3): thesis Examples 3.1/3.2, empirical vs Lyapunov Gramians, the
+# artifact, real-time safety of the reduced dynamics, and the full-string commissioning.
+foreach(t balance empirical artifact commission)
+  add_executable(test_reduction_${t} test_${t}.cpp)
+  target_link_libraries(test_reduction_${t} PRIVATE stickslip_reduction stickslip_test_main)
+  add_test(NAME reduction_${t} COMMAND test_reduction_${t})
+endforeach()
+target_compile_definitions(test_reduction_commission PRIVATE
+                           STICKSLIP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+set_tests_properties(reduction_commission PROPERTIES TIMEOUT 120)
+# A separate binary: it replaces the global operator new to count allocations.
+add_executable(test_reduction_noalloc test_noalloc.cpp)
+target_link_libraries(test_reduction_noalloc PRIVATE stickslip_model stickslip_test_main)
+add_test(NAME reduction_noalloc COMMAND test_reduction_noalloc)

@@ -1,0 +1,123 @@
+// The full string, thesis-1200m: the commission pipeline end to end (one run, shared by the
+// checks), and bad input: an invalid config, an unstable operating point.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/model/reduced_dynamics.hpp"
+#include "stickslip/reduction/commission.hpp"
+
+using namespace stickslip;
+using namespace stickslip::reduction;
+
+namespace {
+const std::string kThesis = std::string(STICKSLIP_CONFIG_DIR) + "/thesis-1200m.toml";
+
+const CommissionResult& thesis() {
+  static const CommissionResult r = commission(kThesis, nullptr);
+  return r;
+}
+const ModelReport* find(const std::string& label) {
+  for (const auto& m : thesis().models)
+    if (m.label == label) return &m;
+  return nullptr;
+}
+double mean_step_fit(const ModelReport& m) {
+  double f = 0;
+  int n = 0;
+  for (const auto& c : m.cases)
+    if (!c.stick_full) {
+      f += c.fit_bit;
+      ++n;
+    }
+  return f / n;
+}
+std::string write_config(const std::string& extra, const std::string& name) {
+  std::ifstream in(kThesis);
+  std::stringstream ss;
+  ss << in.rdbuf() << "\n" << extra << "\n";
+  const auto p = std::filesystem::temp_directory_path() / name;
+  write_file_atomic(p, ss.str());
+  return p.string();
+}
+}  // namespace
+
+TEST_CASE("thesis-1200m: Hankel singular values of the thesis's shape") {
+  const auto& h = thesis().hankel_empirical;
+  REQUIRE(h.size() == 86);
+  // dominant leading values (the first torsional mode), then a gap of an order of magnitude
+  CHECK(h[0] > 10 * h[2]);
+  CHECK(h[1] > 10 * h[2]);
+  CHECK(h[2] > 10 * h[8]);
+  for (size_t i = 1; i < h.size(); ++i) CHECK(h[i] <= h[i - 1]);
+  // close to the linear ones at these small perturbations
+  CHECK(h[0] == Approx(thesis().hankel_linear[0]).epsilon(0.05));
+}
+
+TEST_CASE("thesis-1200m: 4- and 10-state models fit the validation steps") {
+  const ModelReport* m4 = find("empirical, residualization, r = 4");
+  const ModelReport* t4 = find("empirical, truncation, r = 4");
+  const ModelReport* m10 = find("empirical, truncation, r = 10");
+  REQUIRE(m4);
+  REQUIRE(t4);
+  REQUIRE(m10);
+  CHECK(mean_step_fit(*m4) >= 90.0);
+  CHECK(mean_step_fit(*m10) >= 98.0);
+  for (const auto* m : {m4, t4, m10}) {
+    INFO(m->label);
+    CHECK(m->max_real_eig < 0);
+    const auto& ss = m->cases.back();  // stick-slip at 5 rad/s from rest
+    CHECK(ss.stick_full);
+    CHECK(ss.stick_red);
+    CHECK(ss.period_red == Approx(ss.period_full).epsilon(0.1));
+  }
+}
+
+TEST_CASE("thesis-1200m: the chosen model is stable and bounded from 3 to 30 rad/s") {
+  const auto& r = thesis();
+  REQUIRE(r.stability.size() >= 8);
+  for (const auto& s : r.stability) {
+    INFO("u = " << s.omega);
+    CHECK(s.red_bounded);
+    if (s.full_max_re < 0) CHECK(s.red_max_re < 0);
+  }
+  CHECK(r.models[0].max_real_eig < 0);
+  // the artifact round-trips and evaluates
+  const std::string text = model::artifact_text(r.artifact);
+  const model::Artifact a = model::parse_artifact(text, "mem", r.artifact.config_hash);
+  CHECK(a.nonlinear.order() == r.chosen.order);
+  Eigen::VectorXd xd(a.nonlinear.order());
+  model::rhs(a.nonlinear, a.nonlinear.x_op, a.nonlinear.u_op, xd);
+  CHECK(xd.norm() < 1e-6 * (1 + a.nonlinear.B.norm() * a.nonlinear.u_op));
+  CHECK(model::bit_speed(a.nonlinear, a.nonlinear.x_op, a.nonlinear.u_op) == Approx(10.0).epsilon(1e-6));
+  CHECK(a.linear.order() == 4);
+  CHECK(r.simulations > 0);
+}
+
+TEST_CASE("commission: bad input gives a clear error and no artifact") {
+  SECTION("a config that fails validation") {
+    const std::string p = write_config("[commission]\nomega = -3\n", "stickslip_bad1.toml");
+    try {
+      commission(p, nullptr);
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("commission.omega") != std::string::npos);
+    }
+  }
+  SECTION("an unknown [commission] key") {
+    const std::string p = write_config("[commission]\nsizez = [1]\n", "stickslip_bad2.toml");
+    CHECK_THROWS_AS(commission(p, nullptr), InputError);
+  }
+  SECTION("an operating point that is not a stable steady state") {
+    const std::string p = write_config("[commission]\nomega = 5\n", "stickslip_bad3.toml");
+    try {
+      commission(p, nullptr);
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("not a stable operating point") != std::string::npos);
+    }
+  }
+}
