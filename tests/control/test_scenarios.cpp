@@ -64,18 +64,94 @@ void check_settle(const RunResult& r, double limit) {
 
 }  // namespace
 
-TEST_CASE("baselines at 10 rad/s^2", "[scenario]") {
+// Limits are the measured values (docs/controllers.md, `stickslip eval ... --set all`) plus a
+// margin of about 15 % for solver timing differences (the NMPC's solves are time-bounded).
+TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpeed do not",
+          "[scenario]") {
   auto& f = fx();
-  const auto cure = f.run("impedance", cure_scenario(10));
-  common_checks(cure);
-  check_settle(cure, 4.0);
-  const auto s1 = f.run("impedance", step_scenario(7, 10, 10));
-  common_checks(s1);
-  check_settle(s1, 3.0);
-  const auto pi = f.run("stiff-pi", cure_scenario(10));
-  common_checks(pi);
-  check_settle(pi, -1);  // the stiff drive does not cure stick-slip
-  const auto ss = f.run("softspeed", cure_scenario(10));
-  common_checks(ss);
-  check_settle(ss, -1);
+  REQUIRE(f.art.has_value());
+  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.54 s
+  common_checks(nm);
+  check_settle(nm, 3.0);
+  CHECK(nm.kpi.est_rms <= 0.45);  // measured 0.34 rad/s: the estimate tracks the bit
+  const auto im = f.run("impedance", cure_scenario(10));  // measured 2.60 s
+  common_checks(im);
+  check_settle(im, 3.0);
+  for (const char* n : {"stiff-pi", "softspeed"}) {
+    const auto r = f.run(n, cure_scenario(10));
+    common_checks(r);
+    check_settle(r, -1);
+    CHECK(r.kpi.ssi >= 0.9);
+  }
+}
+
+TEST_CASE("steps at 10 rad/s^2: NMPC settles in under 2 s", "[scenario]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.86 s, overshoot 7.3 %
+  common_checks(a);
+  check_settle(a, 1.2);
+  CHECK(a.kpi.overshoot_percent <= 10.0);
+  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.94 s, overshoot 6.6 %
+  common_checks(b);
+  check_settle(b, 1.2);
+  CHECK(b.kpi.overshoot_percent <= 10.0);
+  const auto z = f.run("impedance", step_scenario(7, 10, 10));  // measured 2.34 s, 34 %
+  common_checks(z);
+  check_settle(z, 2.8);
+  CHECK(a.kpi.settle < z.kpi.settle);  // never worse than the best baseline
+}
+
+TEST_CASE("steps at 1 rad/s^2: NMPC within the goals", "[scenario]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  const auto a = f.run("nmpc", step_scenario(7, 10, 1));  // measured 2.58 s (goal 4.5)
+  common_checks(a);
+  check_settle(a, 3.0);
+  CHECK(a.kpi.overshoot_percent <= 10.0);
+  const auto b = f.run("nmpc", step_scenario(10, 15, 1));  // measured 4.34 s (goal 6.5)
+  common_checks(b);
+  check_settle(b, 5.0);
+  CHECK(b.kpi.overshoot_percent <= 10.0);
+}
+
+TEST_CASE("slew sweep: the NMPC cures at 2 rad/s^2, the impedance law does not",
+          "[scenario]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  const auto nm = f.run("nmpc", cure_scenario(2));  // measured 5.28 s
+  common_checks(nm);
+  check_settle(nm, 6.5);
+  const auto im = f.run("impedance", cure_scenario(3));  // measured: never (cures from 5)
+  common_checks(im);
+  check_settle(im, -1);
+  // At the thesis's 1 rad/s^2 nothing here cures within 30 s (reported, docs/controllers.md).
+  const auto n1 = f.run("nmpc", cure_scenario(1));
+  common_checks(n1);
+  check_settle(n1, -1);
+}
+
+TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 %",
+          "[scenario]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  for (double fs : {0.8, 1.2}) {
+    auto sp = cure_scenario(10);
+    sp.friction_scale = fs;
+    const auto r = f.run("nmpc", sp);  // measured 2.44 s (-20 %), 2.66 s (+20 %)
+    common_checks(r);
+    check_settle(r, 3.2);
+  }
+  auto n = cure_scenario(10);
+  n.noise_rel = 0.01;
+  const auto rn = f.run("nmpc", n);  // measured 2.58 s
+  common_checks(rn);
+  check_settle(rn, 3.2);
+  auto w = step_scenario(7, 7, 10);
+  w.t_step = -1;
+  w.wob_step = 0.3;
+  w.t_wob = 5;
+  const auto rw = f.run("nmpc", w);
+  common_checks(rw);
+  check_settle(rw, WOB_NMPC);
 }

@@ -54,9 +54,14 @@ void write_trace(const std::filesystem::path& p, const control::RunResult& r) {
 }
 
 std::string slug(std::string s) {
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return s;
+  std::string o;
+  for (char c : s) {
+    if (c == '+') o += "plus";
+    else if (c == '-') o += "minus";
+    else if (c == '%') o += "pct";
+    else o += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  }
+  return o;
 }
 
 void run(const Args& a) {
@@ -194,12 +199,7 @@ void run(const Args& a) {
   if (!out.empty()) {
     write_file_atomic(out / "summary.csv", csv.str());
     write_file_atomic(out / "summary.json", js.str() + "\n");
-    if (a.plots) {
-      const std::string script = std::string(STICKSLIP_SOURCE_DIR) + "/tools/eval/plot_eval.py";
-      const std::string cmd = "python3 " + shell_quote(script) + " " + shell_quote(out.string());
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "eval: warning: plotting failed (%s)\n", cmd.c_str());
-    }
+    if (a.plots) run_plot_script("tools/eval/plot_eval.py", shell_quote(out.string()));
   }
 }
 

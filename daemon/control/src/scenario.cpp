@@ -146,6 +146,7 @@ RunResult run_scenario(const plant::Model& base, const plant::SimOptions& sim_op
       if (!on && t >= spec.t_on - 1e-9) {
         ctl->reset(m, in_force, r);
         on = true;
+        prev_cmd = in_force;  // the first command is checked against the setpoint in force now
       }
       if (on) {
         ctl->set_target(r);
