@@ -57,7 +57,7 @@ Artifact sample() {
   c.law.p = 1.5;
   c.law.D = -0.28;
   c.law.omega1 = INFINITY;
-  c.element = 42;
+  c.element = 2;
   m.channels.push_back(c);
   a.linear_omega = 7;
   a.linear_hankel = {1.5, 0.5};
@@ -108,7 +108,7 @@ TEST_CASE("artifact: save and load round-trip every value exactly") {
   CHECK(c.cy == c0.cy);
   CHECK(c.du == c0.du);
   CHECK(c.g_torque == c0.g_torque);
-  CHECK(c.element == 42);
+  CHECK(c.element == 2);
   CHECK(c.law.normal == c0.law.normal);
   CHECK(std::isinf(c.law.omega1));
   CHECK(b.linear.A == a.linear.A);
@@ -166,4 +166,32 @@ TEST_CASE("artifact: an inconsistent artifact is not saved") {
   a = sample();
   a.W(0, 0) = NAN;
   CHECK_THROWS_AS(artifact_text(a), InputError);
+}
+
+TEST_CASE("artifact: -0 is written as 0 (text -> load -> text is a fixed point)") {
+  Artifact a = sample();
+  a.nonlinear.e_bit = -0.0;
+  a.nonlinear.B(0) = -0.0;
+  const std::string t1 = artifact_text(a);
+  CHECK(t1.find("= -0\n") == std::string::npos);
+  const std::string t2 = artifact_text(parse_artifact(t1, "t1", ""));
+  CHECK(t2 == t1);
+}
+
+TEST_CASE("artifact: a friction channel on a missing element or with a non-finite law is refused") {
+  const std::string text = artifact_text(sample());
+  const std::string body = text.substr(0, text.rfind("# end of artifact"));
+  auto resign = [](std::string b) { return b + "# end of artifact, fnv1a64 " + hex64(fnv1a64(b)) + "\n"; };
+  {
+    std::string t = body;
+    const size_t p = t.find("element = 2");
+    t.replace(p, 11, "element = 3");  // a plant of 6 states has 3 elements: 0..2
+    CHECK(has(message(resign(t)), "element"));
+  }
+  {
+    std::string t = body;
+    const size_t p = t.find("omega0 = ");
+    t.replace(p, t.find('\n', p) - p, "omega0 = 1e-200");
+    CHECK(has(message(resign(t)), "not finite"));
+  }
 }

@@ -20,6 +20,7 @@ constexpr const char* kEndPrefix = "# end of artifact, fnv1a64 ";
 std::string num(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   if (std::isnan(v)) return "nan";
+  if (v == 0) return "0";  // -0 too: "-0" is a TOML integer that reads back as +0
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;
@@ -88,6 +89,9 @@ Eigen::MatrixXd mat(const ConfigTable& parent, const char* key, long rows, long 
     for (long j = 0; j < c; ++j) M(i, j) = d(i * c + j);
   return M;
 }
+
+// Elements of a plant with n states: 2 per element (+2 with a PI drive): at most n / 2.
+long m_elements(long n) { return n / 2; }
 
 }  // namespace
 
@@ -263,6 +267,16 @@ Artifact parse_artifact(const std::string& text, const std::string& src,
     c.law.p = ct.number("p");
     c.law.D = ct.number("D");
     c.law.omega1 = ct.positive_or_inf("omega1", INFINITY);
+    const long elements = m_elements(n);
+    if (c.element >= elements)
+      ct.fail("element", "is " + std::to_string(c.element) + ", but the plant of " + std::to_string(n) +
+                             " states has at most " + std::to_string(elements) + " elements");
+    if (!std::isfinite(c.law.scale()))
+      ct.fail("mu", "mu * normal * radius is not finite");
+    for (double wv = -60.0; wv <= 60.0; wv += 0.25)
+      if (!std::isfinite(c.law.torque(wv)) || !std::isfinite(c.law.slope(wv)))
+        ct.fail("omega0", "the friction law is not finite at " + std::to_string(wv) +
+                              " rad/s (within the speed range |w| <= 60 rad/s)");
     ct.reject_unknown();
     nm.channels.push_back(std::move(c));
   }
