@@ -62,7 +62,8 @@ void run(const Args& a) {
               art.linear.order(), art.linear_omega, r.linear_unstable_kept);
   std::printf("%-30s %d simulations, %.2f s summed, %.2f s wall\n", "Gramian simulations",
               r.simulations, r.sim_seconds, r.gramian_wall);
-  std::printf("%-30s %.2f s\n", "total", r.total_seconds);
+  std::printf("%-30s %.2f s wall, %.2f s CPU (before plots; %d reduced-model runs)\n", "total",
+              r.total_seconds, r.cpu_seconds, r.validation_sims);
   std::printf("%-30s %s/%s (+ report.md, plots)\n", "artifact", a.out.c_str(),
               model::kArtifactFileName);
 }

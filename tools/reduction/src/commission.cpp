@@ -4,7 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <sys/resource.h>
+
+#include <atomic>
+#include <mutex>
 #include <numbers>
+#include <thread>
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
@@ -56,6 +61,7 @@ CommissionOptions load_commission_options(const ConfigTable& root) {
     for (double x : *v)
       if (!(x > 0) || !std::isfinite(x)) t->fail(v == &o.sizes ? "sizes" : "size_pool", "sizes must be positive [rad/s]");
   if (o.size_pool.empty()) t->fail("size_pool", "must not be empty");
+  std::sort(o.size_pool.begin(), o.size_pool.end());
   if (t->has("order")) o.order = static_cast<int>(t->integer_in("order", 1, 200));
   o.min_order = static_cast<int>(t->integer_in_or("min_order", 1, 200, o.min_order));
   o.max_order = static_cast<int>(t->integer_in_or("max_order", o.min_order, 200, o.max_order));
@@ -243,12 +249,14 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
     for (int i = 0; i < P; ++i) all.push_back(i);
     subsets.push_back(all);
   } else {
-    for (int len = 1; len <= P; ++len)
-      for (int s = 0; s + len <= P; ++s) {
-        std::vector<int> v;
-        for (int i = s; i < s + len; ++i) v.push_back(i);
-        subsets.push_back(v);
-      }
+    // each size alone, and the pool's leading runs {c1, c2}, {c1, c2, c3}, ... (the thesis
+    // used {0.1, 0.5, 1}); sizes in the pool are sorted
+    for (int i = 0; i < P; ++i) subsets.push_back({i});
+    for (int len = 2; len <= P; ++len) {
+      std::vector<int> v;
+      for (int i = 0; i < len; ++i) v.push_back(i);
+      subsets.push_back(v);
+    }
   }
   std::vector<std::string> methods;
   if (O.method == "auto")
@@ -262,42 +270,71 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
     for (int r = O.min_order; r <= std::min(O.max_order, n); ++r) orders.push_back(r);
   std::vector<Balancing> bals;
   for (const auto& s : subsets) bals.push_back(balance(eg.Wc(s), eg.Wo(s), "empirical Gramian"));
-  int total = static_cast<int>(subsets.size() * methods.size() * orders.size()), done = 0;
+  // every (sizes, method, order) candidate on the selection runs, on O.threads workers
+  struct Job {
+    size_t si;
+    std::string meth;
+    int r;
+  };
+  std::vector<Job> cjobs;
   for (size_t si = 0; si < subsets.size(); ++si)
     for (const auto& meth : methods)
-      for (int r : orders) {
-        tick("choosing sizes and order", done++, total);
-        Candidate cd;
-        cd.subset = subsets[si];
-        cd.method = meth;
-        cd.order = r;
-        if (r > bals[si].rank) {
-          R.candidates.push_back(cd);
-          continue;
-        }
-        const Built bt = build(bals[si], r, meth);
-        const auto res = evaluate(bt, O.selection, sel_full, nullptr);
-        double fit = 0;
-        int nf = 0;
-        cd.ok = true;
-        cd.stick_ok = true;
-        for (const auto& cr : res) {
-          cd.ok = cd.ok && cr.ok;
-          if (cr.stick_full) {
-            cd.stick_ok = cd.stick_ok && cr.stick_red && cr.period_full > 0 &&
-                          std::abs(cr.period_red / cr.period_full - 1.0) < 0.3 &&
-                          cr.fit_bit >= O.stick_fit;
-            cd.fit_stick = cr.fit_bit;
+      for (int r : orders) cjobs.push_back({si, meth, r});
+  const int total = static_cast<int>(cjobs.size());
+  R.candidates.assign(cjobs.size(), Candidate{});
+  std::atomic<int> next{0}, done{0}, red_sims{0};
+  std::mutex tick_mu;
+  std::string worker_error;
+  auto cworker = [&] {
+    for (;;) {
+      const int j = next.fetch_add(1);
+      if (j >= total) break;
+      const Job& jb = cjobs[static_cast<size_t>(j)];
+      Candidate& cd = R.candidates[static_cast<size_t>(j)];
+      cd.subset = subsets[jb.si];
+      cd.method = jb.meth;
+      cd.order = jb.r;
+      if (jb.r <= bals[jb.si].rank) {
+        try {
+          const Built bt = build(bals[jb.si], jb.r, jb.meth);
+          double fit = 0;
+          int nf = 0;
+          cd.ok = true;
+          cd.stick_ok = true;
+          for (size_t i = 0; i < O.selection.size(); ++i) {
+            const Trace red = simulate_reduced(bt.rm, z0_of(bt.W, sel_full[i]), sel_full[i]);
+            ++red_sims;
+            const CaseResult cr = compare(O.selection[i], sel_full[i], red);
+            cd.ok = cd.ok && cr.ok;
+            if (cr.stick_full) {
+              cd.stick_ok = cd.stick_ok && cr.stick_red && cr.period_full > 0 &&
+                            std::abs(cr.period_red / cr.period_full - 1.0) < 0.3 &&
+                            cr.fit_bit >= O.stick_fit;
+              cd.fit_stick = cr.fit_bit;
+            } else {
+              fit += cr.fit_bit;
+              ++nf;
+            }
           }
-          else {
-            fit += cr.fit_bit;
-            ++nf;
-          }
+          cd.fit_selection = nf ? fit / nf : 0;
+          if (!cd.ok) cd.fit_selection = -1e9;
+        } catch (const std::exception&) {
+          cd.ok = false;  // e.g. a singular A22: this candidate is out
+          cd.fit_selection = -1e9;
         }
-        cd.fit_selection = nf ? fit / nf : 0;
-        if (!cd.ok) cd.fit_selection = -1e9;
-        R.candidates.push_back(cd);
       }
+      const int d = ++done;
+      std::lock_guard<std::mutex> lk(tick_mu);
+      tick("choosing sizes and order", d, total);
+    }
+  };
+  {
+    std::vector<std::thread> th;
+    for (int i = 1; i < std::max(1, O.threads); ++i) th.emplace_back(cworker);
+    cworker();
+    for (auto& x : th) x.join();
+  }
+  R.validation_sims += red_sims.load();
   tick("choosing sizes and order", total, total);
   // feasible: ok, stick-slip reproduced, fit >= target; smallest order, then best fit
   const Candidate* best = nullptr;
@@ -418,6 +455,10 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
     }
   a.fit_percent = nf ? fit / nf : 0;
   R.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  R.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                  1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   return R;
 }
 

@@ -47,7 +47,7 @@ std::string json_summary(const CommissionResult& r) {
   j.field("gramian_sim_seconds", r.sim_seconds).field("gramian_wall_seconds", r.gramian_wall);
   j.field("tail_fraction_c", r.tail_c).field("tail_fraction_o", r.tail_o);
   j.field("reduced_simulations", r.validation_sims).field("selection_validation_seconds", r.validation_seconds);
-  j.field("total_seconds", r.total_seconds).end_object();
+  j.field("total_seconds", r.total_seconds).field("cpu_seconds", r.cpu_seconds).end_object();
   j.key("models").begin_array();
   for (const auto& m : r.models) {
     j.begin_object().field("label", m.label).field("method", m.method).field("order", m.order);
@@ -187,14 +187,17 @@ bool write_outputs(const CommissionResult& r, const std::string& dir, std::strin
     o << " (the linearization is unstable there: its " << r.linear_unstable_kept
       << " unstable modes are kept whole, the stable part is balanced)";
   o << ". Largest real part of the full linearization: " << fmt("%.4g", r.linear_max_re) << ".\n\n";
-  o << "## Timing\n\nTotal " << fmt("%.2f", r.total_seconds) << " s: Gramians " << fmt("%.2f", r.gramian_wall)
+  o << "## Timing\n\nTotal " << fmt("%.2f", r.total_seconds) << " s wall, " << fmt("%.2f", r.cpu_seconds)
+    << " s CPU (plots not included): Gramians " << fmt("%.2f", r.gramian_wall)
     << " s wall (" << r.simulations << " full simulations, " << fmt("%.2f", r.sim_seconds)
     << " s summed), selection and validation " << fmt("%.2f", r.validation_seconds) << " s ("
     << r.validation_sims << " reduced simulations).\n";
   write_file_atomic(d / "report.md", o.str());
   // plots (after the numbers): a missing matplotlib only warns
   const std::string script = std::string(STICKSLIP_REDUCTION_DIR) + "/plot_commission.py";
-  const std::string cmd = "python3 " + quote(script) + " " + quote(dir) + " 2>&1";
+  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv) may not
+  const std::string py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = py + " " + quote(script) + " " + quote(dir) + " 2>&1";
   std::string out;
   FILE* pp = ::popen(cmd.c_str(), "r");
   int rc = -1;

@@ -30,7 +30,7 @@ struct CommissionOptions {
   // objective) and a 4-state cut does not split a mode pair (docs/commissioning.md).
   double torque_weight = 0.1;
   double stick_fit = 60.0;                  // [%] bit-speed fit required on stick-slip cases
-  double horizon = 3.0;                     // Gramian simulation horizon [s] (+ tail closure)
+  double horizon = 2.0;                     // Gramian simulation horizon [s] (+ tail closure)
   double dt_max = 0.01;                     // Gramian sampling: coarsest step [s]
   int threads = 2;
   double linear_omega = 7.0;                // linear-MPC model operating point [rad/s]
@@ -97,6 +97,7 @@ struct CommissionResult {
   double linear_max_re = 0;            // of the full linearization at linear_omega
   int linear_unstable_kept = 0;
   double total_seconds = 0;
+  double cpu_seconds = 0;              // user + system CPU of the process (both threads)
 };
 
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
