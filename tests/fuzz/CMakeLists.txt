@@ -54,8 +54,12 @@ endif()
 foreach(name ${FUZZ_NAMES})
   add_executable(fuzz_${name}_replay fuzz_${name}.cpp replay_main.cpp)
   target_link_libraries(fuzz_${name}_replay PRIVATE ${FUZZ_LIBS_${name}})
-  add_test(NAME fuzz_replay_${name}
-    COMMAND fuzz_${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  # corpus/<name>/: hand-made seeds; corpus/<name>/merged/: a minimized set from long runs.
+  set(_dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}/merged)
+    list(APPEND _dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}/merged)
+  endif()
+  add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name}_replay ${_dirs})
   set_tests_properties(fuzz_replay_${name} PROPERTIES TIMEOUT 120)
 endforeach()
 
