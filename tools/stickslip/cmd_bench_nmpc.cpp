@@ -2,6 +2,7 @@
 // the cure and step scenarios on the full-order plant: p50/p99/max, deadline misses, evaluations.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "command.hpp"
@@ -41,8 +42,8 @@ void run(const Args& a) {
   std::printf("NMPC step time (EKF update + SLSQP solve) on %s, reduced order %d, period %.0f ms, "
               "slew %g rad/s^2; scenarios cure, step 7-10, step 10-15\n",
               pm.name.c_str(), art.nonlinear.order(), 1e3 * base.period, a.slew);
-  std::printf("  %-26s %8s %8s %8s %8s %7s %9s\n", "grid", "p50_ms", "p99_ms", "max_ms",
-              "evals", "misses", "budget_%");
+  std::printf("  %-26s %8s %8s %8s | %8s %8s %8s %7s %9s\n", "grid", "p50_ms", "p99_ms",
+              "max_ms", "cpu_p50", "cpu_p99", "cpu_max", "misses", "flagged%");
   JsonWriter j;
   j.begin_object().field("config", a.config).field("artifact", a.artifact);
   j.field("order", art.nonlinear.order()).field("period_s", base.period);
@@ -50,7 +51,7 @@ void run(const Args& a) {
   for (int mv : a.moves) {
     control::ControllerSettings cs = base;
     if (mv > 0) cs.nmpc.blocks.assign(static_cast<size_t>(mv), a.horizon / mv);
-    std::vector<double> times, evals;
+    std::vector<double> times, cpu, evals;
     long misses = 0, budget = 0, ticks = 0;
     for (const auto& spec : {control::cure_scenario(a.slew), control::step_scenario(7, 10, a.slew),
                              control::step_scenario(10, 15, a.slew)}) {
@@ -67,6 +68,7 @@ void run(const Args& a) {
         times.push_back(s);
         if (s > cs.period) ++misses;
       }
+      cpu.insert(cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
       ticks += static_cast<long>(r.step_seconds.size());
       budget += r.kpi.flagged;
       if (nm) evals.push_back(nm->last_solve().evaluations);
@@ -77,22 +79,30 @@ void run(const Args& a) {
     const double p50 = pct(times, 0.5), p99 = pct(times, 0.99);
     const double mx = times.empty() ? 0 : *std::max_element(times.begin(), times.end());
     const double flagged = 100.0 * static_cast<double>(budget) / static_cast<double>(std::max(1L, ticks));
-    std::printf("  %-26s %8.3f %8.3f %8.3f %8.1f %7ld %9.1f\n", name, 1e3 * p50, 1e3 * p99,
-                1e3 * mx, evals.empty() ? 0.0 : evals.back(), misses, flagged);
+    const double c50 = pct(cpu, 0.5), c99 = pct(cpu, 0.99);
+    const double cmx = cpu.empty() ? 0 : *std::max_element(cpu.begin(), cpu.end());
+    std::printf("  %-26s %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f %7ld %9.1f\n", name, 1e3 * p50,
+                1e3 * p99, 1e3 * mx, 1e3 * c50, 1e3 * c99, 1e3 * cmx, misses, flagged);
     j.begin_object()
         .field("grid", name)
         .field("moves", static_cast<long>(cs.nmpc.blocks.size()))
         .field("p50_s", p50)
         .field("p99_s", p99)
         .field("max_s", mx)
+        .field("cpu_p50_s", c50)
+        .field("cpu_p99_s", c99)
+        .field("cpu_max_s", cmx)
         .field("deadline_misses", misses)
         .field("ticks", ticks)
         .field("flagged_percent", flagged)
         .end_object();
   }
   j.end_array().end_object();
-  std::printf("  (misses: steps longer than the period; flagged: ticks with a solver flag, e.g. "
-              "the time budget max_time = %.1f ms)\n", 1e3 * base.nmpc.max_time);
+  std::printf("  (wall and thread-CPU time of step(); misses: wall time longer than the period; "
+              "flagged: ticks with a solver flag, e.g. the time budget max_time = %.1f ms)\n",
+              1e3 * base.nmpc.max_time);
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) == 3) std::printf("  load average during the run: %.2f\n", load[0]);
   if (!a.json.empty()) write_file_atomic(a.json, j.str() + "\n");
 }
 

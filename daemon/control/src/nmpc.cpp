@@ -307,7 +307,16 @@ Command Nmpc::step(const Measurement& meas, double) {
   stats_.cost = f;
   // The first segment's value one period ahead: within the slew limit by construction.
   const double a = period_ / cfg_.blocks[0];
-  const double u = u_prev_ + a * (plan_(0) - u_prev_);
+  double u = u_prev_ + a * (plan_(0) - u_prev_);
+  // NLopt's constraint tolerance (feas_tol) may leave the plan a rounding error past a limit;
+  // the applied command is brought exactly within it. Anything larger cannot pass feasible()
+  // above, but would be flagged, never clipped silently.
+  const double lim = limits_.slew * period_;
+  const double lo = std::max(0.0, u_prev_ - lim), hi = std::min(limits_.omega_max, u_prev_ + lim);
+  if (u < lo || u > hi) {
+    if (u < lo - cfg_.feas_tol || u > hi + cfg_.feas_tol) c.flags |= kInfeasibleResult;
+    u = std::clamp(u, lo, hi);
+  }
   u_prev_prev_ = u_prev_;
   u_prev_ = u;
   c.setpoint = u;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <ctime>
 
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/metrics.hpp"
@@ -68,6 +69,8 @@ Kpis compute_kpis(const ScenarioSpec& spec, const Trace& tr) {
     k.settle = -1;
   else
     k.settle = tr.t[static_cast<size_t>(last_out) + 1] - tref;
+  // Settled means staying in the band for at least the last 5 s of the run.
+  if (k.settle >= 0 && tr.t.back() - (tref + k.settle) < 5.0 - 1e-9) k.settle = -1;
   const double dt = n > 1 ? tr.t[1] - tr.t[0] : 0.01;
   auto tail = [&](double seconds) {
     const size_t m = std::min(n, static_cast<size_t>(std::lround(seconds / dt)));
@@ -150,10 +153,15 @@ RunResult run_scenario(const plant::Model& base, const plant::SimOptions& sim_op
       }
       if (on) {
         ctl->set_target(r);
+        timespec c0{}, c1{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
         const auto t0 = std::chrono::steady_clock::now();
         const Command c = ctl->step(m, t);
         res.step_seconds.push_back(
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+        res.step_cpu_seconds.push_back(static_cast<double>(c1.tv_sec - c0.tv_sec) +
+                                       1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec));
         if (c.flags != kOk) ++res.kpi.flagged;
         const double tol = 1e-9 * (1 + std::abs(prev_cmd));
         if (!(c.setpoint >= -tol && c.setpoint <= omega_max + tol) ||

@@ -53,7 +53,8 @@ struct RunResult {
   double slew = 0;
   Kpis kpi;
   Trace trace;  // one sample per control period
-  std::vector<double> step_seconds;
+  std::vector<double> step_seconds;      // wall time of each step()
+  std::vector<double> step_cpu_seconds;  // thread CPU time of each step() (load-independent)
 };
 
 using ControllerFactory = std::function<std::unique_ptr<Controller>(const Limits&)>;
