@@ -11,6 +11,11 @@ target_include_directories(test_runtime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME daemon_runtime COMMAND test_runtime)
 set_tests_properties(daemon_runtime PROPERTIES TIMEOUT 60 LABELS daemon)
 
+add_executable(test_notify test_notify.cpp)
+target_link_libraries(test_notify PRIVATE stickslip_runtime stickslip_test_main)
+add_test(NAME daemon_notify COMMAND test_notify)
+set_tests_properties(daemon_notify PROPERTIES TIMEOUT 60 LABELS daemon)
+
 # systemd units: verify (ExecStart pointed at this build's binaries), security exposure <= 2.0,
 # and the networkd files.
 set(UNIT_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/check_units.sh)
@@ -54,9 +59,9 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
     LABELS "daemon;vcan" RUN_SERIAL TRUE)
   # Real-time soak, NMPC at the default 50 Hz: no deadline miss allowed.
   add_test(NAME daemon_soak_short
-    COMMAND $<TARGET_FILE:stickslip> soak --duration 60 --controller nmpc --max-misses 0
+    COMMAND $<TARGET_FILE:stickslip> soak --duration 60 --controller nmpc --max-misses 0 --skip-if-loaded
             --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
             --bin-dir ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE)
+    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()

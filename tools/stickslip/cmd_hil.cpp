@@ -337,7 +337,7 @@ RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& 
   const fs::path tele = dir / "telemetry.csv", truth = dir / "truth.csv", bus = dir / "bus.log";
   std::error_code ec;
   fs::remove(tele, ec);
-  const pid_t dump = spawn({"candump", "-L", "vcan0"}, bus.string());
+  const pid_t dump = spawn({"candump", "-L", "-r", "8388608", "vcan0"}, bus.string());
   std::vector<std::string> dargv{daemon, "--config", a.daemon_config, "--telemetry", tele.string()};
   std::vector<std::string> pargv{plant, "--config", a.plant_config, "--scenario",
                                  scenario_file.string(), "--csv", truth.string()};

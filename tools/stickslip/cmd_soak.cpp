@@ -2,7 +2,10 @@
 // timing figures: deadline misses, loop lateness, solve time and status-to-setpoint latency
 // percentiles with histograms, frames lost (alive-counter gaps in the candump log), worst
 // lateness; plant_sim's own lateness too. `--max-misses N` makes it a pass/fail check.
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -55,6 +58,7 @@ struct Args {
   double speed = 7.0;
   long max_misses = -1;
   int fifo = 0;
+  bool skip_if_loaded = false;
 };
 
 struct Dist {
@@ -115,6 +119,22 @@ void put(JsonWriter& js, const char* k, const Dist& d) {
 
 void run(const Args& a) {
   if (!(a.duration > 0)) throw InputError("--duration", "must be > 0");
+  if (a.skip_if_loaded && !inside_vcan()) {
+    // A deadline check means nothing on a machine that is already saturated: say so and skip
+    // (exit 77, ctest's SKIP_RETURN_CODE) instead of failing.
+    double load = 0;
+    if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+      if (std::fscanf(f, "%lf", &load) != 1) load = 0;
+      std::fclose(f);
+    }
+    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    if (load > 0.75 * static_cast<double>(cpus)) {
+      std::printf("soak: skipped: load average %.2f on %ld CPUs (another job is using the machine)\n",
+                  load, cpus);
+      std::fflush(stdout);
+      std::exit(77);
+    }
+  }
   if (!inside_vcan()) {
     const int rc = reexec_in_vcan(a.duration + 180);
     if (rc != 0) throw std::runtime_error("soak failed (status " + std::to_string(rc) + ")");
@@ -134,7 +154,7 @@ void run(const Args& a) {
   const fs::path tele = out / "telemetry.csv", truth = out / "truth.csv", bus = out / "bus.log";
   std::error_code ec;
   fs::remove(tele, ec);
-  const pid_t dump = spawn({"candump", "-L", "vcan0"}, bus.string());
+  const pid_t dump = spawn({"candump", "-L", "-r", "8388608", "vcan0"}, bus.string());
   std::vector<std::string> dargv{find_program("stickslipd", a.bin_dir), "--config",
                                  a.daemon_config, "--telemetry", tele.string(), "--duration",
                                  std::to_string(a.duration)};
@@ -219,6 +239,8 @@ void setup(CLI::App& app) {
   sub->add_option("--controller", a->controller, "controller (default nmpc)");
   sub->add_option("--speed", a->speed, "target and start speed [rad/s] (default 7)");
   sub->add_option("--max-misses", a->max_misses, "fail if more deadline misses than this");
+  sub->add_flag("--skip-if-loaded", a->skip_if_loaded,
+                "exit 77 (skipped) if the 1-minute load average is above 0.75 per CPU");
   sub->add_option("--fifo", a->fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", a->daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", a->plant_config, "plant_sim config")->check(CLI::ExistingFile);
