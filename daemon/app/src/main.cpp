@@ -68,7 +68,7 @@ class SocketBus final : public daemon::Bus {
   }
   void flush() noexcept override { s_.flush(); }
   int64_t setpoint_latency_ns() const noexcept override { return latency_; }
-  // Lockstep: buffer frames until a TopDriveStatus arrives or timeout_ms passes.
+  // Lockstep: buffer frames until the PlantHeartbeat that closes a period, or timeout_ms.
   bool read_until_status(int timeout_ms) {
     head_ = n_ = 0;
     const int64_t until = runtime::now_ns() + int64_t{timeout_ms} * runtime::kNsPerMs;
@@ -76,7 +76,8 @@ class SocketBus final : public daemon::Bus {
       can_frame f;
       while (n_ < buf_.size() && read_one(f)) {
         buf_[n_++] = f;
-        if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::TopDriveStatus::kId)
+        // plant_sim --lockstep ends every period with a PlantHeartbeat.
+        if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::PlantHeartbeat::kId)
           return true;
       }
       if (n_ == buf_.size()) return true;
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--interface", a.interface_name, "CAN interface (default: [bus] interface)");
   app.add_flag("--lockstep", a.lockstep,
-               "tick on each TopDriveStatus instead of the clock (with plant_sim --lockstep)");
+               "tick on each period plant_sim closes instead of the clock (with plant_sim --lockstep)");
   app.add_option("--duration", a.duration, "stop after this many seconds (default: run until stopped)");
   app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: end after this silence [s]");
   app.add_option("--telemetry", a.telemetry, "telemetry CSV (one row per tick)");

@@ -161,7 +161,7 @@ int run(const Args& a) {
   double next_hb = 0, next_drill = 0;
   auto periodic = [&] {
     const double t = rig.time();
-    if (t >= next_hb - 1e-6) {
+    if (!lockstep && t >= next_hb - 1e-6) {
       sock.send(rig.heartbeat_frame());
       next_hb = t + 0.1;
     }
@@ -192,8 +192,12 @@ int run(const Args& a) {
     // The plant advances in 1/rate_hz substeps (as `stickslip eval` steps it) per tick.
     const int sub = std::max(1, static_cast<int>(std::lround(rc.control_period * rc.rate_hz)));
     const double dt = rc.control_period / sub;
+    // In lockstep the PlantHeartbeat closes every period (after the status frames): it is the
+    // controller's tick trigger, so a muted TopDriveStatus (fault injection) is noticed there.
+    auto close_period = [&] { sock.send(rig.heartbeat_frame()); };
     periodic();
     publish();
+    close_period();
     log.push(Row{rig.sample(), 0});
     double silent = 0;
     bool ever_ticked = false;
@@ -212,6 +216,7 @@ int run(const Args& a) {
           next_drill = next_hb = 0;
           periodic();
           publish();
+          close_period();
         }
         continue;
       }
@@ -229,6 +234,7 @@ int run(const Args& a) {
         if (!rig.advance(dt)) rc_exit = 3;
       periodic();
       publish();
+      close_period();
       sock.flush();
       log.push(Row{rig.sample(), 0});
     }
