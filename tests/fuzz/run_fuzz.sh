@@ -3,10 +3,13 @@
 #
 #   run_fuzz.sh [--ci] [--seconds N] [--jobs J] [--build DIR] [target...]
 #
-#   --ci        short CI run: fuzz a fresh copy of tests/fuzz/corpus/<t> (nothing is kept)
+#   --ci        short CI run: fuzz from tests/fuzz/corpus/<t>; new inputs go to DIR/ci/ (emptied
+#               on every run, nothing is kept)
 #   (default)   long run: new inputs go to DIR/corpus-<t> (kept between runs, out of git);
-#               tests/fuzz/corpus/<t> is read as seeds only. Merge a minimized set back by hand:
-#                 DIR/tests/fuzz/fuzz_<t> -merge=1 tests/fuzz/corpus/<t> DIR/corpus-<t>
+#               tests/fuzz/corpus/<t> is read as seeds only. Merge a minimized set back by hand
+#               (docs/reliability.md): seeds copied to S, then
+#                 DIR/tests/fuzz/fuzz_<t> -set_cover_merge=1 S DIR/corpus-<t>
+#               and the new files of S into tests/fuzz/corpus/<t>/merged/
 #   --seconds   -max_total_time per target (default 20)
 #   --jobs      targets fuzzed at the same time (default 2)
 #   --build     build dir (default <source>/build-fuzz)
