@@ -34,25 +34,6 @@ namespace {
 constexpr const char* kEnd = "# end of artifact, fnv1a64 ";
 constexpr const char* kSrc = "fuzz/reduced_model.toml";
 
-// Known issues (tests/fuzz/crashes/README.md), reported to the daemon/model owner. Until they
-// are fixed the checks below report them (FUZZ_VERBOSE=1) but do not abort, so the fuzzer keeps
-// exploring; FUZZ_STRICT=1 makes them fatal. Once the loader refuses such artifacts these never
-// fire.
-//  KI-4: a friction channel whose law is not finite inside the bus speed range loads (e.g.
-//        omega0 = 1e-200 gives T(0) = NaN; mu*normal*radius can overflow to inf).
-//  KI-5: a friction channel's element index is not checked against full_order (element 5 in a
-//        plant of 2 states loads).
-//  KI-9: the writer prints -0.0 as "-0", a TOML integer, which reads back as +0: text -> load
-//        -> text changes once (harmless numerically, but a re-saved artifact differs). The
-//        fixed point is then checked from the second text on.
-bool strict() {
-  static const bool s = [] {
-    const char* v = std::getenv("FUZZ_STRICT");
-    return v && *v == '1';
-  }();
-  return s;
-}
-
 bool finite(const Eigen::MatrixXd& m) { return m.allFinite(); }
 template <class T>
 bool dims(const T& m, long r, long c) {
@@ -66,10 +47,6 @@ void check_law(const plant::FrictionLaw& f, std::size_t ch) {
              "channel %zu law: mu %g N %g r %g omega0 %g p %g D %g omega1 %g", ch, f.mu, f.normal,
              f.radius, f.omega0, f.p, f.D, f.omega1);
   for (double w : {-60.0, -10.0, -1.0, -1e-3, 0.0, 1e-3, 0.55, 1.0, 10.0, 25.0, 60.0}) {
-    if (!strict() && !(std::isfinite(f.torque(w)) && std::isfinite(f.slope(w)))) {
-      fuzz_note("  known issue KI-4: channel %zu law not finite at w = %g", ch, w);
-      return;
-    }
     FUZZ_CHECK(std::isfinite(f.torque(w)) && std::isfinite(f.slope(w)),
                "channel %zu friction law not finite at w = %g: T = %g, dT/dw = %g (omega0 %g, "
                "mu*N*r %g)",
@@ -93,10 +70,7 @@ void check_artifact(const Artifact& a) {
   for (std::size_t i = 0; i < m.channels.size(); ++i) {
     const FrictionChannel& c = m.channels[i];
     FUZZ_CHECK(c.E.size() == r && c.cy.size() == r, "channel %zu sizes", i);
-    if (!strict() && !(c.element >= 0 && 2L * c.element < n))
-      fuzz_note("  known issue KI-5: channel %zu element %d, n %ld", i, c.element, n);
-    else
-      FUZZ_CHECK(c.element >= 0 && 2L * c.element < n,
+    FUZZ_CHECK(c.element >= 0 && 2L * c.element < n,
                "channel %zu acts on element %d; a plant of %ld states has %ld elements", i,
                c.element, n, n / 2);
     FUZZ_CHECK(finite(c.E) && finite(c.cy) && std::isfinite(c.du) && std::isfinite(c.dy) &&
@@ -179,13 +153,7 @@ void load_and_check(const std::string& text) {
   FUZZ_CHECK(only_input_errors("parse_artifact", [&] { b = parse_artifact(t1, kSrc, ""); }),
              "the loader refuses the writer's text of an artifact it accepted");
   FUZZ_CHECK(same_numbers(a, b), "the numbers change through artifact_text and back");
-  const std::string t2 = artifact_text(b);
-  if (t2 != t1) {
-    FUZZ_CHECK(!strict(), "artifact_text is not a fixed point (KI-9 if it is about -0)");
-    fuzz_note("  known issue KI-9: the text changes through load and save");
-    FUZZ_CHECK(artifact_text(parse_artifact(t2, kSrc, "")) == t2,
-               "artifact_text is not a fixed point after one round trip");
-  }
+  FUZZ_CHECK(artifact_text(b) == t1, "artifact_text is not a fixed point");
   // A different plant is refused, naming config_hash.
   const std::string other = a.config_hash == "0123456789abcdef" ? "fedcba9876543210" : "0123456789abcdef";
   try {

@@ -43,46 +43,7 @@ std::string show(const LogRecord& r) {
   return buf;
 }
 
-// Known issues (tests/fuzz/crashes/README.md), reported to the proto owner. Until they are
-// fixed, lines showing them skip the record checks so the fuzzer keeps exploring; FUZZ_STRICT=1
-// checks them anyway. Once the reader refuses such lines these never fire.
-//  KI-1: a timestamp whose nanoseconds do not fit in uint64 (> 18446744073 s) is accepted and
-//        silently wrapped.
-//  KI-2: an interface name containing NUL bytes is accepted; the record's name is then cut at
-//        the first NUL (often empty), which the writer cannot reproduce.
-//  KI-3: an error-frame id (8 digits with bit 29, CAN_ERR_FLAG) with bit 30 or 31 set is
-//        accepted as is, so the record carries RTR/EFF flag bits that no log line can express
-//        (the writer prints the id masked).
-const char* known_issue(std::string_view line) {
-  static const bool strict = [] {
-    const char* s = std::getenv("FUZZ_STRICT");
-    return s && *s == '1';
-  }();
-  if (strict) return nullptr;
-  const std::size_t dot = line.find('.'), close = line.find(')');
-  if (line.empty() || line[0] != '(' || dot == std::string_view::npos ||
-      close == std::string_view::npos)
-    return nullptr;
-  std::string_view sec = line.substr(1, dot - 1);
-  while (sec.size() > 1 && sec[0] == '0') sec.remove_prefix(1);
-  if (sec.size() > 11 || (sec.size() == 11 && sec > "18446744073")) return "KI-1";
-  if (close + 2 > line.size()) return nullptr;
-  std::string_view ifname = line.substr(close + 2);
-  ifname = ifname.substr(0, ifname.find(' '));
-  if (ifname.find('\0') != std::string_view::npos) return "KI-2";
-  std::string_view id = line.substr(close + 2 + ifname.size());
-  if (!id.empty()) id.remove_prefix(1);
-  if (const std::size_t hash = id.find('#'); hash == 8) {
-    uint32_t v = 0;
-    for (char c : id.substr(0, 8))
-      v = (v << 4) | static_cast<uint32_t>(c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10);
-    if ((v & CAN_ERR_FLAG) && (v & (CAN_EFF_FLAG | CAN_RTR_FLAG))) return "KI-3";
-  }
-  return nullptr;
-}
-
 void check_record(const LogRecord& r, std::string_view line) {
-  if (known_issue(line)) return;
   const std::size_t ifl = strnlen(r.ifname, IFNAMSIZ);
   FUZZ_CHECK(ifl > 0 && ifl < IFNAMSIZ, "bad interface name length %zu", ifl);
   FUZZ_CHECK(std::memchr(r.ifname, ' ', ifl) == nullptr, "space in interface name");

@@ -29,49 +29,6 @@ using namespace stickslip;
 
 namespace {
 
-// Known issues (tests/fuzz/crashes/README.md), reported to the plant_sim owner. Until they are
-// fixed, inputs showing them are noted (FUZZ_VERBOSE=1) and skip the model checks, so the
-// fuzzer keeps exploring; FUZZ_STRICT=1 makes them fatal. Once load_model refuses such configs
-// these never fire.
-//  KI-6: the default drive gains kp = 10*inertia, ki = 2*kp overflow to inf for a huge (finite)
-//        top_drive.inertia or kp, and are not checked.
-//  KI-7: per-element values derived from finite inputs are not checked: a geometric section's
-//        k = G*Ip/L, j = rho*Ip*L and the impedance overflow to inf or underflow to 0 (od^4), and
-//        c = damping_time_constant*k overflows (then c = inf or NaN).
-//  KI-8: the element count is bounded (10000) only after every element is built: a geometric
-//        section with length/element_length = 1e9 (or many lumped sections of 100000 elements)
-//        allocates gigabytes first (out of memory; n > INT_MAX is also truncated to int).
-bool strict() {
-  static const bool s = [] {
-    const char* v = std::getenv("FUZZ_STRICT");
-    return v && *v == '1';
-  }();
-  return s;
-}
-
-// KI-8 pre-check: would load_model build more than 1e6 elements? Reads the sections the way
-// load_model does (on its own ConfigTable, so the loader's unknown-key checks are unaffected).
-bool too_many_elements(const ConfigDoc& doc) {
-  double total = 0;
-  try {
-    const auto st = doc.root().table("string");
-    if (!st) return false;
-    const double el0 = st->has("element_length") ? st->number("element_length") : 28.0;
-    for (const auto& sec : st->tables("section")) {
-      if (sec.has("length")) {
-        const double el = sec.has("element_length") ? sec.number("element_length") : el0;
-        if (!(el > 0)) continue;
-        total += std::fabs(sec.number("length") / el);
-      } else if (sec.has("elements")) {
-        total += static_cast<double>(sec.integer_in("elements", 0, 100000));
-      }
-    }
-  } catch (const InputError&) {
-    return false;  // load_model refuses it too, before building anything
-  }
-  return !(total <= 1e6);
-}
-
 bool pos(double v) { return std::isfinite(v) && v > 0; }
 bool nonneg(double v) { return std::isfinite(v) && v >= 0; }
 
@@ -90,19 +47,6 @@ void check_law(const plant::FrictionLaw& f, const char* which) {
 }
 
 void check_model(const plant::Model& m) {
-  if (!strict()) {
-    const auto& d = m.drive;
-    if (!std::isfinite(d.kp) || !std::isfinite(d.ki)) {
-      fuzz_note("  known issue KI-6: kp %g ki %g", d.kp, d.ki);
-      return;
-    }
-    for (size_t i = 0; i < m.k.size() && i < m.j.size() && i < m.c.size(); ++i)
-      if (!pos(m.k[i]) || !pos(m.j[i]) || !nonneg(m.c[i]) || !pos(m.impedance)) {
-        fuzz_note("  known issue KI-7: element %zu k %g j %g c %g, impedance %g", i, m.k[i],
-                  m.j[i], m.c[i], m.impedance);
-        return;
-      }
-  }
   const int n = m.elements();
   FUZZ_CHECK(n >= 1 && n <= 10000, "%d elements", n);
   const auto un = static_cast<size_t>(n);
@@ -161,10 +105,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   expect_only_input_errors("ConfigDoc::parse + loaders", [&] {
     const ConfigDoc doc = ConfigDoc::parse(text, "fuzz.toml");
-    if (!strict() && too_many_elements(doc)) {
-      fuzz_note("  known issue KI-8: more than 1e6 elements; not loaded");
-      return;
-    }
     std::string canonical;
     expect_only_input_errors("load_model", [&] {
       const plant::Model m = plant::load_model(doc.root());
