@@ -10,5 +10,9 @@ target_compile_definitions(test_reduction_commission PRIVATE
 set_tests_properties(reduction_commission PROPERTIES TIMEOUT 120)
 # A separate binary: it replaces the global operator new to count allocations.
 add_executable(test_reduction_noalloc test_noalloc.cpp)
-target_link_libraries(test_reduction_noalloc PRIVATE stickslip_model stickslip_test_main)
+target_link_libraries(test_reduction_noalloc PRIVATE stickslip_model stickslip_test_main stickslip_alloc_guard)
 add_test(NAME reduction_noalloc COMMAND test_reduction_noalloc)
+# The command line on bad input: exit 2, a clear message, no artifact directory.
+add_test(NAME reduction_cli_bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:stickslip>
+                 ${PROJECT_SOURCE_DIR}/config)

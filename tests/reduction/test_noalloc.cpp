@@ -1,40 +1,11 @@
-// The reduced model's evaluation (rhs, Jacobian, outputs) allocates nothing: a counting global
-// operator new (this binary only) must stay at zero across the calls.
+// The reduced model's evaluation (rhs, Jacobian, outputs) allocates nothing: the shared
+// allocation guard (counting operator new and malloc) must stay at zero across the calls.
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
 
+#include "alloc_guard.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-bool g_counting = false;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (g_counting) ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_allocs;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_allocs;
-  return std::malloc(n ? n : 1);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace stickslip::model;
 
@@ -66,8 +37,9 @@ TEST_CASE("reduced dynamics: rhs, Jacobian and outputs allocate nothing") {
   Eigen::VectorXd x = Eigen::VectorXd::Random(r), xd(r), Ju(r);
   Eigen::MatrixXd Jx(r, r);
   double acc = 0;
-  g_allocs = 0;
-  g_counting = true;
+  std::size_t allocs = 0;
+  {
+  stickslip::test::AllocGuard guard;
   for (int k = 0; k < 1000; ++k) {
     const double u = 10 + 0.001 * k;
     rhs(m, x, u, xd);
@@ -75,15 +47,17 @@ TEST_CASE("reduced dynamics: rhs, Jacobian and outputs allocate nothing") {
     jacobian(m, x, Jx, Ju);
     acc += bit_speed(m, x, u) + bit_speed(m, x) + surface_torque(m, x, u) + xd(0) + Jx(0, 0) + Ju(0);
   }
-  g_counting = false;
-  CHECK(g_allocs.load() == 0);
+  allocs = guard.count();
+  }
+  CHECK(allocs == 0);
   CHECK(std::isfinite(acc));
   // the counter works
-  g_counting = true;
-  void* p = ::operator new(32);  // a direct call: never elided
-  g_counting = false;
-  ::operator delete(p);
-  CHECK(g_allocs.load() == 1);
+  {
+    stickslip::test::AllocGuard guard;
+    void* p = ::operator new(32);  // a direct call: never elided
+    ::operator delete(p);
+    CHECK(guard.count() == 1);
+  }
 }
 
 TEST_CASE("reduced dynamics: the Jacobian matches finite differences") {

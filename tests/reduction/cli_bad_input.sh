@@ -1,0 +1,28 @@
+#!/bin/sh
+# `stickslip commission` on bad input: exit status 2, a message naming the problem, and no output
+# directory (no artifact). Usage: cli_bad_input.sh STICKSLIP CONFIG_DIR
+set -u
+bin=$1
+cfgdir=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+check() {  # name config-text expected-message
+  printf '%s\n' "$2" > "$tmp/$1.toml"
+  "$bin" commission "$tmp/$1.toml" --out "$tmp/out-$1" -q > "$tmp/$1.log" 2>&1
+  rc=$?
+  [ $rc -eq 2 ] || fail "$1: exit status $rc, expected 2: $(cat "$tmp/$1.log")"
+  grep -q "$3" "$tmp/$1.log" || fail "$1: message lacks '$3': $(cat "$tmp/$1.log")"
+  [ ! -e "$tmp/out-$1" ] || fail "$1: output directory left behind"
+  ls -a "$tmp" | grep -q "out-$1.staging" && fail "$1: staging directory left behind"
+  echo "ok: $1: $(tail -1 "$tmp/$1.log")"
+}
+base=$(cat "$cfgdir/thesis-1200m.toml")
+check unstable "$base
+[commission]
+omega = 5" "not a stable operating point"
+check badkey "$base
+[commission]
+sizez = [1]" "commission.sizez"
+check badplant "$(printf '%s\n' "$base" | sed 's/^stiffness = 35950.0/stiffness = -1/')" "stiffness"
+exit 0
