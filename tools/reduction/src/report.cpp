@@ -149,7 +149,9 @@ bool write_outputs(const CommissionResult& r, const std::string& dir, std::strin
   o << "**Chosen: sizes " << sizes_text(r, r.chosen.subset) << " rad/s, " << r.chosen.method << ", "
     << r.chosen.order << " states** (selection fit " << fmt("%.1f", r.chosen.fit_selection) << " %).";
   if (r.chosen.method == "residualization")
-    o << " Dropped self-loop gain of the bit channel through the discarded states: " << fmt("%.3g", r.residual_loop_gain) << ".";
+    o << " Loop gain s T_b'(w_ss) of the bit torque on the bit speed through the discarded states "
+         "(linearized at the operating point and solved, docs/commissioning.md): "
+      << fmt("%.3g", r.residual_loop_gain) << ".";
   o << "\n\n| sizes | method | order | selection fit % (steps) | stick-slip fit % | stick-slip ok |\n|---|---|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
     if (c.order > 12 && c.order != r.chosen.order) continue;
