@@ -36,7 +36,7 @@ TEST_CASE("fixed-rate loop keeps its grid and measures lateness", "[runtime]") {
   }
   CHECK(h.count() == 100);
   // Generous bound for a shared CI machine; the benchmark figures are in docs/daemon.md.
-  CHECK(h.percentile(50) < 2 * kNsPerMs);
+  CHECK(h.percentile(50) < 5 * kNsPerMs);
 }
 
 TEST_CASE("fixed-rate loop skips, not bunches, ticks after an overrun", "[runtime]") {
@@ -92,7 +92,7 @@ struct HangSolver final : Solver<Job, Plan> {
   std::atomic<int> solves{0};
   void solve(const Job& j, Plan& out, const SolveContext& ctx) noexcept override {
     ++solves;
-    if (j.mode == 1) std::this_thread::sleep_for(std::chrono::milliseconds(8));
+    if (j.mode == 1) std::this_thread::sleep_for(std::chrono::milliseconds(300));
     if (j.mode == 2)
       while (!release.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     (void)ctx;
@@ -107,20 +107,22 @@ TEST_CASE("deadline worker: answers in time, misses late ones, survives a hang",
   auto solver = std::make_shared<HangSolver>();
   DeadlineWorker<Job, Plan> w(solver);
   Plan p;
-  // In time.
-  REQUIRE(w.post({1, 0}, now_ns() + 5 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
-  REQUIRE(w.wait_answer(now_ns() + 5 * kNsPerMs, p));
+  // In time. Deadlines are generous: CI machines are shared; what is tested is behaviour
+  // (taken in time, given up at the deadline, late answer discarded), not speed.
+  REQUIRE(w.post({1, 0}, now_ns() + 500 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
+  REQUIRE(w.wait_answer(now_ns() + 500 * kNsPerMs, p));
   CHECK(p.u[0] == 1.0);
-  // Too slow: a miss, and the late answer is never taken for a later job.
-  const int64_t dl = now_ns() + 2 * kNsPerMs;
+  // Too slow (the solver takes 300 ms): a miss at the 20 ms deadline, and the late answer is
+  // never taken for a later job.
+  const int64_t dl = now_ns() + 20 * kNsPerMs;
   REQUIRE(w.post({2, 1}, dl) == DeadlineWorker<Job, Plan>::Post::Posted);
   const int64_t t0 = now_ns();
   CHECK_FALSE(w.wait_answer(dl, p));
-  CHECK(now_ns() - t0 < 4 * kNsPerMs);  // gave up at the deadline
+  CHECK(now_ns() - t0 < 200 * kNsPerMs);  // gave up at the deadline, did not wait for the solver
   CHECK(w.post({3, 0}, now_ns() + kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Busy);
-  std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  REQUIRE(w.post({4, 0}, now_ns() + 5 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
-  REQUIRE(w.wait_answer(now_ns() + 5 * kNsPerMs, p));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  REQUIRE(w.post({4, 0}, now_ns() + 500 * kNsPerMs) == DeadlineWorker<Job, Plan>::Post::Posted);
+  REQUIRE(w.wait_answer(now_ns() + 500 * kNsPerMs, p));
   CHECK(p.u[0] == 4.0);
   CHECK(w.late_answers() == 1);
 
@@ -151,7 +153,7 @@ TEST_CASE("deadline worker: answers in time, misses late ones, survives a hang",
   CHECK(answers == 0);
   CHECK(shifted == 3);  // the previous plan, shifted, for max_shifts ticks
   CHECK(fallback == 47);  // then SoftSpeed
-  CHECK(took < 50 * 2 * kNsPerMs + 20 * kNsPerMs);
+  CHECK(took < 50 * 2 * kNsPerMs + 500 * kNsPerMs);  // never waited for the hung solver
   CHECK(w.busy());
   // Stopping with a hung solver detaches it instead of blocking shutdown.
   CHECK_FALSE(w.stop(std::chrono::milliseconds(20)));
