@@ -1,27 +1,35 @@
 #!/usr/bin/env bash
-# `make demo`: the main job. Open-loop runs of the thesis scenario on the 86-state plant
-# (top drive at 5, 7, 10 and 15 rad/s from rest), a table of stick-slip figures, and plots.
+# `make demo`: the main job. Commissions the thesis-1200m well (model reduction), then runs the
+# thesis scenarios (cure, 7->10, 10->15) hardware-in-the-loop style: plant_sim and stickslipd as
+# separate processes on a real vcan (user-mode Linux where the host kernel has no CAN), for the
+# NMPC, SoftSpeed, linear MPC and stiff PI. Prints the comparison table; writes plots to out/.
+# DEMO_OPEN_LOOP=1 adds the open-loop runs at 5, 7, 10 and 15 rad/s.
 set -euo pipefail
 build=${1:-build}
-out=${DEMO_OUT:-out/demo}
 ss="$build/tools/stickslip"
-mkdir -p "$out"
-cfg=config/thesis-1200m.toml
-printf "%-10s %8s %10s %12s\n" "top drive" "SSI" "period s" "bit max"
-csvs=(); labels=()
-for w in 5 7 10 15; do
-  "$ss" sim "$cfg" --top-drive-speed "$w" --duration 60 --csv "$out/open_loop_$w.csv" \
-        --json "$out/open_loop_$w.json" >/dev/null
-  /usr/bin/python3 - "$out/open_loop_$w.json" "$w" <<'PY'
-import json, sys
-j = json.load(open(sys.argv[1]))
-print(f"{sys.argv[2]+' rad/s':<10} {j['ssi_last_20s']:8.3f} {j['period_s']:10.2f} {j['bit_speed_max']:12.2f}")
-PY
-  csvs+=("$out/open_loop_$w.csv"); labels+=(--label "$w rad/s")
-done
-IFS=, ; joined="${csvs[*]}"; unset IFS
-/usr/bin/python3 tools/plot/plot_timeseries.py "$joined" "$out/open_loop_bit_speed.png" \
-  --title "thesis-1200m, open loop: bit speed at constant top-drive speeds" \
-  --panel "bit_speed:rad/s" "${labels[@]}" || echo "demo: plotting failed (is python3-matplotlib installed?)" >&2
-echo "SSI over the last 20 s of 60 s: >= 0.9 stick-slip, <= 0.05 steady"
-echo "wrote $out/open_loop_*.csv, *.json and $out/open_loop_bit_speed.png"
+out=${DEMO_OUT:-out}
+start=$(date +%s)
+
+echo "== commissioning thesis-1200m (model reduction by balanced empirical Gramians)"
+"$ss" commission config/thesis-1200m.toml --out "$out/commission/thesis-1200m" 2>/dev/null |
+  tail -n 12
+
+echo
+echo "== HIL on vcan: cure, 7->10, 10->15 x NMPC, SoftSpeed, linear MPC, stiff PI (lockstep)"
+"$ss" hil config/scenarios/cure.toml config/scenarios/step-7-10.toml \
+  config/scenarios/step-10-15.toml --controller nmpc,softspeed,linear-mpc,stiff-pi \
+  --no-compare --out "$out/hil" --json "$out/hil/summary.json"
+
+if [ "${DEMO_OPEN_LOOP:-0}" = 1 ]; then
+  echo
+  echo "== open loop, thesis-1200m, top drive at constant speed from rest"
+  printf "%-10s %8s %10s %12s\n" "top drive" "SSI" "period s" "bit max"
+  for w in 5 7 10 15; do
+    "$ss" sim config/thesis-1200m.toml --top-drive-speed "$w" --duration 60 \
+      --csv "$out/open_loop_$w.csv" --json "$out/open_loop_$w.json" --plot "$out/open_loop_$w.png" >/dev/null
+    /usr/bin/python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(f"{sys.argv[2]+" rad/s":<10} {j["ssi_last_20s"]:8.3f} {j["period_s"]:10.2f} {j["bit_speed_max"]:12.2f}")' \
+      "$out/open_loop_$w.json" "$w"
+  done
+fi
+echo
+echo "demo: done in $(( $(date +%s) - start )) s; plots and tables in $out/hil, $out/commission"

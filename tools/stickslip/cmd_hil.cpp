@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "plot.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
@@ -213,12 +214,6 @@ BusLogSummary summarize_bus_log(const fs::path& p) {
     }
   }
   return s;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string r = "'";
-  for (char ch : s) r += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  return r + "'";
 }
 
 }  // namespace stickslip::cli::harness
@@ -561,13 +556,10 @@ void run(const Args& a) {
         labels += " --label " + shell_quote(n.substr(stem.size() + 1, n.size() - stem.size() - 5));
       }
       if (files.empty()) continue;
-      const std::string cmd =
-          "python3 " + shell_quote(std::string(STICKSLIP_SOURCE_DIR) + "/tools/plot/plot_timeseries.py") +
-          " " + shell_quote(files) + " " + shell_quote((out / (stem + ".png")).string()) +
-          " --title " + shell_quote("HIL " + stem) + " --panel 'bit_speed:rad/s' --panel 'setpoint:rad/s'" +
-          labels + " >/dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "hil: warning: plotting failed (is python3-matplotlib installed?)\n");
+      run_plot_script("plot_timeseries.py",
+                      shell_quote(files) + " " + shell_quote((out / (stem + ".png")).string()) +
+                          " --title " + shell_quote("HIL " + stem) +
+                          " --panel 'bit_speed:rad/s' --panel 'setpoint:rad/s'" + labels);
     }
   }
   std::printf("wrote %s/summary.csv, summary.json, traces/, runs/ (bus.log, telemetry.csv, truth.csv)\n",
