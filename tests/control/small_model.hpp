@@ -26,4 +26,15 @@ inline plant::Model small_plant() {
 
 inline model::ReducedModel small_model() { return full_order_model(small_plant(), 7.0); }
 
+// A residualized-like model: the small string with non-zero du (channel speed on u), e_bit and
+// g_torque, the terms balanced residualization produces (committed thesis artifact: e_bit = du =
+// 0.0576, g_torque = 0.036). Controller-side evaluations must match model:: exactly.
+inline model::ReducedModel residualized_small_model() {
+  auto m = small_model();
+  m.channels[0].du = 0.0576;
+  m.channels[0].g_torque = 0.036;
+  m.e_bit = 0.0576;
+  return m;
+}
+
 }  // namespace stickslip::control::test

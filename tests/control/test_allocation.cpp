@@ -50,6 +50,32 @@ TEST_CASE("estimator update and NMPC objective allocate nothing", "[alloc]") {
   }
 }
 
+TEST_CASE("estimator and NMPC objective allocate nothing with du, e_bit, g_torque", "[alloc]") {
+  const auto m = control::test::residualized_small_model();
+  Ekf e(m, EstimatorConfig{}, 0.02);
+  e.reset(7.0, 1700.0);
+  {
+    AllocGuard g;
+    for (int i = 0; i < 200; ++i) e.update(7.0, 7.1, Measurement{7.1, 1700.0 + i});
+    (void)e.bit_speed();
+    (void)e.predicted_torque(7.1);
+    CHECK(g.count() == 0);
+  }
+  NmpcConfig cfg;
+  cfg.blocks = {0.3, 0.3, 0.3};
+  Limits lim;
+  lim.torque_max = 1500;  // active: the torque penalty's gradient with the g_torque term
+  Nmpc n(m, EstimatorConfig{}, cfg, 0.02, lim);
+  n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
+  n.step(Measurement{7.0, 1700.0}, 0.0);
+  double p[3] = {7.2, 7.5, 7.8}, g3[3];
+  {
+    AllocGuard g;
+    for (int i = 0; i < 50; ++i) n.evaluate(p, g3);
+    CHECK(g.count() == 0);
+  }
+}
+
 TEST_CASE("NMPC step: only NLopt allocates", "[alloc]") {
   const auto m = control::test::small_model();
   NmpcConfig cfg;

@@ -1,12 +1,14 @@
 // NMPC internals: exact gradients, feasible warm starts, constraint checks; estimator
 // convergence; baseline laws.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/nmpc.hpp"
+#include "stickslip/model/reduced_dynamics.hpp"
 
 using namespace stickslip;
 using namespace stickslip::control;
@@ -111,4 +113,92 @@ TEST_CASE("period estimator follows the torque oscillation", "[baselines]") {
     p.update(500 * std::sin(2 * M_PI * t / 1.8), t);
   }
   CHECK(p.period() == Approx(1.8).margin(0.02));
+}
+
+TEST_CASE("controllers evaluate du, e_bit and g_torque exactly as model::", "[nmpc][estimator]") {
+  const auto m = test::residualized_small_model();
+  const int r = m.order();
+  // Predictor: xdot is model::rhs (plus E0 d).
+  Predictor pr(m, 0);
+  Eigen::VectorXd x = m.x_op, xd(r), xr(r);
+  x(0) += 0.3;
+  x(r - 1) -= 0.02;
+  for (double u : {0.0, 3.0, 7.0, 10.0}) {
+    pr.f(x, u, 0.0, xd);
+    model::rhs(m, x, u, xr);
+    CHECK((xd - xr).norm() <= 1e-12 * (1.0 + xr.norm()));
+  }
+  // Steady state: model::rhs vanishes there.
+  Eigen::VectorXd xs = m.x_op;
+  REQUIRE(steady_state(m, 9.0, 0.0, xs));
+  model::rhs(m, xs, 9.0, xr);
+  CHECK(xr.norm() <= 1e-8);
+  // EKF outputs: model::surface_torque and model::bit_speed at the last input.
+  Ekf e(m, EstimatorConfig{}, 0.02);
+  e.reset(9.0, model::surface_torque(m, xs, 9.0));
+  for (int k = 0; k < 50; ++k) e.update(9.0, 10.0, Measurement{10.0, 1800.0});
+  CHECK(e.last_input() == 10.0);
+  CHECK(e.predicted_torque(10.0) == Approx(model::surface_torque(m, e.x(), 10.0)).epsilon(1e-14));
+  CHECK(e.bit_speed() - e.bias() == Approx(model::bit_speed(m, e.x(), 10.0)).epsilon(1e-14));
+  // The terms are not negligible here (else the checks above prove nothing).
+  CHECK(std::abs(model::bit_speed(m, e.x(), 10.0) - model::bit_speed(m, e.x())) > 0.5);
+  // EKF on the same model converges to its steady state (H includes g_torque's slope).
+  {
+    Ekf f(m, EstimatorConfig{}, 0.02);
+    Eigen::VectorXd xt = m.x_op;
+    REQUIRE(steady_state(m, 9.0, 100.0, xt));
+    f.reset(7.0, 1700.0);
+    const double torque = model::surface_torque(m, xt, 9.0);
+    for (int k = 0; k < 3000; ++k) f.update(9.0, 9.0, Measurement{9.0, torque});
+    CHECK(f.disturbance() == Approx(100.0).margin(5.0));
+    CHECK(f.bit_speed() == Approx(9.0).margin(0.02));
+  }
+  // NMPC cost: with only the tracking term it is the mean of (model::bit_speed + b - r)^2 over
+  // the prediction, reproduced here step by step.
+  NmpcConfig c = small_cfg(1);
+  c.r_du = 0;
+  c.rho_band = 0;
+  c.rho_torque = 0;
+  Nmpc n(m, EstimatorConfig{}, c, 0.02, Limits{});
+  n.reset(Measurement{9.0, model::surface_torque(m, xs, 9.0)}, 9.0, 10.0);
+  const double p = 9.5;
+  const double J = n.evaluate(&p, nullptr);
+  const double hb = std::min(c.h_max, 1.0 / spectral_radius(m));
+  const int k = static_cast<int>(std::ceil(0.3 / hb - 1e-9));
+  const double h = 0.3 / k;
+  Predictor pp(m, 0);
+  Eigen::VectorXd xp = n.estimator().x();
+  double Jr = 0;
+  for (int i = 0; i < k; ++i) {
+    InputPoint u[3];
+    for (int q = 0; q < 3; ++q) u[q].u = 9.0 + (i + 0.5 * q) / k * (p - 9.0);
+    pp.step(xp, nullptr, h, n.estimator().disturbance(), u);
+    const double w = model::bit_speed(m, xp, u[2].u) + n.estimator().bias() - 10.0;
+    Jr += h * w * w;
+  }
+  CHECK(J == Approx(Jr / 0.3).epsilon(1e-12));
+}
+
+TEST_CASE("NMPC gradient is exact with du, e_bit and g_torque", "[nmpc]") {
+  for (int moves : {1, 3, 8}) {
+    Limits lim;
+    lim.slew = 2.0;
+    lim.torque_max = 1500;  // active: exercises the torque penalty's gradient (g_torque term)
+    Nmpc n(test::residualized_small_model(), EstimatorConfig{}, small_cfg(moves), 0.02, lim);
+    n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
+    std::vector<double> p(static_cast<size_t>(moves)), g(p.size());
+    for (int j = 0; j < moves; ++j) p[static_cast<size_t>(j)] = 7.0 + 0.4 * (j + 1) * (j % 2 ? -1 : 1);
+    n.evaluate(p.data(), g.data());
+    for (size_t j = 0; j < p.size(); ++j) {
+      const double h = 1e-5;
+      auto q = p;
+      q[j] += h;
+      const double fp = n.evaluate(q.data(), nullptr);
+      q[j] -= 2 * h;
+      const double fm = n.evaluate(q.data(), nullptr);
+      const double gd = (fp - fm) / (2 * h);
+      INFO("moves " << moves << " j " << j << " exact " << g[j] << " fd " << gd);
+      CHECK(g[j] == Approx(gd).epsilon(1e-5).margin(1e-8));
+    }
+  }
 }

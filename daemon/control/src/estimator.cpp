@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stickslip/model/reduced_dynamics.hpp"
+
 namespace stickslip::control {
 
 Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period)
@@ -22,7 +24,6 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
   tmp_.setZero(n, n);
   H_.setZero(n);
   PH_.setZero(n);
-  H_.head(r_) = m.c_torque.transpose();
   // Continuous process noise, discretised to first order over one period.
   Q_.setZero(n, n);
   const Eigen::VectorXd e = disturbance_direction(m);
@@ -46,7 +47,7 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
   P0_ = P_;
 }
 
-double Ekf::bit_speed() const { return m_.c_bit.dot(x_) + m_.d_bit + bias_; }
+double Ekf::bit_speed() const { return model::bit_speed(m_, x_, u_) + bias_; }
 
 double Ekf::bit_speed_variance() const {
   double v = 0;
@@ -55,8 +56,14 @@ double Ekf::bit_speed_variance() const {
   return v;
 }
 
-double Ekf::predicted_torque(double u) const {
-  return m_.c_torque.dot(x_) + m_.d_torque + m_.e_torque * u;
+double Ekf::predicted_torque(double u) const { return model::surface_torque(m_, x_, u); }
+
+// H = d(surface torque)/dz at (x_, u): c_torque + sum_c g_c slope_c cy_c; 0 for d.
+void Ekf::output_jacobian(double u) {
+  H_.head(r_) = m_.c_torque.transpose();
+  for (const auto& c : m_.channels)
+    if (c.g_torque != 0)
+      H_.head(r_) += (c.g_torque * c.law.slope(model::channel_speed(c, x_, u))) * c.cy.transpose();
 }
 
 void Ekf::reset(double u, double torque) {
@@ -69,8 +76,9 @@ void Ekf::reset(double u, double torque) {
   Eigen::VectorXd xd = x;
   if (steady_state(m_, u, d_, xd)) x = xd;
   P_ = P0_;
+  u_ = u;
   lp_td_ = u;
-  lp_bit_ = m_.c_bit.dot(x_) + m_.d_bit;
+  lp_bit_ = model::bit_speed(m_, x_, u);
   bias_ = lp_td_ - lp_bit_;
 }
 
@@ -95,7 +103,9 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
   P_.noalias() = tmp_ * F_.transpose();
   P_ += Q_;
   // Update with the torque (scalar measurement).
-  const double y = m_.c_torque.dot(x_) + m_.d_torque + m_.e_torque * u_to;
+  u_ = u_to;
+  const double y = model::surface_torque(m_, x_, u_to);
+  output_jacobian(u_to);
   PH_.noalias() = P_ * H_;
   const double s = H_.dot(PH_) + cfg_.r_torque;
   const double innov = meas.torque - y;
@@ -113,7 +123,7 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
   // Mean-speed identity for the bit-speed bias.
   const double a = period_ / (cfg_.tau_lowpass + period_);
   lp_td_ += a * (meas.top_drive_speed - lp_td_);
-  lp_bit_ += a * (m_.c_bit.dot(x_) + m_.d_bit - lp_bit_);
+  lp_bit_ += a * (model::bit_speed(m_, x_, u_to) - lp_bit_);
   bias_ += period_ / (cfg_.tau_bias + period_) * ((lp_td_ - lp_bit_) - bias_);
   return flags;
 }

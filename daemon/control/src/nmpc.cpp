@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "stickslip/common/error.hpp"
+#include "stickslip/model/reduced_dynamics.hpp"
 
 namespace stickslip::control {
 
@@ -44,6 +45,13 @@ void slew_cb(unsigned mc, double* result, unsigned n, const double* x, double* g
       }
     }
   }
+}
+
+// row += k du/dp for the input point u (its parameter columns and weights).
+void add_input(Eigen::RowVectorXd& row, const InputPoint& u, double k) {
+  if (k == 0) return;
+  if (u.i0 >= 0) row(u.i0) += k * u.w0;
+  if (u.i1 >= 0) row(u.i1) += k * u.w1;
 }
 
 }  // namespace
@@ -224,7 +232,8 @@ double Nmpc::evaluate(const double* p, double* grad) {
         u[q].w1 = th;
       }
       pred_.step(x_, S, h, d, u);
-      const double w = model_.c_bit.dot(x_) + model_.d_bit + bias;
+      const InputPoint& ue = u[2];  // the input at the step's end, where x_ now is
+      const double w = model::bit_speed(model_, x_, ue.u) + bias;
       const double e = w - r;
       double coef = cfg_.q * e;
       J += h * cfg_.q * e * e;
@@ -235,17 +244,25 @@ double Nmpc::evaluate(const double* p, double* grad) {
       }
       if (want_grad) {
         grow_.noalias() = model_.c_bit * S_;
+        add_input(grow_, ue, model_.e_bit);
         g += (2.0 * h * coef) * grow_.transpose();
       }
       if (std::isfinite(tmax) && cfg_.rho_torque > 0) {
-        const double T = model_.c_torque.dot(x_) + model_.d_torque + model_.e_torque * u[2].u;
+        const double T = model::surface_torque(model_, x_, ue.u);
         const double ot = T - tmax;
         if (ot > 0) {
           J += h * cfg_.rho_torque * ot * ot;
           if (want_grad) {
+            // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
             grow_.noalias() = model_.c_torque * S_;
-            if (u[2].i0 >= 0) grow_(u[2].i0) += model_.e_torque * u[2].w0;
-            if (u[2].i1 >= 0) grow_(u[2].i1) += model_.e_torque * u[2].w1;
+            add_input(grow_, ue, model_.e_torque);
+            for (const auto& c : model_.channels) {
+              if (c.g_torque == 0) continue;
+              const double gs = c.g_torque * c.law.slope(model::channel_speed(c, x_, ue.u));
+              if (gs == 0) continue;
+              grow_.noalias() += gs * (c.cy * S_);
+              add_input(grow_, ue, gs * c.du);
+            }
             g += (2.0 * h * cfg_.rho_torque * ot) * grow_.transpose();
           }
         }

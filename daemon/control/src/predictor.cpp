@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "stickslip/model/reduced_dynamics.hpp"
+
 namespace stickslip::control {
 
 Predictor::Predictor(const model::ReducedModel& m, int columns, int dist_column)
@@ -15,19 +17,22 @@ Predictor::Predictor(const model::ReducedModel& m, int columns, int dist_column)
 }
 
 void Predictor::f(const Eigen::VectorXd& x, double u, double d, Eigen::VectorXd& xdot) const {
-  xdot.noalias() = m_.A * x;
-  xdot += u * m_.B + m_.f0;
+  model::rhs(m_, x, u, xdot);
   if (d != 0) xdot += d * e_dist_;
-  for (const auto& c : m_.channels) xdot += c.law.torque(c.cy.dot(x) + c.dy) * c.E;
 }
 
 void Predictor::fs(const Eigen::VectorXd& x, const Eigen::MatrixXd& S, const InputPoint& u,
                    Eigen::MatrixXd& K) {
   K.noalias() = m_.A * S;
   for (const auto& c : m_.channels) {
-    const double slope = c.law.slope(c.cy.dot(x) + c.dy);
+    const double slope = c.law.slope(model::channel_speed(c, x, u.u));
     if (slope == 0) continue;
+    // dv_c/dp = cy_c S + du_c du/dp
     row_.noalias() = c.cy * S;
+    if (c.du != 0) {
+      if (u.i0 >= 0) row_(u.i0) += c.du * u.w0;
+      if (u.i1 >= 0) row_(u.i1) += c.du * u.w1;
+    }
     for (int j = 0; j < cols_; ++j) K.col(j) += (slope * row_(j)) * c.E;
   }
   if (u.i0 >= 0) K.col(u.i0) += u.w0 * m_.B;
@@ -62,16 +67,16 @@ Eigen::VectorXd disturbance_direction(const model::ReducedModel& m) {
 }
 
 namespace {
-void jac(const model::ReducedModel& m, const Eigen::VectorXd& x, Eigen::MatrixXd& J) {
+void jac(const model::ReducedModel& m, const Eigen::VectorXd& x, double u, Eigen::MatrixXd& J) {
   J = m.A;
   for (const auto& c : m.channels)
-    J.noalias() += (c.law.slope(c.cy.dot(x) + c.dy) * c.E) * c.cy;
+    J.noalias() += (c.law.slope(model::channel_speed(c, x, u)) * c.E) * c.cy;
 }
 }  // namespace
 
 double spectral_radius(const model::ReducedModel& m) {
   Eigen::MatrixXd J;
-  jac(m, m.x_op, J);
+  jac(m, m.x_op, m.u_op, J);
   Eigen::EigenSolver<Eigen::MatrixXd> es(J, false);
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
@@ -84,7 +89,7 @@ bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::Vecto
   Eigen::MatrixXd J(r, r);
   for (int it = 0; it < 50; ++it) {
     p.f(x, u, d, F);
-    jac(m, x, J);
+    jac(m, x, u, J);
     Eigen::VectorXd dx = J.partialPivLu().solve(F);
     if (!dx.allFinite()) return false;
     x -= dx;

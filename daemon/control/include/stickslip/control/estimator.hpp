@@ -4,7 +4,8 @@
 //
 // Augmented state z = [x (r reduced states); d (bit-torque disturbance, N m)]:
 //   x' = f(x, u) + E0 d + w_x,   d' = w_d          (E0: how the bit torque enters)
-//   y  = surface torque = c_torque x + d_torque + e_torque u + v
+//   y  = surface torque = c_torque x + d_torque + e_torque u + sum_c g_c T_c(v_c) + v
+//        (model::surface_torque; H = c_torque + sum_c g_c slope_c cy_c, relinearised each update)
 // One measurement (torque) and one integrating disturbance, nd = ny as Pannocchia & Rawlings
 // require. The top-drive speed is the model's input (the speed command, which the ideal drive
 // follows exactly), so it carries no information for the filter; it is used by the second
@@ -15,8 +16,9 @@
 // gives an exact identity: the string cannot wind up without bound, so the mean bit speed equals
 // the mean top-drive speed. The estimator keeps an output bias b on the model's bit speed,
 //   b' = (LP(w_td) - LP(w_bit,model) - b) / tau_b        (LP: first-order low-pass tau_lp),
-// and reports w_bit = c_bit x + d_bit + b. In steady state the estimate equals the measured
-// top-drive speed, so a controller that drives the estimate to r drives the bit to r.
+// and reports w_bit = c_bit x + e_bit u + d_bit + b (model::bit_speed at the last input u). In
+// steady state the estimate equals the measured top-drive speed, so a controller that drives the
+// estimate to r drives the bit to r.
 //
 // Discretisation: the state and the transition matrix come from the RK4 of predictor.hpp over
 // the control period (the input ramps from the previous command to the current one, as the
@@ -52,9 +54,10 @@ class Ekf {
   const Eigen::VectorXd& x() const { return x_; }
   double disturbance() const { return d_; }
   double bias() const { return bias_; }
-  double bit_speed() const;           // with the bias
+  double bit_speed() const;           // with the bias, at the last input (reset/update)
   double bit_speed_variance() const;  // c_bit P_xx c_bit^T
-  double predicted_torque(double u) const;
+  double predicted_torque(double u) const;  // model::surface_torque(x, u)
+  double last_input() const { return u_; }
   const Eigen::MatrixXd& covariance() const { return P_; }
   int order() const { return r_; }
 
@@ -65,7 +68,9 @@ class Ekf {
   int r_, substeps_;
   Predictor pred_;
   Eigen::VectorXd x_, xs_;
-  double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0;
+  void output_jacobian(double u);
+
+  double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
   Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
   Eigen::VectorXd H_, PH_;
   Eigen::VectorXd x_init_;

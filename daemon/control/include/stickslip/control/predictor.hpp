@@ -3,9 +3,10 @@
 // estimator (sensitivity to the initial state: the transition matrix) and the NMPC (sensitivity
 // to the move-blocked inputs: the gradient of the cost).
 //
-//   x' = A x + B u + f0 + E0 * d + sum_c E_c T_c(cy_c x + dy_c)
+//   x' = A x + B u + f0 + E0 * d + sum_c E_c T_c(cy_c x + du_c u + dy_c)   (model::rhs + E0 d)
 // d is a constant bit-torque disturbance (the estimator's integrating disturbance). Sensitivity
-// columns S_j = dx/dp_j follow  S_j' = Jx S_j + B du/dp_j (+ E0 for the column of d).
+// columns S_j = dx/dp_j follow  S_j' = Jx S_j + Ju du/dp_j (+ E0 for the column of d), with
+// Ju = B + sum_c slope_c du_c E_c (the residualized model's direct channel-speed term).
 // Differentiating the RK4 stages themselves makes the gradient exact for the discretised
 // prediction (what the optimiser minimises), not an approximation of the continuous one.
 // All workspaces are allocated by the constructor; step() allocates nothing.
