@@ -296,12 +296,25 @@ TEST_CASE("a tick allocates nothing and makes no syscall but the solver hand-off
   bool installed = false;
   std::string why;
   std::thread t([&] {
-    for (int k = 0; k < 3; ++k) tick->run(k, 0);  // warm-up (first-touch, lazy binding)
+    // Ticks are paced by the worker (a bounded spin; clock reads only): unpaced, all ticks can
+    // run before the worker thread is first scheduled, and every post is refused as busy.
+    auto pace = [&] {
+      const int64_t until = now_ns() + 50 * kNsPerMs;
+      while (w.busy() && now_ns() < until) {
+      }
+    };
+    for (int k = 0; k < 3; ++k) {  // warm-up (first-touch, lazy binding)
+      pace();
+      tick->run(k, 0);
+    }
     installed = probe.install_on_this_thread();
     why = probe.why();
     AllocProbe::arm();
     if (installed) probe.arm();
-    for (int k = 3; k < 200; ++k) tick->run(k, k % 50 == 0 ? 1 : (k % 37 == 0 ? 3 : 0));
+    for (int k = 3; k < 200; ++k) {
+      pace();
+      tick->run(k, k % 50 == 0 ? 1 : (k % 37 == 0 ? 3 : 0));
+    }
     probe.disarm();
     AllocProbe::disarm();
     allocs = AllocProbe::count();
