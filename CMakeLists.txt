@@ -11,6 +11,7 @@ endif()
 
 option(STICKSLIP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(STICKSLIP_SANITIZE "Build with ASan+UBSan" OFF)
+option(STICKSLIP_UBSAN "Build with UBSan only (runs under user-mode linux, unlike ASan)" OFF)
 option(STICKSLIP_TSAN "Build with ThreadSanitizer" OFF)
 option(STICKSLIP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 

@@ -4,7 +4,7 @@ WERROR ?= OFF
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test test-asan test-tsan fuzz clean
+.PHONY: deps configure build demo test test-asan test-ubsan test-tsan fuzz clean
 
 deps:
 	@bash tools/install-deps.sh
@@ -21,8 +21,13 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 900
 
+# Sanitized builds keep -O2 -g (RelWithDebInfo): at -O0 Eigen is ~50x slower and the lockstep
+# scenario runs would take an hour; the reports still carry file:line.
 test-asan:
-	@$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DSTICKSLIP_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug"
+	@$(MAKE) test BUILD=build-asan CMAKE_FLAGS="-DSTICKSLIP_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+
+test-ubsan:
+	@$(MAKE) test BUILD=build-ubsan CMAKE_FLAGS="-DSTICKSLIP_UBSAN=ON"
 
 test-tsan:
 	@$(MAKE) test BUILD=build-tsan CMAKE_FLAGS="-DSTICKSLIP_TSAN=ON"
@@ -35,4 +40,4 @@ fuzz:
 	@bash tests/fuzz/run_fuzz.sh --seconds $(FUZZ_SECONDS) --jobs $(FUZZ_JOBS) $(FUZZ_TARGETS)
 
 clean:
-	rm -rf build build-asan build-tsan
+	rm -rf build build-asan build-ubsan build-tsan

@@ -21,7 +21,9 @@ add_library(stickslip_proto STATIC
   src/can_socket.cpp
   src/candump_writer.cpp
   src/candump_reader.cpp
-  src/log_flusher.cpp)
+  src/log_flusher.cpp
+  src/bus_log.cpp
+  src/bus_log_check.cpp)
 add_dependencies(stickslip_proto stickslip_proto_codegen)
 target_include_directories(stickslip_proto PUBLIC include ${PROTO_GEN_DIR})
 target_link_libraries(stickslip_proto PUBLIC stickslip_common)

@@ -7,6 +7,23 @@ target_compile_definitions(stickslip_test_main PUBLIC STICKSLIP_TEST_DATA="${CMA
 add_library(stickslip_alloc_guard STATIC support/alloc_guard.cpp)
 target_include_directories(stickslip_alloc_guard PUBLIC support)
 
+# Instrumented builds run several times slower: wall-clock solve budgets in the lockstep tests are
+# scaled by this factor so they test the algorithm, not the instrumentation's speed.
+if(STICKSLIP_SANITIZE OR STICKSLIP_TSAN OR STICKSLIP_UBSAN OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(STICKSLIP_TEST_TIME_SCALE 25)
+else()
+  set(STICKSLIP_TEST_TIME_SCALE 1)
+endif()
+target_compile_definitions(stickslip_test_main PUBLIC STICKSLIP_TEST_TIME_SCALE=${STICKSLIP_TEST_TIME_SCALE})
+# ASan cannot start under user-mode linux (its address space ends below ASan's fixed shadow), so
+# in an ASan build the vcan tests are skipped where only UML provides vcan (make test-ubsan runs
+# them instrumented with UBSan); on a host kernel with vcan they run under ASan as usual.
+if(STICKSLIP_SANITIZE OR STICKSLIP_TSAN)
+  set(STICKSLIP_VCAN_TEST_ENV "VCAN_RUN_UML_UNSUPPORTED=ASan/TSan need address space UML does not have")
+else()
+  set(STICKSLIP_VCAN_TEST_ENV "")
+endif()
+
 foreach(dir plant proto reduction control daemon fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

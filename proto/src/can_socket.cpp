@@ -11,8 +11,19 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
+
+#include "stickslip/proto/candump_log.hpp"
 
 namespace stickslip::proto {
+
+namespace {
+uint64_t realtime_ns() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
+}
+}  // namespace
 
 void classify_error_frame(const can_frame& f, BusStats& s, bool& bus_off) noexcept {
   ++s.error_frames;
@@ -45,6 +56,8 @@ CanSocket& CanSocket::operator=(CanSocket&& o) noexcept {
     bus_off_ = o.bus_off_;
     last_errno_ = o.last_errno_;
     last_drop_count_ = o.last_drop_count_;
+    log_ = o.log_;
+    o.log_ = nullptr;
   }
   return *this;
 }
@@ -109,6 +122,7 @@ CanSocket::Tx CanSocket::write_one(const can_frame& f) noexcept {
   const ssize_t n = ::write(fd_, &f, sizeof f);
   if (n == static_cast<ssize_t>(sizeof f)) {
     ++stats_.tx_frames;
+    if (log_) log_->log(f, realtime_ns());
     return Tx::Sent;
   }
   last_errno_ = n < 0 ? errno : EIO;
@@ -176,6 +190,7 @@ IoResult CanSocket::recv(RxFrame& out) noexcept {
       last_drop_count_ = drops;
     }
   }
+  if (log_) log_->log(out.frame, out.timestamp_ns ? out.timestamp_ns : realtime_ns());
   if (out.frame.can_id & CAN_ERR_FLAG) {
     classify_error_frame(out.frame, stats_, bus_off_);
     return IoResult::ErrorFrame;

@@ -78,6 +78,7 @@ bool CandumpLogWriter::log(const can_frame& f, uint64_t realtime_ns) noexcept {
   std::memcpy(&ring_[at], line, first);
   std::memcpy(&ring_[0], line + first, n - first);
   head_.store(head + n, std::memory_order_release);
+  logged_.fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 

@@ -11,4 +11,4 @@ target_link_libraries(test_control_scenarios PRIVATE stickslip_control stickslip
 target_compile_definitions(test_control_scenarios PRIVATE
   CONTROL_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_test(NAME control_scenarios COMMAND test_control_scenarios)
-set_tests_properties(control_scenarios PROPERTIES TIMEOUT 240 LABELS control)
+set_tests_properties(control_scenarios PROPERTIES TIMEOUT 1200 LABELS control)

@@ -24,6 +24,10 @@ struct Fixture {
       load_controller_settings(std::string(STICKSLIP_SOURCE_DIR) + "/config/controllers.toml");
   std::optional<model::Artifact> art;
   Fixture() {
+    // Instrumented builds: the solve budget scaled (tests/CMakeLists.txt) so the MPCs still
+    // converge as in Release; the scenarios run in lockstep, so only the run time grows.
+    cs.nmpc.max_time *= STICKSLIP_TEST_TIME_SCALE;
+    cs.linear_mpc.max_time *= STICKSLIP_TEST_TIME_SCALE;
     const std::filesystem::path p = std::string(CONTROL_DATA) + "/thesis-1200m/reduced_model.toml";
     if (std::filesystem::exists(p)) art = model::load_artifact(p, model::config_hash(pm));
   }

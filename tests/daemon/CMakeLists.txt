@@ -56,12 +56,12 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --controller softspeed,nmpc --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
             --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan" RUN_SERIAL TRUE)
+    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Real-time soak, NMPC at the default 50 Hz: no deadline miss allowed.
   add_test(NAME daemon_soak_short
     COMMAND $<TARGET_FILE:stickslip> soak --duration 60 --controller nmpc --max-misses 0 --skip-if-loaded
             --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
             --bin-dir ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
 endif()

@@ -293,15 +293,17 @@ TEST_CASE("core: the tick allocates nothing and makes no syscalls but the solver
       for (int k = 0; k < 20; ++k) {
         r.status(7.0, 1800);
         if (k % 5 == 0) r.driller(true, controller, 7.0);
-        r.tick();
+        r.tick(100 * runtime::kNsPerMs);
       }
       installed = probe.install_on_this_thread();
       stickslip::testing::AllocProbe::arm();
       if (installed) probe.arm();
+      // A generous budget: this test is about allocations and syscalls, not the scheduler
+      // (a loaded machine or a sanitizer must not turn a late worker into a fallback).
       for (int k = 0; k < 200; ++k) {
         r.status(7.0 + 0.001 * k, 1800);
         if (k % 5 == 0) r.driller(true, controller, 7.0 + (k > 100 ? 1.0 : 0.0));
-        r.tick();
+        r.tick(100 * runtime::kNsPerMs);
       }
       probe.disarm();
       stickslip::testing::AllocProbe::disarm();

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <fstream>
 
+#include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/receiver.hpp"
 #include "vcan_helpers.hpp"
 
@@ -211,4 +212,62 @@ TEST_CASE("error frames on the bus are received and counted (bus-off)") {
   CHECK(s.stats().error_frames == 1);
   CHECK(s.stats().bus_off == 1);
   CHECK(s.bus_off());
+}
+
+TEST_CASE("a socket's bus log (--bus-log) holds what it sent and received, and canplayer replays it") {
+  const std::string path = "proto_vcan_socket.log";
+  CanSocket ctrl = open_or_fail(rx::kStickslipd);
+  CanSocket rig = open_or_fail(rx::kPlantSim);
+  {
+    BusLog log(ctrl, path);
+    RxFrame rx;
+    for (uint8_t i = 0; i < 8; ++i) {
+      REQUIRE(ctrl.send(setpoint(2.0 + i, i)) == IoResult::Ok);  // logged as sent
+      REQUIRE(recv_one(rig, rx));
+      TopDriveStatus td;
+      td.speed = 3.0 + i;
+      can_frame out;
+      REQUIRE(encode(td, i, out) == EncodeResult::Ok);
+      REQUIRE(rig.send(out) == IoResult::Ok);
+      REQUIRE(recv_one(ctrl, rx));  // logged as received, with its SO_TIMESTAMP
+    }
+    CHECK(log.logged() == 16);
+    CHECK(log.dropped() == 0);
+  }  // detached and flushed
+  REQUIRE(ctrl.send(setpoint(9.0, 8)) == IoResult::Ok);  // after detach: not in the log
+
+  CandumpLogReader reader(path);
+  LogRecord rec;
+  BusStats st;
+  RxSet<SpeedSetpoint, TopDriveStatus> dec(st);
+  int n = 0, sp = 0, td = 0;
+  uint64_t prev_t = 0;
+  while (reader.next(rec)) {
+    CHECK(std::string(rec.ifname) == kIf);
+    CHECK(rec.timestamp_ns >= prev_t);  // in order: each status after the setpoint it answers
+    prev_t = rec.timestamp_ns;
+    REQUIRE(dec.on_frame(rec.frame, rec.timestamp_ns) == RxResult::Ok);
+    const uint32_t id = rec.frame.can_id & CAN_SFF_MASK;
+    if (id == SpeedSetpoint::kId) CHECK(dec.get<SpeedSetpoint>().latest().speed == Approx(2.0 + sp++));
+    if (id == TopDriveStatus::kId) CHECK(dec.get<TopDriveStatus>().latest().speed == Approx(3.0 + td++));
+    CHECK((n % 2 == 0 ? id == SpeedSetpoint::kId : id == TopDriveStatus::kId));
+    ++n;
+  }
+  CHECK(n == 16);
+  CHECK(sp == 8);
+  CHECK(td == 8);
+
+  // canplayer puts the logged frames back on the bus.
+  CanSocket listen = open_or_fail({}, OpenOptions{.all_ids = true});
+  REQUIRE(run({"canplayer", "-I", path}) == 0);
+  int replayed = 0;
+  drain(listen, 300, [&](const RxFrame&) { ++replayed; });
+  CHECK(replayed == 16);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("a bus log that cannot be created is refused naming the file") {
+  CanSocket s = open_or_fail({});
+  CHECK_THROWS_WITH(BusLog(s, "/nonexistent-dir/bus.log"),
+                    Catch::Contains("/nonexistent-dir/bus.log") && Catch::Contains("bus log"));
 }

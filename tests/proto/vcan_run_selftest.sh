@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Self-test of tools/vcan-run: vcan0 is up, cwd and environment carry over, the exit status
-# propagates, a missing user-mode-linux and a timeout give clear errors.
+# propagates, a missing user-mode-linux and a timeout give clear errors, a command marked as
+# unable to run under UML is skipped (77) with the reason.
 set -uo pipefail
 run=${1:?usage: vcan_run_selftest.sh path/to/vcan-run}
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -19,6 +20,10 @@ grep -q "inside ok" <<<"$out" || fail "command output missing: $out"
 out=$(VCAN_RUN_MODE=uml VCAN_RUN_UML=/nonexistent/linux "$run" true 2>&1)
 rc=$?
 [ $rc = 125 ] && grep -q "user-mode-linux" <<<"$out" || fail "missing UML: rc $rc, '$out'"
+
+out=$(VCAN_RUN_MODE=uml VCAN_RUN_UML_UNSUPPORTED="needs ASan" "$run" true 2>&1)
+rc=$?
+[ $rc = 77 ] && grep -q "skipped.*needs ASan" <<<"$out" || fail "UML unsupported: rc $rc, '$out'"
 
 start=$(date +%s)
 out=$(VCAN_RUN_MODE=uml "$run" --timeout 2 sleep 60 2>&1)

@@ -1,7 +1,8 @@
 // `stickslip hil SCENARIO...`: hardware-in-the-loop style runs on a real vcan. Brings up vcan0
 // (tools/vcan-run: a private network namespace, or the user-mode-linux kernel where the host
 // has no CAN), starts plant_sim and stickslipd as separate processes, runs each scenario for
-// each controller, collects the candump log and both telemetry files, and writes the same KPI
+// each controller, collects the candump log, both processes' own bus logs (checked against it)
+// and both telemetry files, and writes the same KPI
 // table, trace CSVs, JSON and plots as `stickslip eval`. In lockstep (the default) it also runs
 // the in-process `eval` of the same scenario and reports how far the bus run is from it.
 //
@@ -25,6 +26,7 @@
 #include <sstream>
 #include <thread>
 
+#include "stickslip/proto/bus_log_check.hpp"
 #include "command.hpp"
 #include "plot.hpp"
 #include "stickslip/common/atomic_file.hpp"
@@ -67,7 +69,8 @@ bool inside_vcan() {
   return e && std::string(e) == "1";
 }
 
-// Runs this command again inside tools/vcan-run with STICKSLIP_IN_VCAN=1; returns its status.
+// Runs this command again inside tools/vcan-run with STICKSLIP_IN_VCAN=1; returns its status,
+// or exits 77 (skipped) when vcan-run says this build cannot run on the vcan available.
 int reexec_in_vcan(double timeout_s) {
   std::vector<std::string> argv = self_argv();
   std::string cmd = "STICKSLIP_IN_VCAN=1 ";
@@ -80,7 +83,9 @@ int reexec_in_vcan(double timeout_s) {
     cmd += "'";
   }
   const int r = std::system(cmd.c_str());
-  return WIFEXITED(r) ? WEXITSTATUS(r) : 1;
+  const int rc = WIFEXITED(r) ? WEXITSTATUS(r) : 1;
+  if (rc == 77) std::exit(77);  // vcan-run said why: no vcan this build can run on (skipped)
+  return rc;
 }
 
 pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path) {
@@ -318,7 +323,7 @@ struct RunOut {
   double max_diff = -1, rms_diff = -1;  // vs in-process eval (lockstep)
   bool within = true, kpi_within = true;
   std::optional<control::Kpis> eval_kpi;
-  uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0;
+  uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0, own_log_frames = 0;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
 };
 
@@ -333,9 +338,12 @@ RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& 
   std::error_code ec;
   fs::remove(tele, ec);
   const pid_t dump = spawn({"candump", "-L", "-r", "8388608", "vcan0"}, bus.string());
-  std::vector<std::string> dargv{daemon, "--config", a.daemon_config, "--telemetry", tele.string()};
+  // Each process also logs its own frames (--bus-log), checked against candump's after the run.
+  std::vector<std::string> dargv{daemon, "--config", a.daemon_config, "--telemetry", tele.string(),
+                                 "--bus-log", (dir / "stickslipd.bus.log").string()};
   std::vector<std::string> pargv{plant, "--config", a.plant_config, "--scenario",
-                                 scenario_file.string(), "--csv", truth.string()};
+                                 scenario_file.string(), "--csv", truth.string(),
+                                 "--bus-log", (dir / "plant_sim.bus.log").string()};
   if (!controller.empty()) pargv.insert(pargv.end(), {"--controller", controller});
   if (!a.realtime) {
     dargv.push_back("--lockstep");
@@ -447,6 +455,18 @@ void run(const Args& a) {
           const BusLogSummary bl = summarize_bus_log(dir / "bus.log");
           for (auto& [id, n] : bl.frames) r.frames += n;
           for (auto& [id, n] : bl.gaps) r.lost += n;
+          for (const char* who : {"stickslipd", "plant_sim"}) {
+            const proto::BusLogCheck bc = proto::check_bus_log(dir / (std::string(who) + ".bus.log"), dir / "bus.log");
+            if (!bc.error.empty() || bc.decode_failures > 0 || bc.frames == 0) {
+              r.ok = false;
+              r.why = std::string(who) + " --bus-log: " +
+                      (bc.error.empty() ? std::to_string(bc.decode_failures) + " of " +
+                                              std::to_string(bc.frames) + " frames do not decode"
+                                        : bc.error);
+              break;
+            }
+            r.own_log_frames += bc.frames;
+          }
           write_trace(out / "traces" / (fs::path(sf).stem().string() + "_" + c + ".csv"), tr);
         } catch (const std::exception& e) {
           r.ok = false;
@@ -530,6 +550,7 @@ void run(const Args& a) {
           .field("status_to_setpoint_p99_us", r.latency_p99_us)
           .field("frames_logged", static_cast<long>(r.frames))
           .field("log_counter_gaps", static_cast<long>(r.lost))
+          .field("process_log_frames", static_cast<long>(r.own_log_frames))
           .field("max_bit_speed_diff_vs_eval", r.max_diff)
           .field("rms_bit_speed_diff_vs_eval", r.rms_diff)
           .field("within_tolerance", r.within)
@@ -562,7 +583,7 @@ void run(const Args& a) {
                           " --panel 'bit_speed:rad/s' --panel 'setpoint:rad/s'" + labels);
     }
   }
-  std::printf("wrote %s/summary.csv, summary.json, traces/, runs/ (bus.log, telemetry.csv, truth.csv)\n",
+  std::printf("wrote %s/summary.csv, summary.json, traces/, runs/ (bus.log, <process>.bus.log, telemetry.csv, truth.csv)\n",
               out.string().c_str());
   if (!all_ok) throw std::runtime_error("hil: a run failed, broke the setpoint invariant or left the tolerance");
 }

@@ -18,6 +18,7 @@
 #include "stickslip/daemon/telemetry.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -35,8 +36,15 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
+void report_bus_log(const proto::BusLog& l) {
+  std::fprintf(stderr, "%s: bus log %s: %llu frames, %llu dropped (ring full)\n", "stickslipd",
+               l.path().c_str(), static_cast<unsigned long long>(l.logged()),
+               static_cast<unsigned long long>(l.dropped()));
+}
+
 struct Args {
   std::string config, interface_name, telemetry, state_dir, log_dir, inject, summary;
+  std::string bus_log;  // --bus-log: candump-format log of this process's frames
   bool lockstep = false;
   double duration = 0, lockstep_timeout = 2.0;
   int fifo = -1, cpu = -2;
@@ -151,6 +159,8 @@ int run(const Args& a) {
   const auto& ids = proto::rx::kStickslipd;
   if (std::string e = sock.open(cfg.interface_name, ids); !e.empty())
     throw InputError(cfg.interface_name, e);
+  std::unique_ptr<proto::BusLog> bus_log;
+  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
   SocketBus bus(sock);
   daemon::Core core(cfg, model.drive.inertia, bus, ctl.laws(), ctl.fallback(), ctl.solver());
 
@@ -209,6 +219,7 @@ int run(const Args& a) {
                static_cast<unsigned long long>(st.fallback_ticks),
                static_cast<unsigned long long>(st.transitions),
                proto::describe(core.bus_stats()).c_str());
+  if (bus_log) report_bus_log(*bus_log);
   if (late.count() > 0)
     std::fprintf(stderr, "stickslipd: lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",
                  static_cast<double>(late.percentile(50)) / 1e3,
@@ -236,6 +247,8 @@ int main(int argc, char** argv) {
   app.add_option("--fifo", a.fifo, "SCHED_FIFO priority (overrides [daemon] fifo_priority)");
   app.add_option("--cpu", a.cpu, "pin the control thread to this CPU");
   app.add_flag("--lock-memory", a.lock_memory, "mlockall");
+  app.add_option("--bus-log", a.bus_log,
+                 "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
   app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail[@T] from time T");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);

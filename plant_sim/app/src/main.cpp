@@ -18,6 +18,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/rig.hpp"
@@ -35,8 +36,15 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
+void report_bus_log(const proto::BusLog& l) {
+  std::fprintf(stderr, "%s: bus log %s: %llu frames, %llu dropped (ring full)\n", "plant_sim",
+               l.path().c_str(), static_cast<unsigned long long>(l.logged()),
+               static_cast<unsigned long long>(l.dropped()));
+}
+
 struct Args {
   std::string config, well, scenario, interface_name, csv, log_dir, controller;
+  std::string bus_log;  // --bus-log: candump-format log of this process's frames
   bool lockstep = false;
   double duration = 0;  // 0: the scenario's (or forever without a scenario)
   double lockstep_timeout = 5.0;
@@ -140,6 +148,8 @@ int run(const Args& a) {
   const uint32_t ids[] = {proto::SpeedSetpoint::kId, proto::ControllerStatus::kId,
                           proto::ControllerHeartbeat::kId};
   if (std::string e = sock.open(ifname, ids); !e.empty()) throw InputError(ifname, e);
+  std::unique_ptr<proto::BusLog> bus_log;
+  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
 
   runtime::RealtimeOptions ro;
   ro.fifo_priority = a.fifo;
@@ -248,6 +258,7 @@ int run(const Args& a) {
                static_cast<unsigned long long>(sock.stats().tx_frames),
                static_cast<unsigned long long>(sock.stats().tx_dropped),
                log.dropped() ? " (telemetry rows dropped)" : "");
+  if (bus_log) report_bus_log(*bus_log);
   if (!lockstep && late.count() > 0)
     std::fprintf(stderr, "plant_sim: lateness p50 %.0f us, p99 %.0f us, max %.0f us over %llu ticks\n",
                  static_cast<double>(late.percentile(50)) / 1e3,
@@ -276,6 +287,8 @@ int main(int argc, char** argv) {
   app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: give up after this silence [s]");
   app.add_option("--csv", a.csv, "write simulator truth per step to this CSV");
   app.add_option("--log-dir", a.log_dir, "directory for the truth CSV (truth.csv) if --csv is not given");
+  app.add_option("--bus-log", a.bus_log,
+                 "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
   app.add_option("--fifo", a.fifo, "SCHED_FIFO priority (warns if not permitted)");
   app.add_option("--cpu", a.cpu, "pin to this CPU (warns if not permitted)");
   CLI11_PARSE(app, argc, argv);

@@ -13,6 +13,8 @@
 
 namespace stickslip::proto {
 
+class CandumpLogWriter;
+
 struct RxFrame {
   can_frame frame;
   uint64_t timestamp_ns;  // kernel receive time (CLOCK_REALTIME, from SO_TIMESTAMP)
@@ -64,6 +66,11 @@ class CanSocket {
   BusStats& stats() noexcept { return stats_; }
   bool bus_off() const noexcept { return bus_off_; }
   int last_errno() const noexcept { return last_errno_; }
+  // Bus log on request: every frame written to and read from this socket (error frames too)
+  // goes into `log` (candump format, allocation-free ring; nullptr stops logging). The writer
+  // must outlive the socket's use. Sent frames carry the CLOCK_REALTIME of the write,
+  // received ones their SO_TIMESTAMP.
+  void set_log(CandumpLogWriter* log) noexcept { log_ = log; }
 
  private:
   enum class Tx : uint8_t { Sent, Busy, Failed };
@@ -76,6 +83,7 @@ class CanSocket {
   bool bus_off_ = false;
   int last_errno_ = 0;
   uint32_t last_drop_count_ = 0;
+  CandumpLogWriter* log_ = nullptr;
 };
 
 }  // namespace stickslip::proto

@@ -26,6 +26,7 @@ class CandumpLogWriter {
   // Moves everything logged so far into out (tests, small tools).
   void drain(std::string& out);
   uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+  uint64_t logged() const noexcept { return logged_.load(std::memory_order_relaxed); }
 
  private:
   template <class Sink>
@@ -35,6 +36,7 @@ class CandumpLogWriter {
   std::atomic<std::size_t> head_{0};  // total bytes produced
   std::atomic<std::size_t> tail_{0};  // total bytes consumed
   std::atomic<uint64_t> dropped_{0};
+  std::atomic<uint64_t> logged_{0};
 };
 
 // Formats one log line (with '\n') into buf; returns its length. Exposed for tests.
