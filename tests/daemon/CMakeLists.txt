@@ -57,6 +57,14 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+  # Fault tests (issue 7) on a real vcan: plant-side bus faults in lockstep, then link down/up,
+  # cangen floods and SIGKILL/restart of both processes in real time; every fault's reaction,
+  # detection and recovery against its expectation, and the setpoint invariant on the bus.
+  add_test(NAME daemon_faults
+    COMMAND $<TARGET_FILE:stickslip> faults --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
+            --out ${DAEMON_TEST_DIR}/faults --bin-dir ${PROJECT_BINARY_DIR}/bin --timeout 400)
+  set_tests_properties(daemon_faults PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 480
+    LABELS "daemon;vcan;faults" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Real-time soak, NMPC at the default 50 Hz: no deadline miss allowed.
   add_test(NAME daemon_soak_short
     COMMAND $<TARGET_FILE:stickslip> soak --duration 60 --controller nmpc --max-misses 0 --skip-if-loaded

@@ -15,35 +15,13 @@
 #include <vector>
 
 #include "command.hpp"
+#include "harness.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 
 namespace fs = std::filesystem;
 
-// Defined in cmd_hil.cpp (the same program).
-namespace stickslip::cli::harness {
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> cols;
-  std::vector<std::vector<std::string>> text;
-  const std::vector<double>& col(const std::string& name) const;
-  const std::vector<std::string>& txt(const std::string& name) const;
-  std::size_t rows() const;
-};
-struct BusLogSummary {
-  std::map<unsigned, uint64_t> frames, gaps;
-};
-bool inside_vcan();
-int reexec_in_vcan(double timeout_s);
-std::string find_program(const std::string& name, const std::string& bin_dir);
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path);
-int wait_for(pid_t pid, double timeout_s);
-int terminate(pid_t pid, double grace_s);
-Csv read_csv(const fs::path& p);
-double percentile(std::vector<double> v, double p);
-BusLogSummary summarize_bus_log(const fs::path& p);
-}  // namespace stickslip::cli::harness
 
 namespace stickslip::cli {
 namespace {

@@ -266,7 +266,7 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
                    m.top_drive_speed, ts.motor_torque, m.torque, bit_estimate_, target_,
                    sent_ ? sp_in_force_ : std::nan(""), stats_.misses, ts.status_word,
                    static_cast<uint8_t>(mode), static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_),
-                   static_cast<uint8_t>(src), static_cast<uint8_t>(sent_)};
+                   static_cast<uint8_t>(src), static_cast<uint8_t>(sent_), now_ns};
   telemetry_->try_push(row);
   ++tick_no_;
 }

@@ -164,8 +164,8 @@ int run(const Args& a) {
   SocketBus bus(sock);
   daemon::Core core(cfg, model.drive.inertia, bus, ctl.laws(), ctl.fallback(), ctl.solver());
 
-  daemon::TelemetryWriter tw(core, cfg.telemetry.string());
   const bool lockstep = a.lockstep;
+  daemon::TelemetryWriter tw(core, cfg.telemetry.string(), !lockstep);
   const int64_t period = static_cast<int64_t>(1e9 * cfg.period());
   const int64_t budget = static_cast<int64_t>(1e9 * cfg.budget);
   runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
@@ -219,6 +219,9 @@ int run(const Args& a) {
                static_cast<unsigned long long>(st.fallback_ticks),
                static_cast<unsigned long long>(st.transitions),
                proto::describe(core.bus_stats()).c_str());
+  // The socket's own counters: frames written, ENOBUFS retries, drops, errno-level failures
+  // (e.g. ENETDOWN while the interface is down).
+  std::fprintf(stderr, "stickslipd: socket %s\n", proto::describe(sock.stats()).c_str());
   if (bus_log) report_bus_log(*bus_log);
   if (late.count() > 0)
     std::fprintf(stderr, "stickslipd: lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",

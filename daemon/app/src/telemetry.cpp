@@ -1,6 +1,7 @@
 #include "stickslip/daemon/telemetry.hpp"
 
 #include <cmath>
+#include <ctime>
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -8,7 +9,12 @@
 
 namespace stickslip::daemon {
 
-TelemetryWriter::TelemetryWriter(Core& core, const std::string& path) : core_(core) {
+TelemetryWriter::TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock)
+    : core_(core), monotonic_clock_(monotonic_clock) {
+  timespec rt{}, mt{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mt);
+  unix_offset_s_ = static_cast<double>(rt.tv_sec - mt.tv_sec) + 1e-9 * static_cast<double>(rt.tv_nsec - mt.tv_nsec);
   if (path.empty()) return;
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw InputError(path, "cannot open the telemetry file for writing");
@@ -39,7 +45,7 @@ void TelemetryWriter::drain() {
     ++rows_;
     if (!f_) continue;
     std::fprintf(f_,
-                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u\n",
+                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f\n",
                  r.t, static_cast<unsigned long long>(r.tick),
                  static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
                  static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
@@ -47,7 +53,9 @@ void TelemetryWriter::drain() {
                  static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
                  runtime::to_string(static_cast<runtime::Mode>(r.mode)),
                  rig::controller_name(r.controller),
-                 runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent});
+                 runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
+                 monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
+                                  : std::nan(""));
   }
   if (f_) std::fflush(f_);
 }

@@ -163,7 +163,7 @@ int run(const Args& a) {
                model.name.c_str(), ifname.c_str(), lockstep ? "lockstep" : "real time",
                rc.rate_hz, sc.name.c_str(), sc.duration);
 
-  can_frame out[2];
+  can_frame out[rig::Rig::kMaxStatusFrames];
   auto publish = [&] {
     const int n = rig.status_frames(out);
     for (int i = 0; i < n; ++i) sock.send(out[i]);

@@ -93,6 +93,8 @@ void Rig::apply_events() {
     if (e.fault != Fault::None) {
       fault_ = e.fault;
       fault_until_ = e.t + e.fault_duration;
+      fault_event_ = e;
+      fault_frames_ = 0;
     }
   }
   if (fault_ != Fault::None && t >= fault_until_ - 1e-9) fault_ = Fault::None;
@@ -143,9 +145,20 @@ namespace {
 double clampv(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 }  // namespace
 
-int Rig::status_frames(can_frame out[2]) {
+int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
   int n = 0;
   const auto& o = sim_.outputs();
+  const double now = sim_.time();
+  // Delayed frames whose time has come go first (in order), also after the fault has ended.
+  while (delayed_n_ > 0 && delayed_[0].release <= now + 1e-9) {
+    out[n++] = delayed_[0].f;
+    for (int i = 1; i < delayed_n_; ++i) delayed_[static_cast<std::size_t>(i - 1)] = delayed_[static_cast<std::size_t>(i)];
+    --delayed_n_;
+  }
+  if (fault_ != Fault::Reorder && held_valid_) {  // reorder over: the held frame goes out
+    out[n++] = held_;
+    held_valid_ = false;
+  }
   if (fault_ != Fault::MuteStatus) {
     proto::TopDriveStatus s;
     s.speed = clampv(o.top_drive_speed, -60, 60);
@@ -156,15 +169,53 @@ int Rig::status_frames(can_frame out[2]) {
                             -100000, 100000);
     s.status_word = status_word_;
     const uint8_t ctr = fault_ == Fault::StaleCounter ? ctr_status_ : ctr_status_++;
-    if (proto::encode(s, ctr, out[n]) == proto::EncodeResult::Ok) {
-      if (fault_ == Fault::BadCrc) out[n].data[0] = static_cast<uint8_t>(out[n].data[0] ^ 0x5A);
-      ++n;
+    can_frame f;
+    if (proto::encode(s, ctr, f) == proto::EncodeResult::Ok) {
+      const uint32_t k = fault_frames_++;
+      switch (fault_) {
+        case Fault::BadCrc: f.data[0] = static_cast<uint8_t>(f.data[0] ^ 0x5A); break;
+        case Fault::WrongDlc: f.len = 7; break;
+        case Fault::OutOfRange:  // raw speed 32767 (65.5 rad/s) > 30000, resealed: only the range check sees it
+          proto::detail::put_intel(f.data, 12, 16, 32767u);
+          proto::detail::seal(f, proto::TopDriveStatus::kId, ctr);
+          break;
+        default: break;
+      }
+      bool send = true;
+      if (fault_ == Fault::Loss) {
+        fault_rng_ ^= fault_rng_ << 13;
+        fault_rng_ ^= fault_rng_ >> 7;
+        fault_rng_ ^= fault_rng_ << 17;
+        send = static_cast<double>(fault_rng_ >> 11) * 0x1.0p-53 >= fault_event_.fault_rate;
+      } else if (fault_ == Fault::BurstLoss) {
+        send = static_cast<int>(k % 20) >= fault_event_.fault_burst;
+      }
+      if (!send) {
+        ++dropped_;
+      } else if (fault_ == Fault::Delay) {
+        if (delayed_n_ < kMaxDelayed)
+          delayed_[static_cast<std::size_t>(delayed_n_++)] = {now + fault_event_.fault_delay, f};
+        else
+          ++dropped_;
+      } else if (fault_ == Fault::Reorder && (held_valid_ || k % 10 == 0)) {
+        if (!held_valid_) {  // one frame in ten is held back and sent after the next one
+          held_ = f;
+          held_valid_ = true;
+        } else {
+          out[n++] = f;
+          out[n++] = held_;
+          held_valid_ = false;
+        }
+      } else {
+        out[n++] = f;
+        if (fault_ == Fault::Duplicate) out[n++] = f;
+      }
     }
   }
   proto::SimTruth t;
   t.bit_speed = clampv(o.bit_speed, -60, 60);
   t.surface_torque = clampv(o.surface_torque, -100000, 100000);
-  if (proto::encode(t, ctr_truth_++, out[n]) == proto::EncodeResult::Ok) ++n;
+  if (n < kMaxStatusFrames && proto::encode(t, ctr_truth_++, out[n]) == proto::EncodeResult::Ok) ++n;
   return n;
 }
 

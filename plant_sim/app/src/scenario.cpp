@@ -15,6 +15,13 @@ const char* to_string(Fault f) noexcept {
     case Fault::StaleCounter: return "stale_counter";
     case Fault::IgnoreSetpoints: return "ignore_setpoints";
     case Fault::MuteDriller: return "mute_driller";
+    case Fault::Loss: return "loss";
+    case Fault::BurstLoss: return "burst_loss";
+    case Fault::Delay: return "delay";
+    case Fault::Duplicate: return "duplicate";
+    case Fault::Reorder: return "reorder";
+    case Fault::WrongDlc: return "wrong_dlc";
+    case Fault::OutOfRange: return "out_of_range";
   }
   return "?";
 }
@@ -58,15 +65,18 @@ Scenario parse_scenario(const ConfigTable& root) {
     if (e.has("weight_on_bit")) ev.weight_on_bit = e.number_in("weight_on_bit", 0.0, 1e7);
     if (e.has("mu")) ev.mu = e.number_in("mu", 0.0, 5.0);
     if (e.has("fault")) {
-      const std::string f = e.choice(
-          "fault", {"mute_status", "bad_crc", "stale_counter", "ignore_setpoints", "mute_driller"},
-          "mute_status");
-      ev.fault = f == "mute_status"      ? Fault::MuteStatus
-                 : f == "bad_crc"        ? Fault::BadCrc
-                 : f == "stale_counter"  ? Fault::StaleCounter
-                 : f == "ignore_setpoints" ? Fault::IgnoreSetpoints
-                                           : Fault::MuteDriller;
+      static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (int f = 1; f <= static_cast<int>(Fault::OutOfRange); ++f)
+          n.emplace_back(to_string(static_cast<Fault>(f)));
+        return n;
+      }();
+      const std::string f = e.choice("fault", names, "mute_status");
+      ev.fault = static_cast<Fault>(1 + (std::find(names.begin(), names.end(), f) - names.begin()));
       ev.fault_duration = e.number_in("fault_duration", 0.0, 1e6);
+      ev.fault_rate = e.number_in_or("fault_rate", 0.0, 1.0, ev.fault_rate);
+      ev.fault_delay = e.number_in_or("fault_delay", 0.0, 10.0, ev.fault_delay);
+      ev.fault_burst = static_cast<int>(e.integer_in_or("fault_burst", 1, 19, ev.fault_burst));
     }
     e.reject_unknown();
     s.events.push_back(ev);

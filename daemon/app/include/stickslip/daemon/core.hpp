@@ -63,6 +63,7 @@ struct TelemetryRow {
   uint64_t misses;
   uint16_t status_word;
   uint8_t mode, controller, source, sent;
+  int64_t clock_ns;  // the tick's `now` as given (CLOCK_MONOTONIC in real time)
 };
 struct EventRecord {
   double t;

@@ -12,12 +12,14 @@ namespace stickslip::daemon {
 
 inline constexpr const char* kTelemetryHeader =
     "t,tick,lateness_us,solve_us,latency_us,top_drive_speed,motor_torque,torque,bit_estimate,"
-    "target,setpoint,misses,status_word,mode,controller,source,sent";
+    "target,setpoint,misses,status_word,mode,controller,source,sent,unix_time";
 
 class TelemetryWriter {
  public:
   // path "" keeps no CSV (events are still printed). Throws InputError if it cannot open.
-  TelemetryWriter(Core& core, const std::string& path);
+  // monotonic_clock: the ticks' `now` is CLOCK_MONOTONIC (real time), so each row also gets
+  // its CLOCK_REALTIME `unix_time` (to line up with candump and other processes); else NaN.
+  TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock = false);
   ~TelemetryWriter();
   void start();
   void stop();  // drains everything left
@@ -28,6 +30,8 @@ class TelemetryWriter {
   Core& core_;
   std::FILE* f_ = nullptr;
   uint64_t rows_ = 0;
+  bool monotonic_clock_ = false;
+  double unix_offset_s_ = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC at start
   runtime::PeriodicThread th_;
 };
 

@@ -11,6 +11,7 @@
 #include <linux/can.h>
 
 #include <cstdint>
+#include <array>
 #include <memory>
 
 #include "stickslip/plant/config.hpp"
@@ -43,6 +44,7 @@ struct RigSample {  // one row of truth for telemetry / KPIs
 
 class Rig {
  public:
+  static constexpr int kMaxDelayed = 16;  // TopDriveStatus frames in flight under `delay`
   Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
       Scenario scenario);
   ~Rig();
@@ -53,8 +55,10 @@ class Rig {
   // False if the integrator failed (the rig then reports FAULT in StatusWord).
   bool advance(double dt);
 
-  // Frames to publish now: TopDriveStatus and SimTruth (faults applied). Returns the count.
-  int status_frames(can_frame out[2]);
+  // Frames to publish now: TopDriveStatus (through the injected fault: lost, delayed,
+  // duplicated, reordered, corrupted) and SimTruth. Returns the count (<= kMaxStatusFrames).
+  static constexpr int kMaxStatusFrames = kMaxDelayed + 4;  // delayed, held, a pair, SimTruth
+  int status_frames(can_frame out[kMaxStatusFrames]);
   can_frame heartbeat_frame();
   // DrillerCommand, if the panel is on and not muted; false otherwise.
   bool driller_frame(can_frame& out);
@@ -66,6 +70,7 @@ class Rig {
   const RigConfig& config() const { return cfg_; }
   proto::BusStats& stats() { return stats_; }
   uint64_t setpoints_used() const { return setpoints_; }
+  uint64_t status_frames_dropped() const { return dropped_; }  // by loss faults
   uint16_t status_word() const { return status_word_; }
   // The panel's state changed since the last DrillerCommand (send one now).
   bool driller_changed() const { return driller_dirty_; }
@@ -92,10 +97,21 @@ class Rig {
   // faults
   Fault fault_ = Fault::None;
   double fault_until_ = 0;
+  Event fault_event_{};          // parameters of the fault in force
+  uint64_t fault_rng_ = 0x9E3779B97F4A7C15ull;  // xorshift state: reproducible loss
+  uint32_t fault_frames_ = 0;    // TopDriveStatus frames since the fault began
+  bool held_valid_ = false;      // reorder: the frame held back
+  can_frame held_{};
+  struct Delayed {
+    double release;
+    can_frame f;
+  };
+  std::array<Delayed, kMaxDelayed> delayed_{};
+  int delayed_n_ = 0;
   bool sim_failed_ = false;
   bool driller_dirty_ = true;
   uint8_t ctr_status_ = 0, ctr_truth_ = 0, ctr_hb_ = 0, ctr_drill_ = 0;
-  uint64_t setpoints_ = 0;
+  uint64_t setpoints_ = 0, dropped_ = 0;
   RigSample sample_{};
 };
 

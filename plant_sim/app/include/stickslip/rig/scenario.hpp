@@ -20,7 +20,17 @@
 //                              #   stale_counter   TopDriveStatus alive counter frozen
 //                              #   ignore_setpoints setpoints not received (drive watchdog)
 //                              #   mute_driller    no DrillerCommand frames
+//                              #   loss            each TopDriveStatus lost with fault_rate
+//                              #   burst_loss      fault_burst in a row lost, every 20 frames
+//                              #   delay           TopDriveStatus sent fault_delay s late
+//                              #   duplicate       every TopDriveStatus sent twice
+//                              #   reorder         one TopDriveStatus in ten sent after the next
+//                              #   wrong_dlc       TopDriveStatus with 7 data bytes
+//                              #   out_of_range    speed beyond its DBC range, CRC valid
 //   fault_duration = 1.0
+//   fault_rate = 0.1           # loss: probability per frame (seeded, reproducible)
+//   fault_burst = 5            # burst_loss: frames per burst
+//   fault_delay = 0.05         # delay: s
 // Keys are validated (unknown keys and bad values are refused, naming the key).
 #include <filesystem>
 #include <optional>
@@ -33,7 +43,10 @@ class ConfigTable;
 
 namespace stickslip::rig {
 
-enum class Fault { None, MuteStatus, BadCrc, StaleCounter, IgnoreSetpoints, MuteDriller };
+enum class Fault {
+  None, MuteStatus, BadCrc, StaleCounter, IgnoreSetpoints, MuteDriller,
+  Loss, BurstLoss, Delay, Duplicate, Reorder, WrongDlc, OutOfRange
+};
 const char* to_string(Fault f) noexcept;
 
 struct Event {
@@ -43,6 +56,8 @@ struct Event {
   std::optional<double> target, top_drive, weight_on_bit, mu;
   Fault fault = Fault::None;
   double fault_duration = 0;
+  double fault_rate = 0.1, fault_delay = 0.05;
+  int fault_burst = 5;
 };
 
 struct Scenario {

@@ -1,0 +1,33 @@
+#pragma once
+// The process harness behind `stickslip hil`, `soak` and `faults` (defined in cmd_hil.cpp):
+// re-running inside tools/vcan-run, spawning and reaping the daemons, reading their CSVs.
+#include <sys/types.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace stickslip::cli::harness {
+namespace fs = std::filesystem;
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> cols;
+  std::vector<std::vector<std::string>> text;
+  const std::vector<double>& col(const std::string& name) const;
+  const std::vector<std::string>& txt(const std::string& name) const;
+  std::size_t rows() const;
+};
+struct BusLogSummary {
+  std::map<unsigned, uint64_t> frames, gaps;
+};
+bool inside_vcan();
+int reexec_in_vcan(double timeout_s);
+std::string find_program(const std::string& name, const std::string& bin_dir);
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path);
+int wait_for(pid_t pid, double timeout_s);
+int terminate(pid_t pid, double grace_s);
+Csv read_csv(const fs::path& p);
+double percentile(std::vector<double> v, double p);
+BusLogSummary summarize_bus_log(const fs::path& p);
+}  // namespace stickslip::cli::harness
