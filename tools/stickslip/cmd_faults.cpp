@@ -219,7 +219,7 @@ struct Procs {
   int d_runs = 0, p_runs = 0;
   bool started_ = false;
   bool lockstep = false;
-  std::vector<fs::path> daemon_logs, telemetry;
+  std::vector<fs::path> daemon_logs, telemetry, bus_logs;
   // candump exits when the interface goes down ("read: Network is down"): its errors go to
   // candump.err, and it is started again (appending to bus.log) after the link is back.
   void start_dump() {
@@ -243,7 +243,10 @@ struct Procs {
     fs::remove(tele, ec);
     telemetry.push_back(tele);
     daemon_logs.push_back(log);
-    std::vector<std::string> argv{daemon, "--config", a.daemon_config, "--telemetry", tele.string()};
+    const fs::path own = dir / ("stickslipd." + std::to_string(d_runs) + ".bus.log");
+    bus_logs.push_back(own);
+    std::vector<std::string> argv{daemon, "--config", a.daemon_config, "--telemetry", tele.string(),
+                                  "--bus-log", own.string()};
     if (lockstep) argv.push_back("--lockstep");
     d = spawn(argv, log.string());
     for (int i = 0; i < 200 && !fs::exists(tele); ++i)
@@ -432,11 +435,10 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     Result r;
     r.fault = "link down 0.5 s (ip link)";
     r.expect = "sends fail (counted), FAULT; ACTIVE again after up";
-    // The link went down after the last frame on the bus (std::system takes a while to run ip).
-    double last = std::nan("");
-    for (const auto& x : b.all)
-      if (x.t < up_at) last = x.t;
-    if (!std::isfinite(last) || last < down_at - 0.1) last = down_at;
+    // Onset: the last TopDriveStatus stickslipd received before the link went down, from its
+    // own bus log (SO_TIMESTAMP). candump is no witness here: on ENETDOWN the kernel reports
+    // the error before the frames still queued, and `ip` itself takes a while under UML.
+    const double last = last_before(read_bus(pr.bus_logs.at(0)), proto::TopDriveStatus::kId, up_at);
     const double trip = first_row(ut, mode, last, up_at + 0.5, kNotActive);
     const double back = first_row(ut, mode, up_at, up_at + 2.0, kActive);
     r.bound_ms = 60;
@@ -444,6 +446,7 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     r.recover_ms = 1e3 * (back - up_at);
     const uint64_t ioe = counters.count("socket.io_errors") ? counters.at("socket.io_errors") : 0;
     r.reaction = (std::isfinite(trip) ? "FAULT" : std::string("no trip")) + ", socket io_errors " + std::to_string(ioe);
+    fail_if(r, !std::isfinite(last) || last < down_at - 0.1, "no status frame received before the link went down");
     fail_if(r, !std::isfinite(trip), "never left ACTIVE");
     fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms, "detected too late");
     fail_if(r, !std::isfinite(back), "not ACTIVE again within 2 s");

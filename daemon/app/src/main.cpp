@@ -98,10 +98,18 @@ class SocketBus final : public daemon::Bus {
  private:
   bool read_one(can_frame& f) noexcept {
     proto::RxFrame rx;
+    // An errno-level failure (counted by the socket) is reported once, ahead of frames still
+    // queued: ENETDOWN when the link goes down. Read on once, so those frames are not left for
+    // the next tick (measured by `stickslip faults`: 20 ms later fault detection otherwise).
+    bool retried = false;
     for (;;) {
       const proto::IoResult r = s_.recv(rx);
       if (r == proto::IoResult::Ok) break;
       if (r == proto::IoResult::ErrorFrame) continue;
+      if (r == proto::IoResult::Error && !retried) {
+        retried = true;
+        continue;
+      }
       return false;
     }
     f = rx.frame;
