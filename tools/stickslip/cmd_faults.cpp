@@ -9,7 +9,9 @@
 //       Onsets come from the bus (candump's kernel timestamps) or the kill time, reactions from
 //       stickslipd's telemetry at the due time of the tick that reacted (`unix_time`), so the
 //       detection time excludes the scheduling delay of a loaded machine; the wall-clock time
-//       on the bus is reported beside it.
+//       on the bus is reported beside it;
+//   solver faults (real time, NMPC): hang, slow, error, NaN, infeasible, roundoff-limited and
+//       estimator divergence injected into stickslipd (`--inject-solver`), one run each.
 // The expectation per fault is in the tables below. Every SpeedSetpoint on the bus is checked
 // against the invariant (finite, inside [0, omega_max], within the slew limit of the one
 // before, in unbroken runs). Exit status 1 if any expectation fails.
@@ -219,6 +221,7 @@ struct Procs {
   int d_runs = 0, p_runs = 0;
   bool started_ = false;
   bool lockstep = false;
+  std::vector<std::string> daemon_extra;  // e.g. --inject-solver
   std::vector<fs::path> daemon_logs, telemetry, bus_logs;
   // candump exits when the interface goes down ("read: Network is down"): its errors go to
   // candump.err, and it is started again (appending to bus.log) after the link is back.
@@ -248,6 +251,7 @@ struct Procs {
     std::vector<std::string> argv{daemon, "--config", a.daemon_config, "--telemetry", tele.string(),
                                   "--bus-log", own.string()};
     if (lockstep) argv.push_back("--lockstep");
+    argv.insert(argv.end(), daemon_extra.begin(), daemon_extra.end());
     d = spawn(argv, log.string());
     for (int i = 0; i < 200 && !fs::exists(tele); ++i)
       if (wait_for(d, 0.02) != -1) throw std::runtime_error("stickslipd exited at start (see " + log.string() + ")");
@@ -555,6 +559,91 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
   }
 }
 
+// Run 4, real time with the NMPC: solver faults injected into stickslipd from t = 2 s on
+// (`--inject-solver KIND@2`), one short run per kind. Read from the telemetry (tick times).
+void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& results,
+                   std::string& run_errors, std::vector<fs::path>& buses) {
+  struct Kind {
+    const char* name;
+    const char* label;
+    bool refused;  // the result is not used (shifted plan, then FALLBACK); else used as is
+  };
+  const Kind kinds[] = {
+      {"hang", "solver hangs", true},          {"slow", "solve past the deadline", true},
+      {"fail", "solver error status", true},   {"nan", "NaN move from the solver", true},
+      {"infeasible", "infeasible result (NLopt x off the constraints)", true},
+      {"roundoff", "roundoff-limited stop, feasible x", false},
+      {"diverge", "estimator covariance blow-up", true},
+  };
+  constexpr double kAt = 2.0, kDur = 5.0, kCheck = 2.0;
+  for (const Kind& k : kinds) {
+    Procs pr(a, dir / k.name);
+    fs::create_directories(pr.dir);
+    const fs::path sc = pr.dir / "scenario.toml";
+    write_file_atomic(sc, steady_scenario("nmpc", kDur));
+    std::fprintf(stderr, "faults: real time (%.0f s): NMPC, --inject-solver %s@%.0f ...\n", kDur, k.name, kAt);
+    pr.daemon_extra = {"--inject-solver", std::string(k.name) + "@" + std::to_string(kAt)};
+    pr.start_dump();
+    pr.start_daemon();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    pr.start_plant(sc, kDur);
+    const std::string why = pr.finish(kDur + 30);
+    // A hung solver thread cannot be joined: stickslipd then ends by SIGKILL after its grace.
+    if (!why.empty() && !(std::string(k.name) == "hang" && why.find("stickslipd exited with 137") != std::string::npos &&
+                          why.find("plant_sim") == std::string::npos))
+      run_errors += std::string(k.name) + ": " + why;
+    buses.push_back(pr.dir / "bus.log");
+
+    Result r;
+    r.fault = std::string("--inject-solver ") + k.name + ": " + k.label;
+    const Csv tele = read_csv(pr.telemetry.at(0));
+    const auto& t = tele.col("t");
+    const auto& sent = tele.col("sent");
+    const auto& mode = tele.txt("mode");
+    const auto& src = tele.txt("source");
+    double engaged = std::nan(""), first_off = std::nan(""), fb = std::nan("");
+    std::size_t missing = 0, rows = 0, on_solver = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const bool on = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
+      if (on && !std::isfinite(engaged)) engaged = t[i];
+      // From the injection until well before plant_sim's scenario ends (it stops at kDur).
+      if (t[i] < kAt - 1e-9 || t[i] > kAt + kCheck + 1e-9 || !std::isfinite(engaged)) continue;
+      ++rows;
+      on_solver += src[i] == "solver" && mode[i] == "ACTIVE";
+      if (!on || sent[i] != 1) ++missing;
+      if (!std::isfinite(first_off) && (src[i] != "solver" || mode[i] != "ACTIVE")) first_off = t[i];
+      if (!std::isfinite(fb) && mode[i] == "FALLBACK") fb = t[i];
+    }
+    r.bound_ms = 60;
+    if (k.refused) {
+      r.expect = "result refused: shifted plan, then FALLBACK (SoftSpeed); a setpoint every tick";
+      r.detect_ms = 1e3 * (first_off - kAt);
+      r.recover_ms = std::nan("");
+      r.reaction = std::string(std::isfinite(first_off) ? src[static_cast<std::size_t>(
+                                                             std::find(t.begin(), t.end(), first_off) - t.begin())]
+                                                       : "none") +
+                   (std::isfinite(fb) ? ", FALLBACK after " + std::to_string(static_cast<int>(std::lround(1e3 * (fb - kAt)))) + " ms" : ", no FALLBACK") +
+                   ", " + std::to_string(rows - missing) + "/" + std::to_string(rows) + " ticks with a setpoint";
+      fail_if(r, !std::isfinite(first_off), "the faulty result was used");
+      fail_if(r, std::isfinite(first_off) && r.detect_ms > r.bound_ms + 1e-6, "detected too late");
+      fail_if(r, !std::isfinite(fb), "never fell back to SoftSpeed");
+    } else {
+      // Real-time deadline misses still happen (each bridged by the shifted plan): the check
+      // is that the flagged results are used, i.e. no FALLBACK and the solver drives.
+      r.expect = "feasible result used (flagged), stays ACTIVE on the solver";
+      const double share = rows ? static_cast<double>(on_solver) / static_cast<double>(rows) : 0;
+      r.reaction = std::string(std::isfinite(fb) ? "FALLBACK" : "stayed ACTIVE") + ", solver drove " +
+                   std::to_string(static_cast<int>(std::lround(100 * share))) + " % of the ticks, " +
+                   std::to_string(rows - missing) + "/" + std::to_string(rows) + " ticks with a setpoint";
+      fail_if(r, std::isfinite(fb), "fell back to SoftSpeed");
+      fail_if(r, share < 0.8, "the solver drove less than 80 % of the ticks");
+    }
+    fail_if(r, rows == 0, "no ticks after the injection");
+    fail_if(r, missing > 0, std::to_string(missing) + " ticks without a setpoint");
+    results.push_back(r);
+  }
+}
+
 void run(const Args& a) {
   if (!inside_vcan()) {
     const int rc = reexec_in_vcan(a.timeout);
@@ -576,6 +665,7 @@ void run(const Args& a) {
   bus_faults(a, out / "bus", results, run_errors, buses);
   realtime_bus_faults(a, out / "realtime-bus", results, run_errors, buses);
   kill_faults(a, out / "realtime-kill", results, run_errors, buses);
+  solver_faults(a, out / "solver", results, run_errors, buses);
 
   // The invariant over every setpoint on the bus, in unbroken runs of ticks.
   uint64_t checked = 0, violations = 0;
@@ -628,7 +718,7 @@ void run(const Args& a) {
   write_file_atomic(out / "faults.csv", csv.str());
   write_file_atomic(out / "faults.json", js.str() + "\n");
   if (!a.json.empty()) write_file_atomic(a.json, js.str() + "\n");
-  std::printf("wrote %s/faults.csv, faults.json, bus/, realtime-bus/, realtime-kill/ (bus.log, telemetry, logs)\n", out.string().c_str());
+  std::printf("wrote %s/faults.csv, faults.json, bus/, realtime-bus/, realtime-kill/, solver/ (bus.log, telemetry, logs)\n", out.string().c_str());
   std::fflush(stdout);
   if (!all_ok) throw std::runtime_error("faults: an expectation failed (see the table)");
 }
@@ -644,7 +734,7 @@ void setup(CLI::App& app) {
   sub->add_option("--bin-dir", a->bin_dir, "where stickslipd and plant_sim are");
   sub->add_option("--timeout", a->timeout, "give up after this many seconds (default 600)");
   sub->footer(
-      "Runs ~70 s of real time inside tools/vcan-run; the table has every fault's detection and\n"
+      "Runs ~2 minutes inside tools/vcan-run; the table has every fault's detection and\n"
       "recovery time and the expectation it was held to (docs/reliability.md, \"Fault tests\").\n\n"
       "Examples:\n"
       "  stickslip faults --out out/faults\n"

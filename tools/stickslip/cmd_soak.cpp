@@ -37,6 +37,7 @@ struct Args {
   long max_misses = -1;
   int fifo = 0;
   bool skip_if_loaded = false;
+  double wait_for_idle = 0;  // s, with --skip-if-loaded
 };
 
 struct Dist {
@@ -98,17 +99,31 @@ void put(JsonWriter& js, const char* k, const Dist& d) {
 void run(const Args& a) {
   if (!(a.duration > 0)) throw InputError("--duration", "must be > 0");
   if (a.skip_if_loaded && !inside_vcan()) {
-    // A deadline check means nothing on a machine that is already saturated: say so and skip
-    // (exit 77, ctest's SKIP_RETURN_CODE) instead of failing.
-    double load = 0;
-    if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-      if (std::fscanf(f, "%lf", &load) != 1) load = 0;
-      std::fclose(f);
-    }
+    // A deadline check means nothing on a machine that is already saturated. The 1-minute load
+    // average lags: right after other tests it is high although nothing runs any more, so wait
+    // up to --wait-for-idle seconds for it to fall; if it does not, say so and skip (exit 77,
+    // ctest's SKIP_RETURN_CODE) instead of failing.
+    auto load_now = [] {
+      double load = 0;
+      if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+        if (std::fscanf(f, "%lf", &load) != 1) load = 0;
+        std::fclose(f);
+      }
+      return load;
+    };
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-    if (load > 0.75 * static_cast<double>(cpus)) {
-      std::printf("soak: skipped: load average %.2f on %ld CPUs (another job is using the machine)\n",
-                  load, cpus);
+    const double limit = 0.75 * static_cast<double>(cpus);
+    double load = load_now();
+    for (double waited = 0; load > limit && waited < a.wait_for_idle; waited += 2) {
+      if (waited == 0)
+        std::fprintf(stderr, "soak: load average %.2f on %ld CPUs; waiting up to %.0f s for it to fall below %.2f\n",
+                     load, cpus, a.wait_for_idle, limit);
+      sleep(2);
+      load = load_now();
+    }
+    if (load > limit) {
+      std::printf("soak: skipped: load average %.2f on %ld CPUs after waiting %.0f s (another job is using the machine)\n",
+                  load, cpus, a.wait_for_idle);
       std::fflush(stdout);
       std::exit(77);
     }
@@ -219,6 +234,8 @@ void setup(CLI::App& app) {
   sub->add_option("--max-misses", a->max_misses, "fail if more deadline misses than this");
   sub->add_flag("--skip-if-loaded", a->skip_if_loaded,
                 "exit 77 (skipped) if the 1-minute load average is above 0.75 per CPU");
+  sub->add_option("--wait-for-idle", a->wait_for_idle,
+                  "with --skip-if-loaded: wait up to this many seconds for the load to fall first");
   sub->add_option("--fifo", a->fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", a->daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", a->plant_config, "plant_sim config")->check(CLI::ExistingFile);

@@ -64,10 +64,12 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
       out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
     if (faulty && fault == SolverFault::Nan) out.plan.u[0] = std::nan("");
     out.flags = cmd.flags;
-    out.plan.status = (cmd.flags & (control::kSolverFailed | control::kInfeasibleResult)) ? -2 : 0;
+    if (faulty && fault == SolverFault::Infeasible) out.flags |= control::kInfeasibleResult;
+    if (faulty && fault == SolverFault::Roundoff) out.flags |= control::kSolverNotConverged;
+    out.plan.status = (out.flags & (control::kSolverFailed | control::kInfeasibleResult)) ? -2 : 0;
     const control::BitEstimate be = c->bit_estimate();
     out.bit_speed = be.speed;
-    out.bit_variance = be.variance;
+    out.bit_variance = faulty && fault == SolverFault::Diverge ? 1e12 : be.variance;
   } catch (...) {
     out.plan.status = -4;
   }

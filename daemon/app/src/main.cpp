@@ -1,7 +1,9 @@
 // stickslipd: the stick-slip controller daemon. Reads TopDriveStatus and DrillerCommand frames,
 // runs the configured controller at a fixed rate under the deadline watchdog, writes
 // SpeedSetpoint and ControllerStatus frames. docs/daemon.md describes running it.
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -128,12 +130,22 @@ daemon::SolverFault parse_fault(const std::string& spec, double& at) {
   if (spec.empty()) return daemon::SolverFault::None;
   const auto p = spec.find('@');
   const std::string k = spec.substr(0, p);
-  if (p != std::string::npos) at = std::stod(spec.substr(p + 1));
+  if (p != std::string::npos) {
+    const std::string ts = spec.substr(p + 1);
+    char* end = nullptr;
+    at = std::strtod(ts.c_str(), &end);
+    if (ts.empty() || *end != '\0' || !std::isfinite(at) || at < 0)
+      throw InputError("--inject-solver", "the time after '@' must be seconds >= 0, got '" + ts + "'");
+  }
   if (k == "hang") return daemon::SolverFault::Hang;
   if (k == "nan") return daemon::SolverFault::Nan;
   if (k == "slow") return daemon::SolverFault::Slow;
   if (k == "fail") return daemon::SolverFault::Fail;
-  throw InputError("--inject-solver", "expected hang|nan|slow|fail[@T], got '" + spec + "'");
+  if (k == "infeasible") return daemon::SolverFault::Infeasible;
+  if (k == "roundoff") return daemon::SolverFault::Roundoff;
+  if (k == "diverge") return daemon::SolverFault::Diverge;
+  throw InputError("--inject-solver",
+                   "expected hang|nan|slow|fail|infeasible|roundoff|diverge[@T], got '" + spec + "'");
 }
 
 int run(const Args& a) {
@@ -260,7 +272,7 @@ int main(int argc, char** argv) {
   app.add_flag("--lock-memory", a.lock_memory, "mlockall");
   app.add_option("--bus-log", a.bus_log,
                  "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
-  app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail[@T] from time T");
+  app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail|infeasible|roundoff|diverge[@T] from time T");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -53,7 +53,10 @@ struct SolveAnswer {
 };
 
 // Injected solver faults (tests; `--inject-solver KIND@T`).
-enum class SolverFault : int { None = 0, Hang, Nan, Slow, Fail };
+// Hang/Slow: past the deadline; Fail: an error status; Nan: a NaN move; Infeasible: NLopt's x
+// violates a constraint; Roundoff: NLopt stopped early (ROUNDOFF_LIMITED-like) with a feasible x;
+// Diverge: the estimator's bit-speed variance blows up.
+enum class SolverFault : int { None = 0, Hang, Nan, Slow, Fail, Infeasible, Roundoff, Diverge };
 
 struct TelemetryRow {
   double t;
