@@ -236,6 +236,7 @@ struct Args {
   bool realtime = false, plots = true, compare = true;
   double tolerance = 0.05;  // rad/s: max |bit speed (HIL) - bit speed (eval)|, lockstep
   double timeout = 1800;
+  std::string wrap_daemon;  // e.g. "valgrind --error-exitcode=99": stickslipd runs under it
 };
 
 // What the KPI code needs from a scenario file (plant_sim validates the file in full).
@@ -345,13 +346,20 @@ RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& 
                                  scenario_file.string(), "--csv", truth.string(),
                                  "--bus-log", (dir / "plant_sim.bus.log").string()};
   if (!controller.empty()) pargv.insert(pargv.end(), {"--controller", controller});
+  if (!a.wrap_daemon.empty()) {  // split on spaces: a tool and its options, no quoting needed
+    std::istringstream w(a.wrap_daemon);
+    std::vector<std::string> pre;
+    for (std::string tok; w >> tok;) pre.push_back(tok);
+    dargv.insert(dargv.begin(), pre.begin(), pre.end());
+  }
   if (!a.realtime) {
     dargv.push_back("--lockstep");
     pargv.push_back("--lockstep");
   }
   const pid_t d = spawn(dargv, (dir / "stickslipd.log").string());
   // stickslipd is ready when its telemetry file exists (opened before the loop starts).
-  for (int i = 0; i < 600 && !fs::exists(tele); ++i) {
+  const int start_polls = a.wrap_daemon.empty() ? 600 : 6000;  // 30 s; 300 s under a wrapper
+  for (int i = 0; i < start_polls && !fs::exists(tele); ++i) {
     if (wait_for(d, 0.05) != -1) break;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -375,6 +383,8 @@ RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& 
 }
 
 void run(const Args& a) {
+  if (!a.wrap_daemon.empty() && a.realtime)
+    throw InputError("--wrap-daemon", "only in lockstep: under a tool like valgrind no deadline can be kept");
   if (!inside_vcan()) {
     const int rc = reexec_in_vcan(a.timeout + 120);
     if (rc != 0) throw std::runtime_error("hil run failed inside tools/vcan-run (status " + std::to_string(rc) + ")");
@@ -609,6 +619,8 @@ void setup(CLI::App& app) {
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
   sub->add_flag("!--no-compare", a->compare, "skip the in-process eval comparison");
   sub->add_option("--timeout", a->timeout, "per run [s]");
+  sub->add_option("--wrap-daemon", a->wrap_daemon,
+                  "run stickslipd under this command, e.g. \"valgrind --error-exitcode=99\" (lockstep only: no deadlines)");
   sub->callback([a] { run(*a); });
 }
 
