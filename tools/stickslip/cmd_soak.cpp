@@ -17,6 +17,7 @@
 #include "command.hpp"
 #include "harness.hpp"
 #include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 
@@ -166,6 +167,11 @@ void run(const Args& a) {
                                          " (see " + (out / "stickslipd.log").string() + ")");
   (void)prc;
 
+  const double budget_ms = [&] {
+    const ConfigDoc doc = ConfigDoc::load(a.daemon_config);
+    const auto dt = doc.root().table("daemon");
+    return dt ? dt->number_or("budget_ms", 10.0) : 10.0;
+  }();
   const Csv t = read_csv(tele);
   const Csv tr = read_csv(truth);
   const auto& mode = t.txt("mode");
@@ -174,9 +180,14 @@ void run(const Args& a) {
   const auto& lat = t.col("latency_us");
   const auto& sent = t.col("sent");
   std::vector<double> solve_active, latency;
-  std::size_t active = 0, fallback = 0;
+  std::size_t active = 0, fallback = 0, gaps = 0, woke_late = 0;
+  const auto& lateness = t.col("lateness_us");
   for (std::size_t i = 0; i < t.rows(); ++i) {
     if (mode[i] == "ACTIVE") ++active;
+    // The guarantee: an engaged tick always sends a setpoint (solver, shifted plan or fallback).
+    if ((mode[i] == "ACTIVE" || mode[i] == "FALLBACK") && sent[i] != 1) ++gaps;
+    // A tick that woke after its own deadline cannot have put its setpoint out in time.
+    if (lateness[i] > 1e3 * budget_ms) ++woke_late;
     if (mode[i] == "FALLBACK" || source[i] == "fallback") ++fallback;
     if (source[i] == "solver" && solve[i] > 0) solve_active.push_back(solve[i]);
     if (sent[i] == 1 && lat[i] > 0) latency.push_back(lat[i]);
@@ -194,7 +205,9 @@ void run(const Args& a) {
 
   std::printf("soak: %.0f s real time, controller %s at %.1f rad/s, %zu ticks (%zu ACTIVE, %zu fallback)\n",
               a.duration, a.controller.c_str(), a.speed, t.rows(), active, fallback);
-  std::printf("  deadline misses            %ld\n", n_miss);
+  std::printf("  deadline misses            %ld (solver answers not in by due + %.0f ms: shifted plan sent)\n",
+              n_miss, budget_ms);
+  std::printf("  engaged ticks w/o setpoint %zu; ticks woken after their deadline %zu\n", gaps, woke_late);
   std::printf("  frames on the bus          %llu, lost (alive-counter gaps) %llu\n",
               static_cast<unsigned long long>(frames), static_cast<unsigned long long>(lost));
   print_dist("stickslipd loop lateness", late);
@@ -210,6 +223,8 @@ void run(const Args& a) {
   js.begin_object().field("duration_s", a.duration).field("controller", a.controller)
       .field("ticks", static_cast<long>(t.rows())).field("active_ticks", static_cast<long>(active))
       .field("fallback_ticks", static_cast<long>(fallback)).field("deadline_misses", n_miss)
+      .field("engaged_ticks_without_setpoint", static_cast<long>(gaps))
+      .field("ticks_woken_after_deadline", static_cast<long>(woke_late))
       .field("frames", static_cast<long>(frames)).field("lost_frames", static_cast<long>(lost));
   put(js, "lateness", late);
   put(js, "solve_time", sol);
@@ -223,6 +238,8 @@ void run(const Args& a) {
     throw std::runtime_error("soak: " + std::to_string(n_miss) + " deadline misses (allowed " +
                              std::to_string(a.max_misses) + ")");
   if (active == 0) throw std::runtime_error("soak: the controller never became ACTIVE");
+  if (gaps > 0)
+    throw std::runtime_error("soak: " + std::to_string(gaps) + " engaged ticks sent no setpoint");
 }
 
 void setup(CLI::App& app) {

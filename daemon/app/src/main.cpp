@@ -170,6 +170,10 @@ int run(const Args& a) {
                          "; run `stickslip commission " + cfg.well.string() + " --out DIR`)");
   }
 
+  // Real-time settings before any thread exists: the solver worker (created with the core)
+  // inherits SCHED_FIFO from this thread; the logging threads drop back to normal scheduling.
+  const runtime::RealtimeReport rr = runtime::apply_realtime(cfg.rt);
+  for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
   daemon::ControllerSet ctl(cfg, model, art);
   double fault_at = 0;
   const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
@@ -190,8 +194,6 @@ int run(const Args& a) {
   const int64_t budget = static_cast<int64_t>(1e9 * cfg.budget);
   runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
 
-  const runtime::RealtimeReport rr = runtime::apply_realtime(cfg.rt);
-  for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
   std::fprintf(stderr,
                "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s\n",
                model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,

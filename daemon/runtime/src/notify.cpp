@@ -1,4 +1,5 @@
 #include "stickslip/runtime/notify.hpp"
+#include "stickslip/runtime/periodic_thread.hpp"
 
 #include <systemd/sd-daemon.h>
 
@@ -21,7 +22,10 @@ HealthNotifier::~HealthNotifier() { stop(); }
 void HealthNotifier::start() {
   if (!enabled_ || thread_.joinable()) return;
   stop_.store(false);
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    use_normal_scheduling();  // inherited SCHED_FIFO is for the control path only
+    run();
+  });
 }
 
 void HealthNotifier::stop() {

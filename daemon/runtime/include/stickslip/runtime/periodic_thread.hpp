@@ -2,12 +2,24 @@
 // A background thread that calls fn() every `period` until stopped, then once more (final
 // drain). The logging side of the real-time queues: the control thread pushes plain records
 // into SpscQueues, this thread pops them and does the formatting and file I/O.
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <chrono>
 #include <functional>
 #include <thread>
 
 namespace stickslip::runtime {
+
+// Helper threads (logging, notification) are created by a thread that may already run
+// SCHED_FIFO (threads inherit it); they must never compete with the control path at that
+// priority, so they drop back to normal scheduling first.
+inline void use_normal_scheduling() noexcept {
+  sched_param sp{};
+  sp.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
 
 class PeriodicThread {
  public:
@@ -20,6 +32,7 @@ class PeriodicThread {
     stop();
     stop_.store(false);
     thread_ = std::thread([this, f = std::move(fn), period] {
+      use_normal_scheduling();
       while (!stop_.load(std::memory_order_acquire)) {
         f();
         std::this_thread::sleep_for(period);
