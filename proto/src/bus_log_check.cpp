@@ -27,6 +27,9 @@ ById read_by_id(const std::filesystem::path& p, BusLogCheck* stats) {
   LogRecord r;
   ById out;
   while (in.next(r)) {
+    // Error frames are the controller's own reports (candump -L shows them only with -e): not
+    // bus traffic to compare.
+    if (r.frame.can_id & CAN_ERR_FLAG) continue;
     Rec x{r.timestamp_ns, 0, r.frame.len};
     std::memcpy(&x.payload, r.frame.data, sizeof x.payload);
     out[r.frame.can_id].push_back(x);

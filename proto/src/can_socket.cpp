@@ -56,7 +56,7 @@ CanSocket& CanSocket::operator=(CanSocket&& o) noexcept {
     bus_off_ = o.bus_off_;
     last_errno_ = o.last_errno_;
     last_drop_count_ = o.last_drop_count_;
-    log_ = o.log_;
+    log_ = nullptr;  // a BusLog is bound to the socket object it was made with: moving detaches
     o.log_ = nullptr;
   }
   return *this;

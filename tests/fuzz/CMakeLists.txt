@@ -11,6 +11,11 @@ set(FUZZ_NAMES frame candump config)
 set(FUZZ_LIBS_frame stickslip_proto)
 set(FUZZ_LIBS_candump stickslip_proto)
 set(FUZZ_LIBS_config stickslip_plant)
+# The setpoint invariant of stickslipd's tick (frames and optimizer answers from the input).
+if(TARGET stickslipd_core)
+  list(APPEND FUZZ_NAMES setpoint)
+  set(FUZZ_LIBS_setpoint stickslipd_core)
+endif()
 # The artifact loader, once daemon/model builds a real library with it.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_artifact.cpp AND TARGET stickslip_model)
   get_target_property(_model_type stickslip_model TYPE)
@@ -28,7 +33,8 @@ if(STICKSLIP_FUZZ)
   set(FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   # Coverage feedback and sanitizers inside the code under test, not only in the harness.
-  foreach(lib stickslip_common stickslip_proto stickslip_plant stickslip_model)
+  foreach(lib stickslip_common stickslip_proto stickslip_plant stickslip_model stickslip_runtime
+          stickslip_control stickslip_rig stickslipd_core)
     if(TARGET ${lib})
       get_target_property(_type ${lib} TYPE)
       if(NOT _type STREQUAL "INTERFACE_LIBRARY")

@@ -284,6 +284,15 @@ struct Procs {
   }
 };
 
+// Every run's bus log and stickslipd telemetry, for the invariant check at the end.
+struct Logs {
+  std::vector<fs::path> buses, telemetry;
+  void add(const Procs& p) {
+    buses.push_back(p.dir / "bus.log");
+    telemetry.insert(telemetry.end(), p.telemetry.begin(), p.telemetry.end());
+  }
+};
+
 // First row at or after t (up to `until`) whose mode satisfies pred; its time, NaN if none.
 double first_row(const std::vector<double>& t, const std::vector<std::string>& mode, double from,
                  double until, const std::function<bool(const std::string&)>& pred) {
@@ -293,6 +302,24 @@ double first_row(const std::vector<double>& t, const std::vector<std::string>& m
 }
 const auto kNotActive = [](const std::string& m) { return m != "ACTIVE"; };
 const auto kActive = [](const std::string& m) { return m == "ACTIVE"; };
+const auto kFault = [](const std::string& m) { return m == "FAULT"; };
+const auto kStandby = [](const std::string& m) { return m == "STANDBY"; };
+
+// Mode of the last row before t ("" if none): a reaction only counts from ACTIVE.
+std::string mode_before(const std::vector<double>& t, const std::vector<std::string>& mode, double at) {
+  std::string m;
+  for (std::size_t i = 0; i < t.size() && t[i] < at - 1e-9; ++i) m = mode[i];
+  return m;
+}
+// Rows in FAULT within [from, until] that still sent a setpoint (must be none).
+std::size_t sent_in_fault(const Csv& tele, const std::vector<double>& t, double from, double until) {
+  const auto& mode = tele.txt("mode");
+  const auto& sent = tele.col("sent");
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= from && t[i] <= until && mode[i] == "FAULT" && sent[i] == 1) ++n;
+  return n;
+}
 
 void fail_if(Result& r, bool bad, const std::string& why) {
   if (!bad) return;
@@ -302,7 +329,7 @@ void fail_if(Result& r, bool bad, const std::string& why) {
 
 // Run 1, lockstep: plant-side faults at scheduled simulated times.
 void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results,
-                std::string& run_errors, std::vector<fs::path>& buses) {
+                std::string& run_errors, Logs& logs) {
   Procs pr(a, dir);
   fs::create_directories(pr.dir);
   const fs::path sc = pr.dir / "scenario.toml";
@@ -314,7 +341,7 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   pr.start_plant(sc, kBusRunDuration);
   run_errors += pr.finish(a.timeout);
-  buses.push_back(pr.dir / "bus.log");
+  logs.add(pr);
 
   const Csv tele = read_csv(pr.telemetry.front());
   const Csv truth = read_csv(pr.dir / "truth.1.csv");
@@ -327,15 +354,19 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
     Result r;
     r.fault = f.name;
     const double end = f.t + f.duration, next = end + 1.9;
+    const std::string before = mode_before(tt, mode, f.t);
+    fail_if(r, before != "ACTIVE", "not ACTIVE when the fault began (" + before + ")");
     if (f.expect == Expect::Trip) {
       r.expect = "ACTIVE -> FAULT, setpoints stop; ACTIVE again after";
-      const double trip = first_row(tt, mode, f.t, next, kNotActive);
+      const double trip = first_row(tt, mode, f.t, next, kFault);
+      const std::size_t leaked = sent_in_fault(tele, tt, f.t, next);
+      fail_if(r, leaked > 0, std::to_string(leaked) + " setpoints sent in FAULT");
       const double back = first_row(tt, mode, end, next, kActive);
       r.bound_ms = f.max_detect_ms;
       r.detect_ms = 1e3 * (trip - f.t);
       r.recover_ms = 1e3 * (back - end);
-      r.reaction = std::isfinite(trip) ? "FAULT" : "no trip";
-      fail_if(r, !std::isfinite(trip), "never left ACTIVE");
+      r.reaction = std::isfinite(trip) ? "FAULT, no setpoint in it" : "no FAULT";
+      fail_if(r, !std::isfinite(trip), "never went to FAULT");
       fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms + 1e-6, "detected too late");
       fail_if(r, !std::isfinite(back), "not ACTIVE again within 1.9 s of the fault's end");
     } else if (f.expect == Expect::RideThrough) {
@@ -382,25 +413,32 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
       fail_if(r, !std::isfinite(cleared), "drive never took setpoints again");
     } else {  // Standby
       r.expect = "ACTIVE -> STANDBY (panel timeout 0.3 s)";
-      const double st = first_row(tt, mode, f.t, next, kNotActive);
+      const double st = first_row(tt, mode, f.t, next, kStandby);
       r.bound_ms = f.max_detect_ms;
       r.detect_ms = 1e3 * (st - f.t);
       r.recover_ms = 1e3 * (first_row(tt, mode, end, next, kActive) - end);
       r.reaction = std::isfinite(st) ? "STANDBY" : "stayed ACTIVE";
       fail_if(r, !std::isfinite(st) || r.detect_ms > r.bound_ms + 1e-6, "no STANDBY in time");
     }
-    if (*f.counter) {
-      const uint64_t n = counters.count(f.counter) ? counters.at(f.counter) : 0;
-      r.reaction += std::string(", ") + f.counter + " " + std::to_string(n) + " (run)";
-      fail_if(r, n == 0, std::string("stickslipd counted no ") + f.counter);
-    }
     results.push_back(r);
   }
+  // stickslipd prints its counters once, at exit: one row checks that every fault class of the
+  // run was counted (totals over the run, so not attributable to one fault window).
+  Result c;
+  c.fault = "bus run: rejections counted";
+  c.expect = "every rejection class of the faults above counted by stickslipd";
+  for (const char* k : {"timeouts", "crc_errors", "repeats", "dlc_errors", "out_of_range", "lost_frames",
+                        "counter_jumps"}) {
+    const uint64_t n = counters.count(k) ? counters.at(k) : 0;
+    c.reaction += (c.reaction.empty() ? "" : ", ") + std::string(k) + " " + std::to_string(n);
+    fail_if(c, n == 0, std::string("no ") + k);
+  }
+  results.push_back(c);
 }
 
 // Run 2, real time: link down/up and floods (stickslipd ends normally: its counters count).
 void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results,
-                         std::string& run_errors, std::vector<fs::path>& buses) {
+                         std::string& run_errors, Logs& logs) {
   Procs pr(a, dir);
   fs::create_directories(pr.dir);
   const fs::path sc = pr.dir / "scenario.toml";
@@ -429,7 +467,7 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
   sleep_until_unix(fo_at + kFloodFor);
   terminate(fl, 1.0);
   run_errors += pr.finish(kRtBusDuration + 30);
-  buses.push_back(pr.dir / "bus.log");
+  logs.add(pr);
   const Bus b = read_bus(pr.dir / "bus.log");
   const Csv tele1 = read_csv(pr.telemetry.at(0));
   const auto& ut = tele1.col("unix_time");
@@ -443,8 +481,10 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     // own bus log (SO_TIMESTAMP). candump is no witness here: on ENETDOWN the kernel reports
     // the error before the frames still queued, and `ip` itself takes a while under UML.
     const double last = last_before(read_bus(pr.bus_logs.at(0)), proto::TopDriveStatus::kId, up_at);
-    const double trip = first_row(ut, mode, last, up_at + 0.5, kNotActive);
+    const double trip = first_row(ut, mode, last, up_at + 0.5, kFault);
     const double back = first_row(ut, mode, up_at, up_at + 2.0, kActive);
+    fail_if(r, mode_before(ut, mode, last) != "ACTIVE", "not ACTIVE when the link went down");
+    fail_if(r, sent_in_fault(tele1, ut, last, up_at + 2.0) > 0, "setpoints sent in FAULT");
     r.bound_ms = 60;
     r.detect_ms = 1e3 * (trip - last);
     r.recover_ms = 1e3 * (back - up_at);
@@ -470,6 +510,11 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     r.reaction = std::to_string(n) + " frames on the bus; " + (std::isfinite(left) ? "FAULT during it" : "stayed ACTIVE");
     r.recover_ms = std::isfinite(left) ? 1e3 * (back - (at + kFloodFor)) : 0;
     fail_if(r, n < 100, "the flood did not reach the bus");
+    if (id == proto::TopDriveStatus::kId) {  // random data on our id: refused by the CRC check
+      const uint64_t crc = counters.count("crc_errors") ? counters.at("crc_errors") : 0;
+      r.reaction += ", crc_errors " + std::to_string(crc);
+      fail_if(r, crc == 0, "no CRC error counted");
+    }
     fail_if(r, std::isfinite(left) && !std::isfinite(back), "not ACTIVE within 1 s of the flood's end");
     results.push_back(r);
   }
@@ -477,7 +522,7 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
 
 // Run 3, real time: plant_sim and then stickslipd killed with SIGKILL and restarted.
 void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& results,
-                 std::string& run_errors, std::vector<fs::path>& buses) {
+                 std::string& run_errors, Logs& logs) {
   Procs pr(a, dir);
   fs::create_directories(pr.dir);
   const fs::path sc = pr.dir / "scenario.toml";
@@ -501,7 +546,7 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
   const double rd = unix_now();
   pr.start_daemon();
   run_errors += pr.finish(kRtKillDuration + 30);
-  buses.push_back(pr.dir / "bus.log");
+  logs.add(pr);
   const Bus b = read_bus(pr.dir / "bus.log");
   const Csv tele1 = read_csv(pr.telemetry.at(0));
   const auto& ut = tele1.col("unix_time");
@@ -512,7 +557,9 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
     r.fault = "plant_sim SIGKILL, restarted after 1 s";
     r.expect = "FAULT (status timeout), setpoints stop; ACTIVE again on its frames";
     const double on = last_before(b, proto::TopDriveStatus::kId, kp + 0.001);
-    const double trip = first_row(ut, mode, on, rp, kNotActive);
+    const double trip = first_row(ut, mode, on, rp, kFault);
+    fail_if(r, mode_before(ut, mode, on) != "ACTIVE", "not ACTIVE when plant_sim was killed");
+    fail_if(r, sent_in_fault(tele1, ut, on, rp) > 0, "setpoints sent in FAULT");
     const double wall = first_status(b, on, rp, bus_not_active);
     double first_new = std::nan("");
     for (const auto& x : b.all)
@@ -562,7 +609,7 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
 // Run 4, real time with the NMPC: solver faults injected into stickslipd from t = 2 s on
 // (`--inject-solver KIND@2`), one short run per kind. Read from the telemetry (tick times).
 void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& results,
-                   std::string& run_errors, std::vector<fs::path>& buses) {
+                   std::string& run_errors, Logs& logs) {
   struct Kind {
     const char* name;
     const char* label;
@@ -592,7 +639,7 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     if (!why.empty() && !(std::string(k.name) == "hang" && why.find("stickslipd exited with 137") != std::string::npos &&
                           why.find("plant_sim") == std::string::npos))
       run_errors += std::string(k.name) + ": " + why;
-    buses.push_back(pr.dir / "bus.log");
+    logs.add(pr);
 
     Result r;
     r.fault = std::string("--inject-solver ") + k.name + ": " + k.label;
@@ -658,36 +705,45 @@ void run(const Args& a) {
   const control::ControllerSettings cs = control::load_controller_settings(ctl);
   const auto lim = ddoc.root().table("limits");
   const double slew = lim ? lim->number_or("slew", 10.0) : 10.0;
+  const double omega_min = lim ? lim->number_or("omega_min", 0.0) : 0.0;
   const fs::path out = a.out;
   std::vector<Result> results;
   std::string run_errors;
-  std::vector<fs::path> buses;
-  bus_faults(a, out / "bus", results, run_errors, buses);
-  realtime_bus_faults(a, out / "realtime-bus", results, run_errors, buses);
-  kill_faults(a, out / "realtime-kill", results, run_errors, buses);
-  solver_faults(a, out / "solver", results, run_errors, buses);
+  Logs logs;
+  bus_faults(a, out / "bus", results, run_errors, logs);
+  realtime_bus_faults(a, out / "realtime-bus", results, run_errors, logs);
+  kill_faults(a, out / "realtime-kill", results, run_errors, logs);
+  solver_faults(a, out / "solver", results, run_errors, logs);
 
-  // The invariant over every setpoint on the bus, in unbroken runs of ticks.
+  // The invariant. On the bus: every SpeedSetpoint decodes, finite, inside [omega_min,
+  // omega_max]. In each stickslipd run's telemetry: a setpoint sent on tick k+1 is within the
+  // slew limit of the one sent on tick k (the guard limits each step, whatever the time between
+  // ticks; after a tick without a setpoint it starts again from the measured speed).
   uint64_t checked = 0, violations = 0;
-  for (const auto& p : buses) {
+  for (const auto& p : logs.buses) {
     const Bus b = read_bus(p);
-    double prev_t = -1, prev = 0;
     for (const Frame* x : b.of(proto::SpeedSetpoint::kId)) {
       proto::SpeedSetpoint sp;
-      if (proto::decode(x->f, sp) != proto::DecodeResult::Ok) {
-        ++violations;
-        continue;
-      }
       ++checked;
-      if (!std::isfinite(sp.speed) || sp.speed < -1e-9 || sp.speed > cs.omega_max + 1e-9) ++violations;
-      if (prev_t > 0 && x->t - prev_t < 1.5 * cs.period && std::abs(sp.speed - prev) > slew * cs.period + 1.5e-3)
+      if (proto::decode(x->f, sp) != proto::DecodeResult::Ok || !std::isfinite(sp.speed) ||
+          sp.speed < omega_min - 1e-9 || sp.speed > cs.omega_max + 1e-9)
         ++violations;
-      prev_t = x->t;
-      prev = sp.speed;
+    }
+  }
+  uint64_t pairs = 0;
+  for (const auto& p : logs.telemetry) {
+    const Csv t = read_csv(p);
+    const auto& tick = t.col("tick");
+    const auto& sent = t.col("sent");
+    const auto& sp = t.col("setpoint");
+    for (std::size_t i = 1; i < t.rows(); ++i) {
+      if (sent[i] != 1 || sent[i - 1] != 1 || tick[i] != tick[i - 1] + 1) continue;
+      ++pairs;
+      if (!(std::abs(sp[i] - sp[i - 1]) <= slew * cs.period + 1.5e-3)) ++violations;
     }
   }
 
-  bool all_ok = run_errors.empty() && violations == 0 && checked > 0;
+  bool all_ok = run_errors.empty() && violations == 0 && checked > 0 && pairs > 0;
   std::printf("%-40s %-6s %9s %8s %10s  %s\n", "fault", "result", "detect_ms", "bound_ms", "recover_ms", "reaction");
   std::ostringstream csv;
   csv << "fault,ok,detect_ms,bound_ms,recover_ms,expected,reaction,why\n";
@@ -710,10 +766,12 @@ void run(const Args& a) {
         .field("recover_ms", r.recover_ms).field("why", r.why).end_object();
   }
   js.end_array().field("setpoints_checked", static_cast<long>(checked))
+      .field("slew_pairs_checked", static_cast<long>(pairs))
       .field("invariant_violations", static_cast<long>(violations)).field("run_errors", run_errors)
       .field("ok", all_ok).end_object();
-  std::printf("setpoint invariant: %llu setpoints on the bus checked, %llu violations\n",
-              static_cast<unsigned long long>(checked), static_cast<unsigned long long>(violations));
+  std::printf("setpoint invariant: %llu setpoints on the bus (bounds), %llu consecutive pairs (slew), %llu violations\n",
+              static_cast<unsigned long long>(checked), static_cast<unsigned long long>(pairs),
+              static_cast<unsigned long long>(violations));
   if (!run_errors.empty()) std::printf("process errors: %s\n", run_errors.c_str());
   write_file_atomic(out / "faults.csv", csv.str());
   write_file_atomic(out / "faults.json", js.str() + "\n");

@@ -170,10 +170,16 @@ int run(const Args& a) {
                          "; run `stickslip commission " + cfg.well.string() + " --out DIR`)");
   }
 
-  // Real-time settings before any thread exists: the solver worker (created with the core)
-  // inherits SCHED_FIFO from this thread; the logging threads drop back to normal scheduling.
-  const runtime::RealtimeReport rr = runtime::apply_realtime(cfg.rt);
-  for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
+  // Real-time settings in two steps. First, before any thread exists: memory locked and
+  // SCHED_FIFO one level *below* the control thread, unpinned; the solver worker (created with
+  // the core) inherits that, so at its deadline the control thread preempts a solve that runs
+  // on (same-priority FIFO threads would not preempt each other on one CPU). Second, after
+  // the core: the control thread's own priority and CPU (below). Helper threads drop back to
+  // normal scheduling and all CPUs.
+  runtime::RealtimeOptions worker_rt = cfg.rt;
+  worker_rt.cpu = -1;
+  worker_rt.fifo_priority = cfg.rt.fifo_priority > 1 ? cfg.rt.fifo_priority - 1 : 0;
+  runtime::RealtimeReport rr = runtime::apply_realtime(worker_rt);
   daemon::ControllerSet ctl(cfg, model, art);
   double fault_at = 0;
   const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
@@ -187,6 +193,15 @@ int run(const Args& a) {
   if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
   SocketBus bus(sock);
   daemon::Core core(cfg, model.drive.inertia, bus, ctl.laws(), ctl.fallback(), ctl.solver());
+  {
+    runtime::RealtimeOptions control_rt = cfg.rt;
+    control_rt.lock_memory = false;  // done above
+    const runtime::RealtimeReport r2 = runtime::apply_realtime(control_rt);
+    rr.fifo = r2.fifo;
+    rr.pinned = r2.pinned;
+    rr.warnings.insert(rr.warnings.end(), r2.warnings.begin(), r2.warnings.end());
+  }
+  for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
 
   const bool lockstep = a.lockstep;
   daemon::TelemetryWriter tw(core, cfg.telemetry.string(), !lockstep);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
 #include "stickslip/proto/receiver.hpp"
 
 namespace stickslip::rig {
@@ -36,6 +37,14 @@ Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConf
          Scenario scenario)
     : model_(model), cfg_(cfg), scenario_(std::move(scenario)), sim_(model, opts),
       rx_(std::make_unique<Rx>(stats_)) {
+  // A `delay` fault holds frames in a fixed queue: refuse one it cannot hold (it would turn
+  // into loss). Status frames go out at rate_hz (real time) or every 1/rate_hz of plant time.
+  for (const Event& e : scenario_.events)
+    if (e.fault == Fault::Delay && e.fault_delay * cfg_.rate_hz >= kMaxDelayed)
+      throw InputError("fault_delay", "a delay of " + std::to_string(e.fault_delay) + " s holds " +
+                                          std::to_string(static_cast<int>(e.fault_delay * cfg_.rate_hz)) +
+                                          " frames at " + std::to_string(cfg_.rate_hz) +
+                                          " Hz; at most " + std::to_string(kMaxDelayed - 1) + " fit");
   top_drive_ = scenario_.start_speed;
   cmd_ = top_drive_;
   if (scenario_.start_rest)

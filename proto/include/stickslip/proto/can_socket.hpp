@@ -68,8 +68,8 @@ class CanSocket {
   int last_errno() const noexcept { return last_errno_; }
   // Bus log on request: every frame written to and read from this socket (error frames too)
   // goes into `log` (candump format, allocation-free ring; nullptr stops logging). The writer
-  // must outlive the socket's use. Sent frames carry the CLOCK_REALTIME of the write,
-  // received ones their SO_TIMESTAMP.
+  // must outlive the socket's use; moving the socket detaches it. Sent frames carry the
+  // CLOCK_REALTIME of the write, received ones their SO_TIMESTAMP.
   void set_log(CandumpLogWriter* log) noexcept { log_ = log; }
 
  private:

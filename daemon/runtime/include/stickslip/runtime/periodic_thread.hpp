@@ -19,6 +19,10 @@ inline void use_normal_scheduling() noexcept {
   sched_param sp{};
   sp.sched_priority = 0;
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  cpu_set_t all;  // off the control thread's CPU too (the kernel drops CPUs not allowed)
+  CPU_ZERO(&all);
+  for (int c = 0; c < CPU_SETSIZE && c < 1024; ++c) CPU_SET(c, &all);
+  pthread_setaffinity_np(pthread_self(), sizeof all, &all);
 }
 
 class PeriodicThread {
