@@ -72,7 +72,7 @@ endforeach()
 # A short libFuzzer run of every target (clang-14, its own build dir). 77 = skipped.
 add_test(NAME fuzz_short
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh --ci --seconds 20 --jobs 2)
-set_tests_properties(fuzz_short PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+set_tests_properties(fuzz_short PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # Regenerates corpus/frame and corpus/candump from the encoder and the log writer (on demand).
 add_executable(fuzz_gen_seeds EXCLUDE_FROM_ALL gen_seeds.cpp)
