@@ -245,7 +245,7 @@ TEST_CASE("core: a hung solver never stops the setpoints; shifted plan, then Sof
 TEST_CASE("core: every setpoint finite, in range and slew-limited over adversarial streams", "[daemon][property]") {
   const long ticks = std::getenv("STICKSLIP_PROPERTY_TICKS")
                          ? std::atol(std::getenv("STICKSLIP_PROPERTY_TICKS"))
-                         : 200000;
+                         : 1000000;  // issue 7: at least 10^6 steps (2.8 s here)
   std::mt19937_64 rng(11);
   Rig r(0);
   r.solver->mode = 2;
