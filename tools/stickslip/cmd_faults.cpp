@@ -492,7 +492,8 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     r.reaction = (std::isfinite(trip) ? "FAULT" : std::string("no trip")) + ", socket io_errors " + std::to_string(ioe);
     fail_if(r, !std::isfinite(last) || last < down_at - 0.1, "no status frame received before the link went down");
     fail_if(r, !std::isfinite(trip), "never left ACTIVE");
-    fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms, "detected too late");
+    // +1 ms: the telemetry's CLOCK_REALTIME offset is sampled once, the bus time is the kernel's.
+    fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms + 1.0, "detected too late");
     fail_if(r, !std::isfinite(back), "not ACTIVE again within 2 s");
     fail_if(r, ioe == 0, "no failed send counted");
     results.push_back(r);
@@ -574,7 +575,7 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
     r.reaction = std::string(std::isfinite(trip) ? "FAULT" : "no trip") + " (on the bus after " +
                  std::to_string(static_cast<int>(std::lround(1e3 * (wall - on)))) + " ms)";
     fail_if(r, !std::isfinite(trip), "never left ACTIVE");
-    fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms, "detected too late");
+    fail_if(r, std::isfinite(trip) && r.detect_ms > r.bound_ms + 1.0, "detected too late");
     fail_if(r, !std::isfinite(back), "not ACTIVE again within 2 s of its first frame");
     results.push_back(r);
   }
@@ -583,23 +584,35 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
     r.fault = "stickslipd SIGKILL, restarted after 1.5 s";
     r.expect = "drive holds, ramps after 1 s; setpoints again after the restart";
     const double on = last_before(b, proto::SpeedSetpoint::kId, kd + 0.001);
-    const double hold = first_drive_bit(b, on, proto::TopDriveStatus::kStatusWordSetpointTimeout);
+    // The drive's reaction at the due time of plant_sim's step that held (its truth CSV's
+    // unix_time), so a stall of the machine is not counted; the bus shows it later.
+    const double hold_bus = first_drive_bit(b, on, proto::TopDriveStatus::kStatusWordSetpointTimeout);
     const double ramp = first_drive_bit(b, on, proto::TopDriveStatus::kStatusWordRampToSafe);
+    double hold = std::nan("");
+    {
+      const Csv tr = read_csv(pr.dir / ("truth." + std::to_string(pr.p_runs) + ".csv"));
+      const auto& ut_p = tr.col("unix_time");
+      const auto& sw = tr.col("status_word");
+      for (std::size_t i = 0; i < ut_p.size(); ++i)
+        if (ut_p[i] >= on && (static_cast<unsigned>(sw[i]) & proto::TopDriveStatus::kStatusWordSetpointTimeout)) {
+          hold = ut_p[i];
+          break;
+        }
+    }
     double sp_again = std::nan("");
     for (const auto& x : b.all)
       if (x.id == proto::SpeedSetpoint::kId && x.t > rd) {
         sp_again = x.t;
         break;
       }
-    // The drive's watchdog runs in plant_sim's loop: measured on the bus (wall clock).
-    r.bound_ms = 60 + 40;
+    r.bound_ms = 60 + 20;  // the drive's 60 ms setpoint timeout, then up to 2 of its 10 ms steps
     r.detect_ms = 1e3 * (hold - on);
     r.recover_ms = 1e3 * (sp_again - rd);
-    r.reaction = "hold";
+    r.reaction = "hold (on the bus after " + std::to_string(static_cast<int>(std::lround(1e3 * (hold_bus - on)))) + " ms)";
     if (std::isfinite(ramp) && ramp < rd) r.reaction += ", ramp after " + std::to_string(static_cast<int>(std::lround(1e3 * (ramp - hold)))) + " ms";
     r.reaction += "; first setpoint " + std::to_string(static_cast<int>(std::lround(r.recover_ms))) + " ms after the restart";
     fail_if(r, !std::isfinite(hold), "drive did not hold");
-    fail_if(r, std::isfinite(hold) && r.detect_ms > r.bound_ms, "hold later than the bound (wall clock)");
+    fail_if(r, std::isfinite(hold) && r.detect_ms > r.bound_ms + 1.0, "hold later than the bound");
     fail_if(r, !(ramp < rd), "no ramp to the safe speed");
     fail_if(r, !std::isfinite(sp_again), "no setpoint after the restart");
     results.push_back(r);

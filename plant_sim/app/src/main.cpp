@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -55,6 +56,7 @@ struct Args {
 struct Row {
   rig::RigSample s;
   int64_t lateness_ns;
+  int64_t due_ns = 0;  // the step's CLOCK_MONOTONIC due time (real time); 0 in lockstep
 };
 
 class TruthLog {
@@ -64,7 +66,13 @@ class TruthLog {
     f_ = std::fopen(path.c_str(), "w");
     if (!f_) throw InputError(path, "cannot open for writing");
     std::fputs("t,setpoint,command,top_drive_speed,motor_torque,surface_torque,bit_speed,"
-               "bit_torque,status_word,lateness_us\n", f_);
+               "bit_torque,status_word,lateness_us,unix_time\n", f_);
+    // unix_time: the step's due time on CLOCK_REALTIME, to line up with candump and stickslipd.
+    timespec rt{}, mt{};
+    clock_gettime(CLOCK_REALTIME, &rt);
+    clock_gettime(CLOCK_MONOTONIC, &mt);
+    unix_offset_s_ = static_cast<double>(rt.tv_sec - mt.tv_sec) +
+                     1e-9 * static_cast<double>(rt.tv_nsec - mt.tv_nsec);
     q_ = std::make_unique<runtime::SpscQueue<Row, 8192>>();
     th_.start([this] { drain(); }, std::chrono::milliseconds(50));
   }
@@ -81,13 +89,15 @@ class TruthLog {
   void drain() {
     Row r;
     while (q_->try_pop(r))
-      std::fprintf(f_, "%.4f,%.6g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%u,%.1f\n", r.s.t, r.s.setpoint,
+      std::fprintf(f_, "%.4f,%.6g,%.8g,%.8g,%.8g,%.8g,%.8g,%.8g,%u,%.1f,%.6f\n", r.s.t, r.s.setpoint,
                    r.s.command, r.s.top_drive_speed, r.s.motor_torque, r.s.surface_torque,
                    r.s.bit_speed, r.s.bit_torque, unsigned{r.s.status_word},
-                   static_cast<double>(r.lateness_ns) / 1e3);
+                   static_cast<double>(r.lateness_ns) / 1e3,
+                   r.due_ns ? 1e-9 * static_cast<double>(r.due_ns) + unix_offset_s_ : std::nan(""));
     std::fflush(f_);
   }
   std::FILE* f_ = nullptr;
+  double unix_offset_s_ = 0;
   std::unique_ptr<runtime::SpscQueue<Row, 8192>> q_;
   runtime::PeriodicThread th_;
 };
@@ -194,7 +204,7 @@ int run(const Args& a) {
       periodic();
       publish();
       sock.flush();
-      log.push(Row{rig.sample(), t.lateness_ns});
+      log.push(Row{rig.sample(), t.lateness_ns, t.due_ns});
     }
   } else {
     // Lockstep: one control period per ControllerStatus. The initial state is published until
