@@ -264,6 +264,15 @@ struct Procs {
     if (lockstep) argv.push_back("--lockstep");
     p = spawn(argv, (dir / ("plant_sim." + std::to_string(p_runs) + ".log")).string());
   }
+  // candump, then stickslipd, then plant_sim with the scenario; returns plant_sim's start time.
+  double start_all(const fs::path& scenario, double duration) {
+    start_dump();
+    start_daemon();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const double t0 = unix_now();
+    start_plant(scenario, duration);
+    return t0;
+  }
   void kill9(pid_t& pid) {
     kill(pid, SIGKILL);
     wait_for(pid, 5.0);
@@ -336,10 +345,7 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
   write_file_atomic(sc, scenario_text(a.controller));
   std::fprintf(stderr, "faults: bus faults, lockstep (%.0f s simulated) ...\n", kBusRunDuration);
   pr.lockstep = true;
-  pr.start_dump();
-  pr.start_daemon();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  pr.start_plant(sc, kBusRunDuration);
+  pr.start_all(sc, kBusRunDuration);
   run_errors += pr.finish(a.timeout);
   logs.add(pr);
 
@@ -444,11 +450,7 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
   const fs::path sc = pr.dir / "scenario.toml";
   write_file_atomic(sc, steady_scenario(a.controller, kRtBusDuration));
   std::fprintf(stderr, "faults: real time (%.0f s): link down/up, floods ...\n", kRtBusDuration);
-  pr.start_dump();
-  pr.start_daemon();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const double t0 = unix_now();
-  pr.start_plant(sc, kRtBusDuration);
+  const double t0 = pr.start_all(sc, kRtBusDuration);
   sleep_until_unix(t0 + kLinkDownAt);
   const double down_at = unix_now();
   if (std::system("ip link set vcan0 down") != 0) run_errors += "ip link set vcan0 down failed; ";
@@ -529,11 +531,7 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
   const fs::path sc = pr.dir / "scenario.toml";
   write_file_atomic(sc, steady_scenario(a.controller, kRtKillDuration));
   std::fprintf(stderr, "faults: real time (%.0f s): SIGKILL and restart of plant_sim, then stickslipd ...\n", kRtKillDuration);
-  pr.start_dump();
-  pr.start_daemon();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const double t0 = unix_now();
-  pr.start_plant(sc, kRtKillDuration);
+  const double t0 = pr.start_all(sc, kRtKillDuration);
   sleep_until_unix(t0 + kKillPlantAt);
   const double kp = unix_now();
   pr.kill9(pr.p);
@@ -643,10 +641,7 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     write_file_atomic(sc, steady_scenario("nmpc", kDur));
     std::fprintf(stderr, "faults: real time (%.0f s): NMPC, --inject-solver %s@%.0f ...\n", kDur, k.name, kAt);
     pr.daemon_extra = {"--inject-solver", std::string(k.name) + "@" + std::to_string(kAt)};
-    pr.start_dump();
-    pr.start_daemon();
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    pr.start_plant(sc, kDur);
+    pr.start_all(sc, kDur);
     const std::string why = pr.finish(kDur + 30);
     // A hung solver thread cannot be joined: stickslipd then ends by SIGKILL after its grace.
     if (!why.empty() && !(std::string(k.name) == "hang" && why.find("stickslipd exited with 137") != std::string::npos &&

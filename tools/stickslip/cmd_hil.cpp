@@ -6,8 +6,8 @@
 // table, trace CSVs, JSON and plots as `stickslip eval`. In lockstep (the default) it also runs
 // the in-process `eval` of the same scenario and reports how far the bus run is from it.
 //
-// The harness pieces (processes, CSV, percentiles) are shared with cmd_soak.cpp through the
-// declarations in namespace stickslip::cli::harness below.
+// The harness pieces (processes, CSV, percentiles) are defined here and declared in harness.hpp
+// for cmd_soak.cpp and cmd_faults.cpp.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -28,6 +28,7 @@
 
 #include "stickslip/proto/bus_log_check.hpp"
 #include "command.hpp"
+#include "harness.hpp"
 #include "plot.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
@@ -130,16 +131,8 @@ int terminate(pid_t pid, double grace_s) {
   return r;
 }
 
-// A CSV with a header row, as columns of doubles (non-numbers -> NaN; text columns kept).
-// (cmd_soak.cpp declares the same struct; keep them identical.)
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> cols;
-  std::vector<std::vector<std::string>> text;
-  const std::vector<double>& col(const std::string& name) const;
-  const std::vector<std::string>& txt(const std::string& name) const;
-  std::size_t rows() const;
-};
+// Csv (harness.hpp): a CSV with a header row, as columns of doubles (non-numbers -> NaN; text
+// columns kept).
 const std::vector<double>& Csv::col(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return cols[i];
@@ -193,9 +186,6 @@ double percentile(std::vector<double> v, double p) {
 }
 
 // Frames per id in a candump -L log, and alive-counter gaps (lost frames) per id.
-struct BusLogSummary {
-  std::map<unsigned, uint64_t> frames, gaps;
-};
 BusLogSummary summarize_bus_log(const fs::path& p) {
   BusLogSummary s;
   std::ifstream in(p);

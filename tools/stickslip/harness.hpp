@@ -18,6 +18,7 @@ struct Csv {
   const std::vector<std::string>& txt(const std::string& name) const;
   std::size_t rows() const;
 };
+// Frames per id in a candump -L log, and alive-counter gaps (lost frames) per id.
 struct BusLogSummary {
   std::map<unsigned, uint64_t> frames, gaps;
 };
