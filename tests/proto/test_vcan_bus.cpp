@@ -260,8 +260,12 @@ TEST_CASE("a socket's bus log (--bus-log) holds what it sent and received, and c
   // canplayer puts the logged frames back on the bus.
   CanSocket listen = open_or_fail({}, OpenOptions{.all_ids = true});
   REQUIRE(run({"canplayer", "-I", path}) == 0);
+  // Count the logged ids only: a frame from an earlier test's cangen can still be in flight.
   int replayed = 0;
-  drain(listen, 300, [&](const RxFrame&) { ++replayed; });
+  drain(listen, 300, [&](const RxFrame& f) {
+    const uint32_t id = f.frame.can_id & CAN_SFF_MASK;
+    if (id == SpeedSetpoint::kId || id == TopDriveStatus::kId) ++replayed;
+  });
   CHECK(replayed == 16);
   std::remove(path.c_str());
 }
