@@ -235,6 +235,12 @@ TEST_CASE("a socket's bus log (--bus-log) holds what it sent and received, and c
     CHECK(log.dropped() == 0);
   }  // detached and flushed
   REQUIRE(ctrl.send(setpoint(9.0, 8)) == IoResult::Ok);  // after detach: not in the log
+  {
+    // vcan delivers from the softirq backlog, later than send() returns: wait until the rig
+    // has it, or the listener opened below may still receive it (a fresh-clone CI saw 17).
+    RxFrame late;
+    REQUIRE(recv_one(rig, late));
+  }
 
   CandumpLogReader reader(path);
   LogRecord rec;

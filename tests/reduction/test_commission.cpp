@@ -1,5 +1,5 @@
 // The full string, thesis-1200m: the commission pipeline end to end (one run, shared by the
-// checks), and bad input: an invalid config, an unstable operating point.
+// checks), and bad input: an invalid config, an unstable operating point, one the simulation drifts from.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -120,6 +120,27 @@ TEST_CASE("commission: bad input gives a clear error and no artifact") {
       FAIL("no error");
     } catch (const InputError& e) {
       CHECK(std::string(e.what()).find("not a stable operating point") != std::string::npos);
+    }
+  }
+  SECTION("an operating point the full simulation does not hold") {
+    // The operating point is closed-form (no iteration that could fail) and the simulator's own
+    // steady state agrees with it, so a valid config cannot reach this check; it guards the
+    // Gramians against a linearization and a simulator that disagree. Feed it one that does:
+    // the steady twist for 10 % more weight on bit than the simulated string carries.
+    const ConfigDoc doc = ConfigDoc::load(kThesis);
+    const plant::Model m = plant::load_model(doc.root());
+    const plant::SimOptions so = plant::load_sim_options(doc.root());
+    CHECK_NOTHROW(check_operating_point_holds(m, so, plant::linearize(m, m.nominal, 10.0).x0, 10.0, "thesis"));
+    plant::Params heavier = m.nominal;
+    heavier.bit.normal *= 1.1;
+    const Eigen::VectorXd wrong = plant::linearize(m, heavier, 10.0).x0;
+    try {
+      check_operating_point_holds(m, so, wrong, 10.0, "thesis");
+      FAIL("no error");
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find("thesis: commission.omega") != std::string::npos);
+      CHECK(std::string(e.what()).find("does not converge") != std::string::npos);
     }
   }
 }

@@ -116,6 +116,22 @@ double reduced_max_re(const model::ReducedModel& rm, double u, bool* found) {
 
 }  // namespace
 
+void check_operating_point_holds(const plant::Model& m, const plant::SimOptions& so,
+                                 const Eigen::VectorXd& x_op, double w, const std::string& where) {
+  plant::Simulator sim(m, so);
+  sim.reset(plant::from_thesis_order(m, x_op), w);
+  double dev = 0;
+  for (int k = 0; k < 200; ++k) {
+    if (sim.step(0.01, w) != plant::SimStatus::Ok)
+      throw InputError(where, "the simulation from the steady state at the operating point fails");
+    dev = std::max(dev, std::abs(sim.outputs().bit_speed - w));
+  }
+  if (dev > 1e-3 * std::max(1.0, w))
+    throw InputError(where + ": commission.omega",
+                     "the operating point does not converge: the bit speed drifts by " + std::to_string(dev) +
+                         " rad/s from the computed steady state within 2 s");
+}
+
 CommissionResult commission(const std::string& config_path, const Progress& progress) {
   const auto t_start = std::chrono::steady_clock::now();
   CommissionResult R;
@@ -148,20 +164,8 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
                      "(largest real part of the linearization's eigenvalues " + std::to_string(R.max_re_op) +
                      " >= 0: the string falls into stick-slip there); the Gramians must be centred on a "
                      "stable steady state: choose a higher speed");
-  {  // the steady state must hold in the full simulation too
-    plant::Simulator sim(m, so);
-    sim.reset_steady(w);
-    double dev = 0;
-    for (int k = 0; k < 200; ++k) {
-      if (sim.step(0.01, w) != plant::SimStatus::Ok)
-        throw InputError(config_path, "the simulation from the steady state at the operating point fails");
-      dev = std::max(dev, std::abs(sim.outputs().bit_speed - w));
-    }
-    if (dev > 1e-3 * std::max(1.0, w))
-      throw InputError(config_path + ": commission.omega",
-                       "the operating point does not converge: the bit speed drifts by " + std::to_string(dev) +
-                       " rad/s from the computed steady state within 2 s");
-  }
+  // the linearization's operating point must be a steady state of the full simulation too
+  check_operating_point_holds(m, so, lin.x0, w, config_path);
   const PlantAffine pa = decompose(m, p);
   Scaling sc = make_scaling(m, p, w);
   sc.y(1) /= O.torque_weight;

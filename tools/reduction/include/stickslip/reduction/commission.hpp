@@ -102,6 +102,12 @@ struct CommissionResult {
 
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
 
+// Simulates the full model for 2 s from the operating point x_op (thesis order) with the top
+// drive at w; throws InputError naming `where` and commission.omega if the bit speed drifts from
+// w by more than 1e-3 * max(1, w): the Gramians would be centred on a point that is not steady.
+void check_operating_point_holds(const plant::Model& m, const plant::SimOptions& so,
+                                 const Eigen::VectorXd& x_op, double w, const std::string& where);
+
 // Throws InputError (config, operating point, Gramians) before anything is written.
 CommissionResult commission(const std::string& config_path, const Progress& progress);
 
