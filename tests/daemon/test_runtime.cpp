@@ -4,16 +4,19 @@
 
 #include <sys/syscall.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "stickslip/runtime/deadline_worker.hpp"
 #include "stickslip/runtime/fallback.hpp"
 #include "stickslip/runtime/fixed_rate.hpp"
+#include "stickslip/runtime/phase_lock.hpp"
 #include "stickslip/runtime/histogram.hpp"
 #include "stickslip/runtime/spsc_queue.hpp"
 #include "stickslip/runtime/state_machine.hpp"
@@ -49,6 +52,85 @@ TEST_CASE("fixed-rate loop skips, not bunches, ticks after an overrun", "[runtim
   const Tick t2 = loop.wait_next();
   CHECK(t2.index == t.index + 1);
   CHECK(t2.skipped == 0);
+}
+
+namespace {
+// A 50 Hz tick against a 100 Hz plant whose frames arrive at `phase` + k * 10 ms (+ jitter):
+// returns the age of the newest frame at each tick's wake-up, with the phase lock applied.
+std::vector<int64_t> simulate_lock(int64_t phase, int ticks, int64_t jitter = 0) {
+  const int64_t period = 20 * kNsPerMs, interval = 10 * kNsPerMs;
+  PhaseLock lock;
+  IntervalEstimate est;
+  std::vector<int64_t> ages;
+  int64_t due = 0;
+  int64_t next_frame = phase;
+  uint64_t k = 0;
+  for (int i = 0; i < ticks; ++i) {
+    int64_t newest = -1;
+    while (next_frame <= due) {  // frames that arrived by this wake-up
+      newest = next_frame;
+      est.on_arrival(newest);
+      ++k;
+      // deterministic pseudo-jitter in [0, jitter)
+      const int64_t j = jitter > 0 ? static_cast<int64_t>((k * 2654435761u) % static_cast<uint64_t>(jitter)) : 0;
+      next_frame = phase + static_cast<int64_t>(k) * interval + j;
+    }
+    const int64_t age = newest < 0 ? -1 : due - newest;
+    ages.push_back(age);
+    due += period + (newest < 0 ? 0 : lock.update(age, est.interval_ns()));
+  }
+  return ages;
+}
+}  // namespace
+
+TEST_CASE("phase lock: the tick settles just after the plant's status frame, from any phase",
+          "[runtime][phase]") {
+  for (int64_t phase_us : {100, 2500, 4900, 5100, 7000, 9900}) {
+    const auto ages = simulate_lock(phase_us * 1000, 200);
+    INFO("plant phase " << phase_us << " us");
+    // Locked within 40 ticks (max 0.5 ms a tick over at most 5 ms of phase), then it stays.
+    for (std::size_t i = 40; i < ages.size(); ++i) {
+      CHECK(ages[i] >= 450000);
+      CHECK(ages[i] <= 550000);
+    }
+  }
+}
+
+TEST_CASE("phase lock: with arrival jitter below the margin the age stays within it",
+          "[runtime][phase]") {
+  const auto ages = simulate_lock(3 * kNsPerMs, 500, 300000);
+  int64_t worst = 0;
+  for (std::size_t i = 60; i < ages.size(); ++i) worst = std::max(worst, ages[i]);
+  CHECK(worst < 1500000);  // never a whole interval (10 ms) behind
+}
+
+TEST_CASE("phase lock: error wrap, step clamp, stale and unknown statuses", "[runtime][phase]") {
+  PhaseLock lock;  // margin 0.5 ms, gain 0.5, max step 0.5 ms
+  const int64_t iv = 10 * kNsPerMs;
+  CHECK(lock.update(600000, iv) == -50000);   // 0.1 ms late: wake 50 us earlier
+  CHECK(lock.update(400000, iv) == 50000);    // too close: later
+  CHECK(lock.update(4 * kNsPerMs, iv) == -500000);  // far: clamped
+  CHECK(lock.update(9 * kNsPerMs, iv) == 500000);   // nearer the next frame: wait for it
+  CHECK(lock.last_error_ns() == -1500000);
+  CHECK(lock.update(-20000, iv) == 250000);   // arrived after wake-up: counts as age 0
+  const uint64_t unlocked = lock.unlocked_ticks();
+  CHECK(lock.update(16 * kNsPerMs, iv) == 0);  // stale: frames lost
+  CHECK(lock.update(1000000, 0) == 0);         // no interval yet
+  CHECK(lock.unlocked_ticks() == unlocked + 2);
+}
+
+TEST_CASE("interval estimate: smooths, ignores gaps, follows a new rate", "[runtime][phase]") {
+  IntervalEstimate e;
+  CHECK(e.interval_ns() == 0);
+  int64_t t = kNsPerSec;
+  for (int i = 0; i < 50; ++i) e.on_arrival(t += 10 * kNsPerMs);
+  CHECK(e.interval_ns() == 10 * kNsPerMs);
+  e.on_arrival(t += 100 * kNsPerMs);  // a lost stretch
+  CHECK(e.interval_ns() == 10 * kNsPerMs);
+  e.on_arrival(t);  // a repeated time
+  CHECK(e.interval_ns() == 10 * kNsPerMs);
+  for (int i = 0; i < 9; ++i) e.on_arrival(t += 50 * kNsPerMs);  // the plant now at 20 Hz
+  CHECK(e.interval_ns() == 50 * kNsPerMs);
 }
 
 TEST_CASE("SPSC queue: order, full queue refused and counted, threads", "[runtime]") {

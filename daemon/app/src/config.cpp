@@ -49,6 +49,10 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     c.rt.lock_memory = d->boolean_or("lock_memory", false);
     if (d->has("telemetry")) c.telemetry = rel(file, d->string("telemetry"));
     c.torque_compensation = d->boolean_or("torque_compensation", c.torque_compensation);
+    c.phase_lock = d->boolean_or("phase_lock", c.phase_lock);
+    const double margin_ms = d->number_in_or("phase_margin_ms", 0.0, 1e3 * c.budget,
+                                             static_cast<double>(c.phase.margin_ns) / 1e6);
+    c.phase.margin_ns = static_cast<int64_t>(margin_ms * 1e6);
     d->reject_unknown();
   }
   if (auto l = root.table("limits")) {

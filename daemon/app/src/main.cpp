@@ -28,6 +28,7 @@
 #include "stickslip/runtime/fixed_rate.hpp"
 #include "stickslip/runtime/histogram.hpp"
 #include "stickslip/runtime/notify.hpp"
+#include "stickslip/runtime/phase_lock.hpp"
 #include "stickslip/runtime/realtime.hpp"
 
 namespace fs = std::filesystem;
@@ -78,6 +79,10 @@ class SocketBus final : public daemon::Bus {
   }
   void flush() noexcept override { s_.flush(); }
   int64_t setpoint_latency_ns() const noexcept override { return latency_; }
+  // The newest TopDriveStatus's arrival (SO_TIMESTAMP, CLOCK_REALTIME; 0: none yet) and the
+  // plant's measured status interval: what the phase lock needs.
+  int64_t last_status_rt() const noexcept { return last_status_rt_; }
+  int64_t status_interval_ns() const noexcept { return interval_.interval_ns(); }
   // Lockstep: buffer frames until the PlantHeartbeat that closes a period, or timeout_ms.
   bool read_until_status(int timeout_ms) {
     head_ = n_ = 0;
@@ -115,14 +120,17 @@ class SocketBus final : public daemon::Bus {
       return false;
     }
     f = rx.frame;
-    if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::TopDriveStatus::kId)
+    if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::TopDriveStatus::kId) {
       last_status_rt_ = static_cast<int64_t>(rx.timestamp_ns);
+      interval_.on_arrival(last_status_rt_);
+    }
     return true;
   }
   proto::CanSocket& s_;
   std::array<can_frame, 256> buf_{};
   std::size_t head_ = 0, n_ = 0;
   int64_t last_status_rt_ = 0, latency_ = 0;
+  runtime::IntervalEstimate interval_;
 };
 
 daemon::SolverFault parse_fault(const std::string& spec, double& at) {
@@ -219,15 +227,19 @@ int run(const Args& a) {
   notifier.start();
 
   runtime::LatencyHistogram late;
+  runtime::PhaseLock phase(cfg.phase);
   int rc = 0;
   if (!lockstep) {
     runtime::FixedRateLoop loop(period);
     const int64_t end = a.duration > 0 ? runtime::now_ns() + static_cast<int64_t>(a.duration * 1e9) : 0;
     while (!g_stop && (end == 0 || runtime::now_ns() < end)) {
       const runtime::Tick t = loop.wait_next();
+      const int64_t woke_rt = realtime_ns();  // the status timestamps' clock
       late.record(t.lateness_ns);
       core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
       if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
+      if (cfg.phase_lock && bus.last_status_rt() > 0)
+        loop.shift(phase.update(woke_rt - bus.last_status_rt(), bus.status_interval_ns()));
     }
   } else {
     int64_t k = 0;
@@ -265,6 +277,15 @@ int run(const Args& a) {
                  static_cast<double>(late.percentile(50)) / 1e3,
                  static_cast<double>(late.percentile(99)) / 1e3,
                  static_cast<double>(late.max()) / 1e3);
+  if (!lockstep && cfg.phase_lock)
+    std::fprintf(stderr,
+                 "stickslipd: phase lock (margin %.1f ms): %llu ticks within %.1f ms of it, %llu "
+                 "without a usable status, last error %.0f us\n",
+                 static_cast<double>(cfg.phase.margin_ns) / 1e6,
+                 static_cast<unsigned long long>(phase.locked_ticks()),
+                 static_cast<double>(cfg.phase.max_step_ns) / 1e6,
+                 static_cast<unsigned long long>(phase.unlocked_ticks()),
+                 static_cast<double>(phase.last_error_ns()) / 1e3);
   return rc;
 }
 

@@ -8,6 +8,7 @@
 
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/runtime/phase_lock.hpp"
 #include "stickslip/runtime/realtime.hpp"
 #include "stickslip/runtime/state_machine.hpp"
 
@@ -28,6 +29,8 @@ struct DaemonConfig {
   double max_bit_variance = 25.0;  // (rad/s)^2: above it the estimator counts as diverged
   bool torque_compensation = false;// drive reports motor torque: subtract J * d(setpoint)/dt
   runtime::RealtimeOptions rt;
+  bool phase_lock = true;          // real time: wake phase_lock.margin after the plant's status
+  runtime::PhaseLockConfig phase;
   std::filesystem::path telemetry; // CSV per tick ("" = none)
   control::Limits limits;          // omega_max, torque_max from the settings; slew here
   double omega_min = 0.0;

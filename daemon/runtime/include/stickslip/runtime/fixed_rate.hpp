@@ -44,6 +44,10 @@ class FixedRateLoop {
     return t;
   }
 
+  // Moves the next due time (and the grid after it) by delta_ns: phase-locking to the plant
+  // (phase_lock.hpp). Keep |delta| well under a period.
+  void shift(int64_t delta_ns) noexcept { next_ += delta_ns; }
+
   int64_t period_ns() const noexcept { return period_; }
   int64_t next_due_ns() const noexcept { return next_; }
   uint64_t skipped_total() const noexcept { return skipped_total_; }
