@@ -33,6 +33,12 @@ if(TARGET stickslipd_core)
   target_include_directories(test_stickslipd_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME daemon_core COMMAND test_stickslipd_core)
   set_tests_properties(daemon_core PROPERTIES TIMEOUT 120 LABELS daemon)
+
+  add_executable(test_daemon_config test_daemon_config.cpp)
+  target_link_libraries(test_daemon_config PRIVATE stickslipd_core stickslip_test_main)
+  target_compile_definitions(test_daemon_config PRIVATE STICKSLIP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  add_test(NAME daemon_config COMMAND test_daemon_config)
+  set_tests_properties(daemon_config PROPERTIES TIMEOUT 60 LABELS daemon)
 endif()
 
 # HIL and soak on a real vcan (tools/vcan-run: netns on a CAN kernel, else user-mode linux).

@@ -1,0 +1,71 @@
+// stickslipd's config (config/stickslipd.toml): the shipped file loads, and every bad value is
+// refused with the key's name (the loop's budget, the phase lock, an unknown key).
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/daemon/config.hpp"
+
+using namespace stickslip;
+
+namespace {
+const std::filesystem::path kConfigDir = STICKSLIP_CONFIG_DIR;
+
+// The shipped file with `from` replaced by `to`, its paths made absolute (the copy lives in the temp dir).
+std::filesystem::path variant(const std::string& from, const std::string& to) {
+  std::ifstream in(kConfigDir / "stickslipd.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  for (const char* key : {"well = \"", "artifact = \"", "controllers = \""}) {
+    const auto at = text.find(key);
+    REQUIRE(at != std::string::npos);
+    text.insert(at + std::string(key).size(), kConfigDir.string() + "/");
+  }
+  if (!from.empty()) {
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+  }
+  const auto p = std::filesystem::temp_directory_path() / "stickslip_test_stickslipd.toml";
+  write_file_atomic(p, text);
+  return p;
+}
+
+std::string error_of(const std::filesystem::path& p) {
+  try {
+    daemon::load_daemon_config(p);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("daemon config: the shipped file loads with its documented values", "[config]") {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(variant("", ""));
+  CHECK(c.interface_name == "vcan0");
+  CHECK(c.budget == Approx(0.010));
+  CHECK(c.period() == Approx(0.020));
+  CHECK(c.phase_lock);
+  CHECK(c.phase.margin_ns == 2500000);
+  const daemon::DaemonConfig off = daemon::load_daemon_config(variant("phase_lock = true", "phase_lock = false"));
+  CHECK_FALSE(off.phase_lock);
+}
+
+TEST_CASE("daemon config: bad values are refused naming the key", "[config]") {
+  const std::string margin =
+      error_of(variant("phase_margin_ms = 2.5", "phase_margin_ms = 12.0"));  // beyond the budget
+  CHECK_THAT(margin, Catch::Contains("daemon.phase_margin_ms"));
+  CHECK_THAT(error_of(variant("phase_margin_ms = 2.5", "phase_margin_ms = -1")),
+             Catch::Contains("daemon.phase_margin_ms"));
+  CHECK_THAT(error_of(variant("phase_lock = true", "phase_lock = 3")), Catch::Contains("daemon.phase_lock"));
+  CHECK_THAT(error_of(variant("budget_ms = 10.0", "budget_ms = 25.0")), Catch::Contains("daemon.budget_ms"));
+  CHECK_THAT(error_of(variant("[daemon]", "[daemon]\nbudget_msec = 3")), Catch::Contains("daemon.budget_msec"));
+  CHECK_THAT(error_of(variant("slew = 10.0", "slew = 0")), Catch::Contains("limits.slew"));
+}
