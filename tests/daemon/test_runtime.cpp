@@ -55,29 +55,39 @@ TEST_CASE("fixed-rate loop skips, not bunches, ticks after an overrun", "[runtim
 }
 
 namespace {
-// A 50 Hz tick against a 100 Hz plant whose frames arrive at `phase` + k * 10 ms (+ jitter):
-// returns the age of the newest frame at each tick's wake-up, with the phase lock applied.
-std::vector<int64_t> simulate_lock(int64_t phase, int ticks, int64_t jitter = 0) {
+// A 50 Hz tick against a 100 Hz plant whose frames arrive at `phase` + k * 10 ms (+ jitter), run
+// as stickslipd's loop runs it: the tick wakes `lateness` after its due time, reads the frames
+// that arrived by then, and feeds the lock the newest one's age at the due time (or skips, if
+// it woke later than the margin). Returns that age for every tick.
+std::vector<int64_t> simulate_lock(int64_t phase, int ticks, int64_t jitter = 0, int64_t lateness = 0) {
   const int64_t period = 20 * kNsPerMs, interval = 10 * kNsPerMs;
-  PhaseLock lock;
+  PhaseLockConfig cfg;
+  cfg.period_ns = period;
+  PhaseLock lock(cfg);
   IntervalEstimate est;
   std::vector<int64_t> ages;
   int64_t due = 0;
   int64_t next_frame = phase;
   uint64_t k = 0;
+  int64_t newest = -1;
   for (int i = 0; i < ticks; ++i) {
-    int64_t newest = -1;
-    while (next_frame <= due) {  // frames that arrived by this wake-up
+    // deterministic pseudo-random lateness in [0, lateness); every 7th tick 3x that
+    const int64_t late = lateness > 0 ? static_cast<int64_t>((i * 40503u) % static_cast<uint64_t>(lateness)) * (i % 7 == 0 ? 3 : 1) : 0;
+    const int64_t wake = due + late;
+    while (next_frame <= wake) {  // frames that arrived by this wake-up
       newest = next_frame;
       est.on_arrival(newest);
       ++k;
-      // deterministic pseudo-jitter in [0, jitter)
       const int64_t j = jitter > 0 ? static_cast<int64_t>((k * 2654435761u) % static_cast<uint64_t>(jitter)) : 0;
       next_frame = phase + static_cast<int64_t>(k) * interval + j;
     }
-    const int64_t age = newest < 0 ? -1 : due - newest;
-    ages.push_back(age);
-    due += period + (newest < 0 ? 0 : lock.update(age, est.interval_ns()));
+    ages.push_back(newest < 0 ? -1 : due - newest);
+    int64_t shift = 0;
+    if (newest >= 0) {
+      if (late > cfg.margin_ns) lock.skip();
+      else shift = lock.update(due - newest, est.interval_ns());
+    }
+    due += period + shift;
   }
   return ages;
 }
@@ -88,7 +98,7 @@ TEST_CASE("phase lock: the tick settles just after the plant's status frame, fro
   for (int64_t phase_us : {100, 2500, 4900, 5100, 7000, 9900}) {
     const auto ages = simulate_lock(phase_us * 1000, 200);
     INFO("plant phase " << phase_us << " us");
-    // Locked within 40 ticks (max 0.5 ms a tick over at most 5 ms of phase), then it stays.
+    // Locked within 40 ticks (0.2 ms a tick over at most 5 ms of phase), then it stays.
     for (std::size_t i = 40; i < ages.size(); ++i) {
       CHECK(ages[i] >= 450000);
       CHECK(ages[i] <= 550000);
@@ -96,27 +106,53 @@ TEST_CASE("phase lock: the tick settles just after the plant's status frame, fro
   }
 }
 
-TEST_CASE("phase lock: with arrival jitter below the margin the age stays within it",
+TEST_CASE("phase lock: arrival jitter and late wake-ups do not pull it off the frames",
           "[runtime][phase]") {
-  const auto ages = simulate_lock(3 * kNsPerMs, 500, 300000);
+  // Jitter below the margin: never a whole interval behind.
+  auto ages = simulate_lock(3 * kNsPerMs, 500, 300000);
   int64_t worst = 0;
   for (std::size_t i = 60; i < ages.size(); ++i) worst = std::max(worst, ages[i]);
-  CHECK(worst < 1500000);  // never a whole interval (10 ms) behind
+  CHECK(worst < 1000000);
+  // Wake-ups up to 1.2 ms late (past the 0.5 ms margin on every 7th tick): the phase is
+  // measured at the due time, so lateness is not taken for a phase error.
+  ages = simulate_lock(6 * kNsPerMs, 500, 0, 400000);
+  for (std::size_t i = 60; i < ages.size(); ++i) {
+    CHECK(ages[i] >= 400000);
+    CHECK(ages[i] <= 600000);
+  }
 }
 
-TEST_CASE("phase lock: error wrap, step clamp, stale and unknown statuses", "[runtime][phase]") {
-  PhaseLock lock;  // margin 0.5 ms, gain 0.5, max step 0.5 ms
+TEST_CASE("phase lock: error wrap, step clamp, unusable ages and rates", "[runtime][phase]") {
   const int64_t iv = 10 * kNsPerMs;
-  CHECK(lock.update(600000, iv) == -50000);   // 0.1 ms late: wake 50 us earlier
-  CHECK(lock.update(400000, iv) == 50000);    // too close: later
-  CHECK(lock.update(4 * kNsPerMs, iv) == -500000);  // far: clamped
-  CHECK(lock.update(9 * kNsPerMs, iv) == 500000);   // nearer the next frame: wait for it
+  PhaseLockConfig wide;
+  wide.max_step_ns = 2 * kNsPerMs;  // the arithmetic, unclamped
+  PhaseLock lock(wide);             // margin 0.5 ms, gain 0.5
+  CHECK(lock.update(600000, iv) == -50000);    // 0.1 ms late: due 50 us earlier
+  CHECK(lock.update(400000, iv) == 50000);     // too close: later
+  CHECK(lock.update(-100000, iv) == 300000);   // the frame came after the due time: later
+  CHECK(lock.update(9 * kNsPerMs, iv) == 750000);  // nearer the next frame: wait for it
   CHECK(lock.last_error_ns() == -1500000);
-  CHECK(lock.update(-20000, iv) == 250000);   // arrived after wake-up: counts as age 0
-  const uint64_t unlocked = lock.unlocked_ticks();
-  CHECK(lock.update(16 * kNsPerMs, iv) == 0);  // stale: frames lost
-  CHECK(lock.update(1000000, 0) == 0);         // no interval yet
-  CHECK(lock.unlocked_ticks() == unlocked + 2);
+  CHECK(lock.update(4 * kNsPerMs, iv) == -1750000);  // nearer this one: earlier
+  CHECK(lock.update(14 * kNsPerMs, iv) == -1750000);  // one frame lost: the same phase
+
+  PhaseLock def;  // max step 0.2 ms
+  CHECK(def.update(4 * kNsPerMs, iv) == -200000);
+  CHECK(def.update(9 * kNsPerMs, iv) == 200000);
+  const uint64_t before = def.unlocked_ticks();
+  CHECK(def.update(16 * kNsPerMs, iv) == 0);  // stale: frames lost
+  CHECK(def.update(-6 * kNsPerMs, iv) == 0);  // a clock that does not match
+  CHECK(def.update(1000000, 0) == 0);          // no interval yet
+  def.skip();
+  CHECK(def.unlocked_ticks() == before + 4);
+
+  PhaseLockConfig big;
+  big.margin_ns = 6 * kNsPerMs;  // not under half the interval: no nearest frame
+  CHECK(PhaseLock(big).update(1000000, iv) == 0);
+  PhaseLockConfig p50;
+  p50.period_ns = 20 * kNsPerMs;
+  CHECK(PhaseLock(p50).update(4 * kNsPerMs, iv) == -200000);         // 2 intervals a tick
+  CHECK(PhaseLock(p50).update(4 * kNsPerMs, 15 * kNsPerMs) == 0);    // 1.33: no fixed phase
+  CHECK(PhaseLock(p50).update(4 * kNsPerMs, 20 * kNsPerMs) == -200000);  // 1 a tick
 }
 
 TEST_CASE("interval estimate: smooths, ignores gaps, follows a new rate", "[runtime][phase]") {
@@ -125,12 +161,31 @@ TEST_CASE("interval estimate: smooths, ignores gaps, follows a new rate", "[runt
   int64_t t = kNsPerSec;
   for (int i = 0; i < 50; ++i) e.on_arrival(t += 10 * kNsPerMs);
   CHECK(e.interval_ns() == 10 * kNsPerMs);
+  e.on_arrival(t += 20 * kNsPerMs);  // one lost frame
   e.on_arrival(t += 100 * kNsPerMs);  // a lost stretch
+  e.on_arrival(t += 1 * kNsPerMs);   // a burst
   CHECK(e.interval_ns() == 10 * kNsPerMs);
   e.on_arrival(t);  // a repeated time
   CHECK(e.interval_ns() == 10 * kNsPerMs);
-  for (int i = 0; i < 9; ++i) e.on_arrival(t += 50 * kNsPerMs);  // the plant now at 20 Hz
+  for (int i = 0; i < 4; ++i) e.on_arrival(t += 10 * kNsPerMs);  // back to normal: resets the count
+  for (int i = 0; i < 7; ++i) e.on_arrival(t += 50 * kNsPerMs);  // 7 odd gaps: still 100 Hz
+  CHECK(e.interval_ns() == 10 * kNsPerMs);
+  e.on_arrival(t += 50 * kNsPerMs);  // the 8th in a row: the plant now runs at 20 Hz
   CHECK(e.interval_ns() == 50 * kNsPerMs);
+}
+
+TEST_CASE("fixed-rate loop: shift() moves the next due time and the grid after it", "[runtime][phase]") {
+  const int64_t period = 2 * kNsPerMs;
+  FixedRateLoop loop(period);
+  const Tick t0 = loop.wait_next();
+  loop.shift(300000);
+  const Tick t1 = loop.wait_next();
+  CHECK(t1.due_ns == t0.due_ns + period + 300000);
+  CHECK(t1.lateness_ns >= 0);
+  loop.shift(-300000);
+  const Tick t2 = loop.wait_next();
+  CHECK(t2.due_ns == t1.due_ns + period - 300000);
+  CHECK(t2.index == t0.index + 2);
 }
 
 TEST_CASE("SPSC queue: order, full queue refused and counted, threads", "[runtime]") {

@@ -1,5 +1,7 @@
 #include "stickslip/daemon/config.hpp"
 
+#include <cmath>
+
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/model/artifact.hpp"
@@ -50,9 +52,10 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     if (d->has("telemetry")) c.telemetry = rel(file, d->string("telemetry"));
     c.torque_compensation = d->boolean_or("torque_compensation", c.torque_compensation);
     c.phase_lock = d->boolean_or("phase_lock", c.phase_lock);
-    const double margin_ms = d->number_in_or("phase_margin_ms", 0.0, 1e3 * c.budget,
+    // Under half the plant's status interval (5 ms at 100 Hz), or the lock has no nearest frame.
+    const double margin_ms = d->number_in_or("phase_margin_ms", 0.0, 5.0,
                                              static_cast<double>(c.phase.margin_ns) / 1e6);
-    c.phase.margin_ns = static_cast<int64_t>(margin_ms * 1e6);
+    c.phase.margin_ns = std::llround(margin_ms * 1e6);
     d->reject_unknown();
   }
   if (auto l = root.table("limits")) {

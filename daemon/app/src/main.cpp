@@ -227,7 +227,9 @@ int run(const Args& a) {
   notifier.start();
 
   runtime::LatencyHistogram late;
-  runtime::PhaseLock phase(cfg.phase);
+  runtime::PhaseLockConfig plc = cfg.phase;
+  plc.period_ns = period;
+  runtime::PhaseLock phase(plc);
   int rc = 0;
   if (!lockstep) {
     runtime::FixedRateLoop loop(period);
@@ -238,8 +240,13 @@ int run(const Args& a) {
       late.record(t.lateness_ns);
       core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
       if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
-      if (cfg.phase_lock && bus.last_status_rt() > 0)
-        loop.shift(phase.update(woke_rt - bus.last_status_rt(), bus.status_interval_ns()));
+      if (cfg.phase_lock && bus.last_status_rt() > 0) {
+        // The phase is measured at the due time (in the status frames' clock): a late wake-up
+        // is not a phase error. Ticks that woke later than the margin cannot tell, and move
+        // nothing.
+        if (t.skipped > 0 || t.lateness_ns > cfg.phase.margin_ns) phase.skip();
+        else loop.shift(phase.update(woke_rt - t.lateness_ns - bus.last_status_rt(), bus.status_interval_ns()));
+      }
     }
   } else {
     int64_t k = 0;
