@@ -42,10 +42,11 @@ TEST_CASE("estimator update and NMPC objective allocate nothing", "[alloc]") {
   Nmpc n(m, EstimatorConfig{}, cfg, 0.02, Limits{});
   n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
   n.step(Measurement{7.0, 1700.0}, 0.0);
-  double p[3] = {7.2, 7.5, 7.8}, g3[3];
+  double p[3] = {7.2, 7.5, 7.8}, g3[3], plan[64];
   {
     AllocGuard g;
     for (int i = 0; i < 50; ++i) n.evaluate(p, g3);
+    CHECK(n.planned(plan, 64) == 64);  // the watchdog's plan, on the solver thread
     CHECK(g.count() == 0);
   }
 }

@@ -67,6 +67,35 @@ TEST_CASE("NMPC commands respect bounds and slew against the setpoint in force",
   CHECK(prev == Approx(8.0).margin(1e-6));  // it went to the bound, not past it
 }
 
+TEST_CASE("NMPC's plan for the watchdog: its own input through the knots, period by period", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;
+  lim.omega_max = 25.0;
+  for (const double block : {0.3, 0.02}) {  // the thesis-style grid, and one move per period
+    INFO("blocks of " << block << " s");
+    NmpcConfig cfg = small_cfg(3);
+    cfg.blocks.assign(3, block);
+    Nmpc n(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
+    double none[1];
+    CHECK(n.planned(none, 1) == 0);  // no plan before the first step
+    n.reset(Measurement{7.0, 1700.0}, 7.0, 10.0);
+    n.step(Measurement{7.0, 1700.0}, 0.0);
+    const Command c = n.step(Measurement{7.0, 1700.0}, 0.02);  // the setpoint in force: 1st command
+    double u[60];
+    REQUIRE(n.planned(u, 60) == 60);
+    CHECK(u[0] == c.setpoint);
+    const Eigen::VectorXd& p = n.plan();
+    const int per_block = static_cast<int>(std::lround(block / 0.02));
+    for (int j = 0; j < 3; ++j) CHECK(u[(j + 1) * per_block - 1] == Approx(p(j)).margin(1e-9));
+    CHECK(u[59] == Approx(p(2)).margin(1e-9));  // held after the last knot
+    if (per_block > 6) {  // linear between knots: 6 periods into block 1
+      const int k = per_block + 5;
+      CHECK(u[k] == Approx(p(0) + (p(1) - p(0)) * (6 * 0.02 / block)).margin(1e-9));
+    }
+    for (int k = 1; k < 60; ++k) CHECK(std::abs(u[k] - u[k - 1]) <= lim.slew * 0.02 + 1e-9);
+  }
+}
+
 TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[estimator]") {
   const auto m = test::small_model();
   Ekf e(m, EstimatorConfig{}, 0.02);

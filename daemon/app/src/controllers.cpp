@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/nmpc.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/runtime/clock.hpp"
 
@@ -56,12 +57,15 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
     if (job.reset) c->reset(job.m, job.setpoint_in_force, job.target);
     c->set_target(job.target);
     const control::Command cmd = c->step(job.m, job.t);
-    // The plan: this period's move, then the first move block's ramp continued (the NMPC's
-    // input is linear within a move block, so this is its plan shifted).
-    const double slope = cmd.setpoint - job.setpoint_in_force;
+    // The plan: this period's move, then the optimizer's own input for the periods after it
+    // (what the watchdog applies, shifted, if the next solves are late).
     out.plan.length = plan_len_;
-    for (int i = 0; i < plan_len_; ++i)
-      out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
+    const auto* mpc = dynamic_cast<const control::Nmpc*>(c);
+    if (mpc == nullptr || mpc->planned(out.plan.u.data(), plan_len_) != plan_len_) {
+      const double slope = cmd.setpoint - job.setpoint_in_force;  // the first move continued
+      for (int i = 0; i < plan_len_; ++i)
+        out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
+    }
     if (faulty && fault == SolverFault::Nan) out.plan.u[0] = std::nan("");
     out.flags = cmd.flags;
     if (faulty && fault == SolverFault::Infeasible) out.flags |= control::kInfeasibleResult;

@@ -342,4 +342,23 @@ Command Nmpc::step(const Measurement& meas, double) {
   return c;
 }
 
+int Nmpc::planned(double* out, int n) const noexcept {
+  if (!started_ || n <= 0) return 0;
+  out[0] = u_prev_;  // the command applied (brought within the limits)
+  // The solve started from u_prev_prev_ (the setpoint then in force); knot j ends block j.
+  int j = 0;
+  double start = 0, from = u_prev_prev_;
+  for (int k = 1; k < n; ++k) {
+    const double tau = static_cast<double>(k + 1) * period_;  // out[k]: the period after k more
+    while (j < m_ && tau > start + cfg_.blocks[static_cast<std::size_t>(j)] + 1e-12) {
+      start += cfg_.blocks[static_cast<std::size_t>(j)];
+      from = plan_(j);
+      ++j;
+    }
+    out[k] = j < m_ ? from + (plan_(j) - from) * (tau - start) / cfg_.blocks[static_cast<std::size_t>(j)]
+                    : plan_(m_ - 1);
+  }
+  return n;
+}
+
 }  // namespace stickslip::control

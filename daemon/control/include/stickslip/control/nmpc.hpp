@@ -84,6 +84,12 @@ class Nmpc final : public Controller {
   BitEstimate bit_estimate() const override;
 
   const SolveStats& last_solve() const { return stats_; }
+  // After step(): the plan's setpoints for this period and the n-1 after it (out[0] is the
+  // command just returned; then the first-order-hold input through the knots at t + k*period,
+  // held after the last). What a deadline watchdog applies, shifted, when a later solve is
+  // late. Allocation-free. Returns the number written (0 before the first step).
+  int planned(double* out, int n) const noexcept;
+  const Eigen::VectorXd& plan() const { return plan_; }  // the knots p_0..p_{m-1}
   const Ekf& estimator() const { return est_; }
   const NmpcConfig& config() const { return cfg_; }
   int moves() const { return m_; }
