@@ -139,7 +139,7 @@ const std::vector<FaultSpec> kBusFaults = {
     {"wrong_dlc", 12.0, 0.5, Expect::Trip, 60, "dlc_errors", ""},
     {"out_of_range", 15.0, 0.5, Expect::Trip, 60, "out_of_range", ""},
     {"loss", 18.0, 2.0, Expect::Degraded, 0, "lost_frames", "fault_rate = 0.1"},
-    {"burst_loss", 22.0, 2.0, Expect::Trip, 60, "lost_frames", "fault_burst = 5"},
+    {"burst_loss", 22.0, 2.0, Expect::Trip, 60, "timeouts", "fault_burst = 5"},  // a timeout, then a resync: no jump
     {"delay", 26.0, 1.0, Expect::Trip, 60, "", "fault_delay = 0.05"},
     {"duplicate", 29.0, 1.0, Expect::RideThrough, 0, "repeats", ""},
     {"reorder", 32.0, 1.0, Expect::RideThrough, 0, "counter_jumps", ""},  // one frame in ten
@@ -173,6 +173,18 @@ std::string steady_scenario(const std::string& controller, double duration) {
     << "\nstart = \"steady\"\nstart_speed = 10.0\n\n[[event]]\nt = 0.0\nenable = true\n"
     << "controller = \"" << controller << "\"\ntarget = 10.0\ntop_drive = 10.0\n";
   return o.str();
+}
+
+// The growth of one of stickslipd's bus counters (a telemetry column: run totals per tick)
+// from the last tick before t0 to the last tick at or before t1.
+long counter_delta(const Csv& tele, const std::vector<double>& tt, const std::string& col, double t0, double t1) {
+  const auto& v = tele.col(col);
+  double at0 = 0, at1 = 0;
+  for (std::size_t i = 0; i < tt.size(); ++i) {
+    if (tt[i] < t0) at0 = v[i];
+    if (tt[i] <= t1) at1 = v[i];
+  }
+  return static_cast<long>(at1 - at0);
 }
 
 // stickslipd's closing line "bus rx_frames=... crc_errors=..." summed over its runs.
@@ -362,6 +374,11 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
     const double end = f.t + f.duration, next = end + 1.9;
     const std::string before = mode_before(tt, mode, f.t);
     fail_if(r, before != "ACTIVE", "not ACTIVE when the fault began (" + before + ")");
+    long counted = -1;  // the fault's own rejections, counted in its window
+    if (*f.counter) {
+      counted = counter_delta(tele, tt, f.counter, f.t, end + 0.2);
+      fail_if(r, counted <= 0, std::string("no ") + f.counter + " counted during the fault");
+    }
     if (f.expect == Expect::Trip) {
       r.expect = "ACTIVE -> FAULT, setpoints stop; ACTIVE again after";
       const double trip = first_row(tt, mode, f.t, next, kFault);
@@ -426,10 +443,11 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
       r.reaction = std::isfinite(st) ? "STANDBY" : "stayed ACTIVE";
       fail_if(r, !std::isfinite(st) || r.detect_ms > r.bound_ms + 1e-6, "no STANDBY in time");
     }
+    if (counted >= 0) r.reaction += "; " + std::string(f.counter) + " +" + std::to_string(counted);
     results.push_back(r);
   }
-  // stickslipd prints its counters once, at exit: one row checks that every fault class of the
-  // run was counted (totals over the run, so not attributable to one fault window).
+  // The run's totals as stickslipd prints them at exit: every class counted, and the same
+  // numbers as the telemetry's last row.
   Result c;
   c.fault = "bus run: rejections counted";
   c.expect = "every rejection class of the faults above counted by stickslipd";
@@ -438,6 +456,9 @@ void bus_faults(const Args& a, const fs::path& dir, std::vector<Result>& results
     const uint64_t n = counters.count(k) ? counters.at(k) : 0;
     c.reaction += (c.reaction.empty() ? "" : ", ") + std::string(k) + " " + std::to_string(n);
     fail_if(c, n == 0, std::string("no ") + k);
+    const auto& col = tele.col(k);
+    fail_if(c, col.empty() || static_cast<uint64_t>(col.back()) != n,
+            std::string(k) + ": telemetry's last row differs from the exit total");
   }
   results.push_back(c);
 }

@@ -267,6 +267,10 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
                    sent_ ? sp_in_force_ : std::nan(""), stats_.misses, ts.status_word,
                    static_cast<uint8_t>(mode), static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_),
                    static_cast<uint8_t>(src), static_cast<uint8_t>(sent_), now_ns};
+  const proto::BusStats& b = bus_stats_;
+  for (std::size_t i = 0; const uint64_t v : {b.timeouts, b.crc_errors, b.repeats, b.dlc_errors,
+                                              b.out_of_range, b.lost_frames, b.counter_jumps})
+    row.bus[i++] = static_cast<uint32_t>(v);
   telemetry_->try_push(row);
   ++tick_no_;
 }

@@ -45,7 +45,8 @@ void TelemetryWriter::drain() {
     ++rows_;
     if (!f_) continue;
     std::fprintf(f_,
-                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f\n",
+                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f,"
+                 "%u,%u,%u,%u,%u,%u,%u\n",
                  r.t, static_cast<unsigned long long>(r.tick),
                  static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
                  static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
@@ -55,7 +56,8 @@ void TelemetryWriter::drain() {
                  rig::controller_name(r.controller),
                  runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
                  monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
-                                  : std::nan(""));
+                                  : std::nan(""),
+                 r.bus[0], r.bus[1], r.bus[2], r.bus[3], r.bus[4], r.bus[5], r.bus[6]);
   }
   if (f_) std::fflush(f_);
 }

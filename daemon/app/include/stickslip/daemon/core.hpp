@@ -67,6 +67,9 @@ struct TelemetryRow {
   uint16_t status_word;
   uint8_t mode, controller, source, sent;
   int64_t clock_ns;  // the tick's `now` as given (CLOCK_MONOTONIC in real time)
+  // Run totals of the bus rejections (so a test can attribute them to a time window), in the
+  // order of the telemetry columns: timeouts, crc, repeats, dlc, out_of_range, lost, jumps.
+  std::array<uint32_t, 7> bus{};
 };
 struct EventRecord {
   double t;

@@ -12,7 +12,8 @@ namespace stickslip::daemon {
 
 inline constexpr const char* kTelemetryHeader =
     "t,tick,lateness_us,solve_us,latency_us,top_drive_speed,motor_torque,torque,bit_estimate,"
-    "target,setpoint,misses,status_word,mode,controller,source,sent,unix_time";
+    "target,setpoint,misses,status_word,mode,controller,source,sent,unix_time,"
+    "timeouts,crc_errors,repeats,dlc_errors,out_of_range,lost_frames,counter_jumps";
 
 class TelemetryWriter {
  public:
