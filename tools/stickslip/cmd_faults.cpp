@@ -664,10 +664,8 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     pr.daemon_extra = {"--inject-solver", std::string(k.name) + "@" + std::to_string(kAt)};
     pr.start_all(sc, kDur);
     const std::string why = pr.finish(kDur + 30);
-    // A hung solver thread cannot be joined: stickslipd then ends by SIGKILL after its grace.
-    if (!why.empty() && !(std::string(k.name) == "hang" && why.find("stickslipd exited with 137") != std::string::npos &&
-                          why.find("plant_sim") == std::string::npos))
-      run_errors += std::string(k.name) + ": " + why;
+    // Even with a hung solver thread (detached at shutdown), stickslipd must end on SIGTERM.
+    if (!why.empty()) run_errors += std::string(k.name) + ": " + why;
     logs.add(pr);
 
     Result r;
