@@ -79,20 +79,44 @@ TEST_CASE("NMPC's plan for the watchdog: its own input through the knots, period
     double none[1];
     CHECK(n.planned(none, 1) == 0);  // no plan before the first step
     n.reset(Measurement{7.0, 1700.0}, 7.0, 10.0);
-    n.step(Measurement{7.0, 1700.0}, 0.0);
-    const Command c = n.step(Measurement{7.0, 1700.0}, 0.02);  // the setpoint in force: 1st command
+    const Command c0 = n.step(Measurement{7.0, 1700.0}, 0.0);
+    const Command c = n.step(Measurement{7.0, 1700.0}, 0.02);  // the setpoint in force: c0
     double u[60];
     REQUIRE(n.planned(u, 60) == 60);
     CHECK(u[0] == c.setpoint);
     const Eigen::VectorXd& p = n.plan();
     const int per_block = static_cast<int>(std::lround(block / 0.02));
     for (int j = 0; j < 3; ++j) CHECK(u[(j + 1) * per_block - 1] == Approx(p(j)).margin(1e-9));
+    // The first block's ramp starts from the setpoint in force when the solve began (c0).
+    for (int k = 1; k < per_block; ++k)
+      CHECK(u[k] == Approx(c0.setpoint + (k + 1) * (c.setpoint - c0.setpoint)).margin(1e-9));
     CHECK(u[59] == Approx(p(2)).margin(1e-9));  // held after the last knot
     if (per_block > 6) {  // linear between knots: 6 periods into block 1
       const int k = per_block + 5;
       CHECK(u[k] == Approx(p(0) + (p(1) - p(0)) * (6 * 0.02 / block)).margin(1e-9));
     }
     for (int k = 1; k < 60; ++k) CHECK(std::abs(u[k] - u[k - 1]) <= lim.slew * 0.02 + 1e-9);
+  }
+}
+
+TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (sync_applied)", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;  // 0.2 rad/s a period
+  lim.omega_max = 25.0;
+  for (const bool sync : {false, true}) {
+    Nmpc n(test::small_model(), EstimatorConfig{}, small_cfg(3), 0.02, lim);
+    n.reset(Measurement{7.0, 1700.0}, 7.0, 15.0);  // far below the target: every move at the slew
+    const Command c1 = n.step(Measurement{7.0, 1700.0}, 0.0);
+    REQUIRE(c1.setpoint == Approx(7.2).margin(1e-9));
+    // A watchdog then sent one more period of the plan (7.4) instead of a new answer.
+    const double applied = 7.4;
+    if (sync) n.sync_applied(c1.setpoint, applied);
+    const Command c2 = n.step(Measurement{7.2, 1700.0}, 0.04);
+    INFO("sync " << sync);
+    // Synced: the next move goes on from 7.4 at the slew; unsynced, it restarts from 7.2 and the
+    // guard downstream would see a step back.
+    if (sync) CHECK(c2.setpoint == Approx(applied + 0.2).margin(1e-9));
+    else CHECK(c2.setpoint == Approx(c1.setpoint + 0.2).margin(1e-9));
   }
 }
 

@@ -54,13 +54,14 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
     }
   }
   try {
+    auto* mpc = dynamic_cast<control::Nmpc*>(c);
     if (job.reset) c->reset(job.m, job.setpoint_in_force, job.target);
+    else if (mpc != nullptr) mpc->sync_applied(job.prev_setpoint_in_force, job.setpoint_in_force);
     c->set_target(job.target);
     const control::Command cmd = c->step(job.m, job.t);
     // The plan: this period's move, then the optimizer's own input for the periods after it
     // (what the watchdog applies, shifted, if the next solves are late).
     out.plan.length = plan_len_;
-    const auto* mpc = dynamic_cast<const control::Nmpc*>(c);
     if (mpc == nullptr || mpc->planned(out.plan.u.data(), plan_len_) != plan_len_) {
       const double slope = cmd.setpoint - job.setpoint_in_force;  // the first move continued
       for (int i = 0; i < plan_len_; ++i)

@@ -191,7 +191,7 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
       need_reset_ = true;
       src = Source::Fallback;
     } else if (law == nullptr) {  // optimizing controller on the worker, behind the deadline
-      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_, false};
+      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_, false, prev_sp_in_force_};
       SolveAnswer ans;
       bool answered = false;
       if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted) {
@@ -270,7 +270,7 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
   const proto::BusStats& b = bus_stats_;
   for (std::size_t i = 0; const uint64_t v : {b.timeouts, b.crc_errors, b.repeats, b.dlc_errors,
                                               b.out_of_range, b.lost_frames, b.counter_jumps})
-    row.bus[i++] = static_cast<uint32_t>(v);
+    row.bus[i++] = v;
   telemetry_->try_push(row);
   ++tick_no_;
 }

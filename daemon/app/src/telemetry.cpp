@@ -46,7 +46,7 @@ void TelemetryWriter::drain() {
     if (!f_) continue;
     std::fprintf(f_,
                  "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f,"
-                 "%u,%u,%u,%u,%u,%u,%u\n",
+                 "%llu,%llu,%llu,%llu,%llu,%llu,%llu\n",
                  r.t, static_cast<unsigned long long>(r.tick),
                  static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
                  static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
@@ -57,7 +57,10 @@ void TelemetryWriter::drain() {
                  runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
                  monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
                                   : std::nan(""),
-                 r.bus[0], r.bus[1], r.bus[2], r.bus[3], r.bus[4], r.bus[5], r.bus[6]);
+                 static_cast<unsigned long long>(r.bus[0]), static_cast<unsigned long long>(r.bus[1]),
+                 static_cast<unsigned long long>(r.bus[2]), static_cast<unsigned long long>(r.bus[3]),
+                 static_cast<unsigned long long>(r.bus[4]), static_cast<unsigned long long>(r.bus[5]),
+                 static_cast<unsigned long long>(r.bus[6]));
   }
   if (f_) std::fflush(f_);
 }

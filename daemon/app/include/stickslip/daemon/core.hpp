@@ -45,6 +45,7 @@ struct SolveJob {
   int kind = 0;
   bool reset = false;
   bool track = false;  // not engaged: update the estimator only (Controller::track)
+  double prev_setpoint_in_force = 0;  // the one a period before setpoint_in_force
 };
 struct SolveAnswer {
   runtime::Plan plan;
@@ -69,7 +70,7 @@ struct TelemetryRow {
   int64_t clock_ns;  // the tick's `now` as given (CLOCK_MONOTONIC in real time)
   // Run totals of the bus rejections (so a test can attribute them to a time window), in the
   // order of the telemetry columns: timeouts, crc, repeats, dlc, out_of_range, lost, jumps.
-  std::array<uint32_t, 7> bus{};
+  std::array<uint64_t, 7> bus{};
 };
 struct EventRecord {
   double t;

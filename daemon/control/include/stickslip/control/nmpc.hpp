@@ -85,11 +85,20 @@ class Nmpc final : public Controller {
 
   const SolveStats& last_solve() const { return stats_; }
   // After step(): the plan's setpoints for this period and the n-1 after it (out[0] is the
-  // command just returned; then the first-order-hold input through the knots at t + k*period,
-  // held after the last). What a deadline watchdog applies, shifted, when a later solve is
+  // command just returned, the input at t + period; out[k] the first-order-hold input through
+  // the knots at t + (k+1)*period, held after the last knot). What a deadline watchdog applies, shifted, when a later solve is
   // late. Allocation-free. Returns the number written (0 before the first step).
   int planned(double* out, int n) const noexcept;
   const Eigen::VectorXd& plan() const { return plan_; }  // the knots p_0..p_{m-1}
+  // Before step(), when the setpoints the drive actually got differ from this controller's own
+  // commands (a deadline watchdog sent its shifted plan or a fallback; a guard clamped; the bus
+  // quantised): `prev` was in force a period ago, `cur` is in force now. The estimator's input
+  // and the slew constraints then start from what was applied.
+  void sync_applied(double prev, double cur) noexcept {
+    if (!started_) return;
+    u_prev_prev_ = prev;
+    u_prev_ = cur;
+  }
   const Ekf& estimator() const { return est_; }
   const NmpcConfig& config() const { return cfg_; }
   int moves() const { return m_; }
