@@ -4,3 +4,6 @@ add_library(stickslip_control STATIC ${CONTROL_SOURCES})
 target_include_directories(stickslip_control PUBLIC include)
 target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant stickslip_common
                       PRIVATE NLopt::nlopt)
+# The NMPC's inner loop (tens of RK4 sweeps per solve): -O3 unrolls and vectorises the
+# fixed-size kernels; measured with `stickslip bench nmpc`.
+set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-O3")

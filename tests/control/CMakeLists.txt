@@ -1,6 +1,6 @@
 # Controller tests: allocation-free steps, exact NMPC gradients and constraint handling, and the
 # issue-4 scenarios on the full-order plant with their KPIs asserted at the level reached.
-add_executable(test_control_unit test_unit.cpp test_allocation.cpp)
+add_executable(test_control_unit test_unit.cpp test_allocation.cpp test_shooting.cpp)
 target_link_libraries(test_control_unit PRIVATE stickslip_control stickslip_test_main
                       stickslip_alloc_guard)
 add_test(NAME control_unit COMMAND test_control_unit)

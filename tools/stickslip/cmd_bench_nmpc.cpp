@@ -1,5 +1,7 @@
 // `stickslip bench nmpc`: wall time of the NMPC's step (estimator + SLSQP solve) at 50 Hz over
-// the cure and step scenarios on the full-order plant: p50/p99/max, deadline misses, evaluations.
+// the cure and step scenarios on the full-order plant: p50/p99/max over repeated runs, deadline
+// misses, SLSQP evaluations per solve, and the fixed-size cost kernel against the dynamic one in
+// the same run (a ratio survives a noisy machine better than an absolute time).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -7,6 +9,7 @@
 
 #include "command.hpp"
 #include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/scenario.hpp"
@@ -22,6 +25,8 @@ struct Args {
   std::vector<int> moves{0, 3, 30};  // 0: the grid of controllers.toml
   double horizon = 4.5;
   double slew = 10;
+  int repeat = 3;
+  bool compare_dynamic = true;
 };
 
 double pct(std::vector<double> v, double q) {
@@ -31,7 +36,125 @@ double pct(std::vector<double> v, double q) {
   return v[i];
 }
 
+// Forwards to the NMPC and records its evaluations per solve (the runner sees only times).
+class EvalCounter final : public control::Controller {
+ public:
+  EvalCounter(std::unique_ptr<control::Controller> c, std::vector<double>* evals)
+      : Controller(c->period(), c->limits()), inner_(std::move(c)), evals_(evals) {
+    nm_ = dynamic_cast<control::Nmpc*>(inner_.get());
+  }
+  std::string_view name() const override { return inner_->name(); }
+  void reset(const control::Measurement& m, double u, double r) override {
+    inner_->reset(m, u, r);
+    set_target(r);
+  }
+  void track(const control::Measurement& m, double u, double t) override {
+    inner_->set_target(target());
+    inner_->track(m, u, t);
+  }
+  control::Command step(const control::Measurement& m, double t) override {
+    inner_->set_target(target());
+    const control::Command c = inner_->step(m, t);
+    if (nm_) evals_->push_back(nm_->last_solve().evaluations);
+    return c;
+  }
+  control::BitEstimate bit_estimate() const override { return inner_->bit_estimate(); }
+  const control::Nmpc* nmpc() const { return nm_; }
+
+ private:
+  std::unique_ptr<control::Controller> inner_;
+  control::Nmpc* nm_ = nullptr;
+  std::vector<double>* evals_;
+};
+
+// One grid and kernel over `repeat` runs of the three scenarios.
+struct GridResult {
+  std::string name, kernel;
+  std::vector<double> p50, p99, mx, c50, c99, cmx;  // per repeat
+  std::vector<double> evals;                        // all solves
+  long misses = 0, flagged = 0, ticks = 0;
+};
+
+GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOptions& so,
+                      const model::Artifact& art, control::ControllerSettings cs, int mv) {
+  GridResult g;
+  if (mv > 0) cs.nmpc.blocks.assign(static_cast<size_t>(mv), a.horizon / mv);
+  char name[64];
+  std::snprintf(name, sizeof name, "%zu moves (%s)", cs.nmpc.blocks.size(),
+                mv > 0 ? "uniform" : "controllers.toml");
+  g.name = name;
+  for (int rep = 0; rep < a.repeat; ++rep) {
+    std::vector<double> times, cpu;
+    for (const auto& spec : {control::cure_scenario(a.slew), control::step_scenario(7, 10, a.slew),
+                             control::step_scenario(10, 15, a.slew)}) {
+      control::InternalModels im{&art.nonlinear, &art.linear};
+      auto factory = [&](const control::Limits& l) -> std::unique_ptr<control::Controller> {
+        auto c = std::make_unique<EvalCounter>(control::make_controller("nmpc", cs, pm, im, l),
+                                               &g.evals);
+        if (c->nmpc()) g.kernel = c->nmpc()->kernel_shape();
+        return c;
+      };
+      const auto r = control::run_scenario(pm, so, spec, factory, cs.omega_max);
+      for (double s : r.step_seconds) {
+        times.push_back(s);
+        if (s > cs.period) ++g.misses;
+      }
+      cpu.insert(cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
+      g.ticks += static_cast<long>(r.step_seconds.size());
+      g.flagged += r.kpi.flagged;
+    }
+    g.p50.push_back(pct(times, 0.5));
+    g.p99.push_back(pct(times, 0.99));
+    g.mx.push_back(times.empty() ? 0 : *std::max_element(times.begin(), times.end()));
+    g.c50.push_back(pct(cpu, 0.5));
+    g.c99.push_back(pct(cpu, 0.99));
+    g.cmx.push_back(cpu.empty() ? 0 : *std::max_element(cpu.begin(), cpu.end()));
+  }
+  return g;
+}
+
+double median(const std::vector<double>& v) { return pct(v, 0.5); }
+double lo(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+double hi(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+void print(const GridResult& g) {
+  char p99[48], mx[48];
+  std::snprintf(p99, sizeof p99, "%.3f (%.3f-%.3f)", 1e3 * median(g.p99), 1e3 * lo(g.p99),
+                1e3 * hi(g.p99));
+  std::snprintf(mx, sizeof mx, "%.3f (%.3f-%.3f)", 1e3 * median(g.mx), 1e3 * lo(g.mx),
+                1e3 * hi(g.mx));
+  const double flagged =
+      100.0 * static_cast<double>(g.flagged) / static_cast<double>(std::max(1L, g.ticks));
+  std::printf("  %-24s %-7s %7.3f %-21s %-21s | %7.3f %7.3f %7.3f | %4.0f %4.0f %4.0f %6ld %8.1f\n",
+              g.name.c_str(), g.kernel.c_str(), 1e3 * median(g.p50), p99, mx, 1e3 * median(g.c50),
+              1e3 * median(g.c99), 1e3 * hi(g.cmx), pct(g.evals, 0.5), pct(g.evals, 0.99),
+              g.evals.empty() ? 0.0 : hi(g.evals), g.misses, flagged);
+}
+
+void to_json(JsonWriter& j, const GridResult& g) {
+  j.begin_object()
+      .field("grid", g.name)
+      .field("kernel", g.kernel)
+      .field("repeats", static_cast<long>(g.p99.size()))
+      .field("p50_s", median(g.p50))
+      .field("p99_s", median(g.p99))
+      .field("p99_min_s", lo(g.p99))
+      .field("p99_max_s", hi(g.p99))
+      .field("max_s", hi(g.mx))
+      .field("cpu_p50_s", median(g.c50))
+      .field("cpu_p99_s", median(g.c99))
+      .field("cpu_max_s", hi(g.cmx))
+      .field("evaluations_p50", pct(g.evals, 0.5))
+      .field("evaluations_p99", pct(g.evals, 0.99))
+      .field("deadline_misses", g.misses)
+      .field("ticks", g.ticks)
+      .field("flagged_percent",
+             100.0 * static_cast<double>(g.flagged) / static_cast<double>(std::max(1L, g.ticks)))
+      .end_object();
+}
+
 void run(const Args& a) {
+  if (a.repeat < 1) throw InputError("--repeat", "must be at least 1");
   const ConfigDoc doc = ConfigDoc::load(a.config);
   const plant::Model pm = plant::load_model(doc.root());
   const plant::SimOptions so = plant::load_sim_options(doc.root());
@@ -40,66 +163,37 @@ void run(const Args& a) {
   const model::Artifact art = model::load_artifact(ap, model::config_hash(pm));
   const control::ControllerSettings base = control::load_controller_settings(a.controllers);
   std::printf("NMPC step time (EKF update + SLSQP solve) on %s, reduced order %d, period %.0f ms, "
-              "slew %g rad/s^2; scenarios cure, step 7-10, step 10-15\n",
-              pm.name.c_str(), art.nonlinear.order(), 1e3 * base.period, a.slew);
-  std::printf("  %-26s %8s %8s %8s | %8s %8s %8s %7s %9s\n", "grid", "p50_ms", "p99_ms",
-              "max_ms", "cpu_p50", "cpu_p99", "cpu_max", "misses", "flagged%");
+              "slew %g rad/s^2; scenarios cure, step 7-10, step 10-15; %d repeats\n",
+              pm.name.c_str(), art.nonlinear.order(), 1e3 * base.period, a.slew, a.repeat);
+  std::printf("  %-24s %-7s %7s %-21s %-21s | %7s %7s %7s | %4s %4s %4s %6s %8s\n", "grid",
+              "kernel", "p50_ms", "p99_ms (range)", "max_ms (range)", "cpu_p50", "cpu_p99",
+              "cpu_max", "ev50", "ev99", "evmx", "misses", "flagged%");
   JsonWriter j;
   j.begin_object().field("config", a.config).field("artifact", a.artifact);
   j.field("order", art.nonlinear.order()).field("period_s", base.period);
+  j.field("repeats", static_cast<long>(a.repeat));
   j.key("grids").begin_array();
   for (int mv : a.moves) {
-    control::ControllerSettings cs = base;
-    if (mv > 0) cs.nmpc.blocks.assign(static_cast<size_t>(mv), a.horizon / mv);
-    std::vector<double> times, cpu, evals;
-    long misses = 0, budget = 0, ticks = 0;
-    for (const auto& spec : {control::cure_scenario(a.slew), control::step_scenario(7, 10, a.slew),
-                             control::step_scenario(10, 15, a.slew)}) {
-      control::Nmpc* nm = nullptr;
-      control::InternalModels im{&art.nonlinear, &art.linear};
-      // The runner times each step; the factory keeps a handle for the solver statistics.
-      auto factory = [&](const control::Limits& l) {
-        auto c = control::make_controller("nmpc", cs, pm, im, l);
-        nm = dynamic_cast<control::Nmpc*>(c.get());
-        return c;
-      };
-      const auto r = control::run_scenario(pm, so, spec, factory, cs.omega_max);
-      for (double s : r.step_seconds) {
-        times.push_back(s);
-        if (s > cs.period) ++misses;
-      }
-      cpu.insert(cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
-      ticks += static_cast<long>(r.step_seconds.size());
-      budget += r.kpi.flagged;
-      if (nm) evals.push_back(nm->last_solve().evaluations);
+    const GridResult g = bench_grid(a, pm, so, art, base, mv);
+    print(g);
+    std::fflush(stdout);
+    to_json(j, g);
+    if (a.compare_dynamic && g.kernel != "dynamic") {
+      control::ControllerSettings cs = base;
+      cs.nmpc.kernel = control::KernelChoice::kDynamic;
+      const GridResult d = bench_grid(a, pm, so, art, cs, mv);
+      print(d);
+      std::printf("  %-24s ratio dynamic/fixed: p50 %.2f, p99 %.2f (median over repeats)\n", "",
+                  median(d.p50) / median(g.p50), median(d.p99) / median(g.p99));
+      std::fflush(stdout);
+      to_json(j, d);
     }
-    char name[64];
-    std::snprintf(name, sizeof name, "%zu moves (%s)", cs.nmpc.blocks.size(),
-                  mv > 0 ? "uniform" : "controllers.toml");
-    const double p50 = pct(times, 0.5), p99 = pct(times, 0.99);
-    const double mx = times.empty() ? 0 : *std::max_element(times.begin(), times.end());
-    const double flagged = 100.0 * static_cast<double>(budget) / static_cast<double>(std::max(1L, ticks));
-    const double c50 = pct(cpu, 0.5), c99 = pct(cpu, 0.99);
-    const double cmx = cpu.empty() ? 0 : *std::max_element(cpu.begin(), cpu.end());
-    std::printf("  %-26s %8.3f %8.3f %8.3f | %8.3f %8.3f %8.3f %7ld %9.1f\n", name, 1e3 * p50,
-                1e3 * p99, 1e3 * mx, 1e3 * c50, 1e3 * c99, 1e3 * cmx, misses, flagged);
-    j.begin_object()
-        .field("grid", name)
-        .field("moves", static_cast<long>(cs.nmpc.blocks.size()))
-        .field("p50_s", p50)
-        .field("p99_s", p99)
-        .field("max_s", mx)
-        .field("cpu_p50_s", c50)
-        .field("cpu_p99_s", c99)
-        .field("cpu_max_s", cmx)
-        .field("deadline_misses", misses)
-        .field("ticks", ticks)
-        .field("flagged_percent", flagged)
-        .end_object();
   }
   j.end_array().end_object();
-  std::printf("  (wall and thread-CPU time of step(); misses: wall time longer than the period; "
-              "flagged: ticks with a solver flag, e.g. the time budget max_time = %.1f ms)\n",
+  std::printf("  (wall and thread-CPU time of step(); p99 and max: median and range over the "
+              "repeats; ev: SLSQP evaluations per solve; misses: wall time longer than the "
+              "period, all repeats; flagged: ticks with a solver flag, e.g. the time budget "
+              "max_time = %.1f ms)\n",
               1e3 * base.nmpc.max_time);
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) == 3) std::printf("  load average during the run: %.2f\n", load[0]);
@@ -119,12 +213,15 @@ void setup(CLI::App& app) {
                   "grids: number of uniform moves over --horizon (0: the grid of the settings)");
   sub->add_option("--horizon", a->horizon, "horizon of the uniform grids [s]");
   sub->add_option("--slew", a->slew, "slew limit [rad/s^2]");
+  sub->add_option("--repeat", a->repeat, "runs of the three scenarios per grid");
+  sub->add_flag("!--no-dynamic", a->compare_dynamic,
+                "skip the dynamic-size kernel baseline run beside each fixed-size one");
   sub->add_option("--json", a->json, "write the figures as JSON");
   sub->footer(
       "Examples:\n"
       "  stickslip bench nmpc config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m\n"
       "  stickslip bench nmpc config/thesis-1200m.toml --artifact build/thesis-artifact "
-      "--moves 3 30 --json bench-nmpc.json");
+      "--moves 3 30 --repeat 5 --json bench-nmpc.json");
   sub->callback([a] { run(*a); });
 }
 

@@ -47,13 +47,6 @@ void slew_cb(unsigned mc, double* result, unsigned n, const double* x, double* g
   }
 }
 
-// row += k du/dp for the input point u (its parameter columns and weights).
-void add_input(Eigen::RowVectorXd& row, const InputPoint& u, double k) {
-  if (k == 0) return;
-  if (u.i0 >= 0) row(u.i0) += k * u.w0;
-  if (u.i1 >= 0) row(u.i1) += k * u.w1;
-}
-
 }  // namespace
 
 struct NmpcSlew {
@@ -87,27 +80,32 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
       cfg_(cfg),
       label_(label),
       est_(model_, est, period),
-      pred_(model_, static_cast<int>(cfg.blocks.size())),
       m_(static_cast<int>(cfg.blocks.size())) {
   if (m_ < 1) throw InputError("nmpc.blocks", "needs at least one move");
   if (cfg.blocks[0] < period * (1 - 1e-9))
     throw InputError("nmpc.blocks", "the first block must be at least one control period");
   const double h_bound = std::min(cfg.h_max, 1.0 / std::max(1e-9, spectral_radius(model_)));
+  ShootingProblem pb;
+  pb.blocks = cfg.blocks;
+  pb.q = cfg.q;
+  pb.r_du = cfg.r_du;
+  pb.band = cfg.band;
+  pb.rho_band = cfg.rho_band;
+  pb.rho_torque = cfg.rho_torque;
+  pb.torque_max = limits.torque_max;
   auto add_segment = [&](double len) {
     const int k = std::max(1, static_cast<int>(std::ceil(len / h_bound - 1e-9)));
-    steps_.push_back(k);
-    h_.push_back(len / k);
-    horizon_ += len;
+    pb.steps.push_back(k);
+    pb.h.push_back(len / k);
+    pb.horizon += len;
   };
   for (double b : cfg.blocks) {
     if (!(b > 0)) throw InputError("nmpc.blocks", "block lengths must be > 0");
     add_segment(b);
   }
   if (cfg.hold > 0) add_segment(cfg.hold);
-  const int r = model_.order();
-  x_.setZero(r);
-  S_.setZero(r, m_);
-  grow_.setZero(m_);
+  horizon_ = pb.horizon;
+  cost_ = make_shooting_cost(model_, pb, cfg.kernel);
   plan_.setZero(m_);
   warm_.setZero(m_);
   best_.setZero(m_);
@@ -203,84 +201,13 @@ void Nmpc::shift_plan() {
 
 double Nmpc::evaluate(const double* p, double* grad) {
   if (std::chrono::steady_clock::now() > deadline_) nlopt_force_stop(opt_);
-  x_ = est_.x();
-  const double d = est_.disturbance(), bias = est_.bias(), r = target_;
-  const bool want_grad = grad != nullptr;
-  if (want_grad) S_.setZero();
-  Eigen::MatrixXd* S = want_grad ? &S_ : nullptr;
-  Eigen::Map<Eigen::VectorXd> g(grad, want_grad ? m_ : 0);
-  if (want_grad) g.setZero();
-  double J = 0;
-  const double band = cfg_.band * std::abs(r);
-  const double tmax = limits_.torque_max;
-  const int segs = static_cast<int>(steps_.size());
-  for (int s = 0; s < segs; ++s) {
-    const bool hold = s >= m_;
-    const double v0 = hold ? p[m_ - 1] : (s == 0 ? u_prev_ : p[s - 1]);
-    const double v1 = hold ? p[m_ - 1] : p[s];
-    const int i0 = hold ? m_ - 1 : s - 1, i1 = hold ? -1 : s;
-    const int k = steps_[s];
-    const double h = h_[s];
-    for (int i = 0; i < k; ++i) {
-      InputPoint u[3];
-      for (int q = 0; q < 3; ++q) {
-        const double th = (i + 0.5 * q) / k;
-        u[q].u = hold ? v1 : v0 + th * (v1 - v0);
-        u[q].i0 = i0;
-        u[q].w0 = hold ? 1.0 : 1.0 - th;
-        u[q].i1 = i1;
-        u[q].w1 = th;
-      }
-      pred_.step(x_, S, h, d, u);
-      const InputPoint& ue = u[2];  // the input at the step's end, where x_ now is
-      const double w = model::bit_speed(model_, x_, ue.u) + bias;
-      const double e = w - r;
-      double coef = cfg_.q * e;
-      J += h * cfg_.q * e * e;
-      const double over = std::abs(e) - band;
-      if (over > 0) {
-        J += h * cfg_.rho_band * over * over;
-        coef += cfg_.rho_band * over * (e > 0 ? 1.0 : -1.0);
-      }
-      if (want_grad) {
-        grow_.noalias() = model_.c_bit * S_;
-        add_input(grow_, ue, model_.e_bit);
-        g += (2.0 * h * coef) * grow_.transpose();
-      }
-      if (std::isfinite(tmax) && cfg_.rho_torque > 0) {
-        const double T = model::surface_torque(model_, x_, ue.u);
-        const double ot = T - tmax;
-        if (ot > 0) {
-          J += h * cfg_.rho_torque * ot * ot;
-          if (want_grad) {
-            // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
-            grow_.noalias() = model_.c_torque * S_;
-            add_input(grow_, ue, model_.e_torque);
-            for (const auto& c : model_.channels) {
-              if (c.g_torque == 0) continue;
-              const double gs = c.g_torque * c.law.slope(model::channel_speed(c, x_, ue.u));
-              if (gs == 0) continue;
-              grow_.noalias() += gs * (c.cy * S_);
-              add_input(grow_, ue, gs * c.du);
-            }
-            g += (2.0 * h * cfg_.rho_torque * ot) * grow_.transpose();
-          }
-        }
-      }
-    }
-  }
-  J /= horizon_;
-  if (want_grad) g /= horizon_;
-  double prev = u_prev_;
-  for (int j = 0; j < m_; ++j) {
-    const double du = p[j] - prev;
-    J += cfg_.r_du * du * du;
-    if (want_grad) {
-      g(j) += 2.0 * cfg_.r_du * du;
-      if (j > 0) g(j - 1) -= 2.0 * cfg_.r_du * du;
-    }
-    prev = p[j];
-  }
+  ShootingStart st;
+  st.x0 = &est_.x();
+  st.disturbance = est_.disturbance();
+  st.bias = est_.bias();
+  st.target = target_;
+  st.u_prev = u_prev_;
+  const double J = cost_->evaluate(p, grad, st);
   ++stats_.evaluations;
   if (std::isfinite(J) && J < best_cost_ && feasible(p, cfg_.feas_tol)) {
     best_cost_ = J;

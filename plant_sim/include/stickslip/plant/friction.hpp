@@ -31,6 +31,17 @@ struct FrictionLaw {
     return scale() * (w0 * w0 / (s2 * std::sqrt(s2)) + p * w0 * (w0 * w0 - w * w) / (s2 * s2)) -
            D * dquad;
   }
+
+  // torque(w) and slope(w) together, sharing the square root (the NMPC's inner loop).
+  void torque_and_slope(double w, double& t, double& s) const {
+    const double w0 = omega0, s2 = w * w + w0 * w0, rs = std::sqrt(s2), inv = 1.0 / s2;
+    const bool lin = std::isinf(omega1);
+    const double quad = lin ? -1.0 : (w / omega1 - 1.0);
+    const double dquad = lin ? -1.0 : (2.0 * w / omega1 - 1.0);
+    const double k = scale();
+    t = k * (w / rs + p * w0 * w * inv) - D * w * quad;
+    s = k * (w0 * w0 * inv / rs + p * w0 * (w0 * w0 - w * w) * inv * inv) - D * dquad;
+  }
 };
 
 }  // namespace stickslip::plant

@@ -35,6 +35,7 @@
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/predictor.hpp"
+#include "stickslip/control/shooting.hpp"
 
 struct nlopt_opt_s;
 
@@ -58,6 +59,7 @@ struct NmpcConfig {
   double ftol_rel = 1e-8;
   double xtol_rel = 1e-6;
   double feas_tol = 1e-9;     // [rad/s] tolerance of the constraint check on NLopt's x
+  KernelChoice kernel = KernelChoice::kAuto;  // fixed-size cost kernel where one exists
 };
 
 struct SolveStats {
@@ -101,6 +103,7 @@ class Nmpc final : public Controller {
   }
   const Ekf& estimator() const { return est_; }
   const NmpcConfig& config() const { return cfg_; }
+  const char* kernel_shape() const noexcept { return cost_->shape(); }
   int moves() const { return m_; }
 
   // Cost and gradient at p (m values) from the current estimate; public for tests and bench.
@@ -117,16 +120,12 @@ class Nmpc final : public Controller {
   NmpcConfig cfg_;
   std::string label_;
   Ekf est_;
-  Predictor pred_;
   int m_ = 0;
-  std::vector<int> steps_;        // RK4 steps per block (and the hold segment last)
-  std::vector<double> h_;         // step size per segment
   double horizon_ = 0;
+  std::unique_ptr<ShootingCost> cost_;
   nlopt_opt_s* opt_ = nullptr;
   std::unique_ptr<NmpcSlew> slew_;
-  Eigen::VectorXd x_, plan_, warm_, best_, lb_, ub_;
-  Eigen::MatrixXd S_;
-  Eigen::RowVectorXd grow_;
+  Eigen::VectorXd plan_, warm_, best_, lb_, ub_;
   double best_cost_ = 0, u_prev_ = 0, u_prev_prev_ = 0;
   bool started_ = false;
   std::chrono::steady_clock::time_point deadline_;

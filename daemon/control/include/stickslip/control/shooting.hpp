@@ -1,0 +1,56 @@
+#pragma once
+// The NMPC's single-shooting cost and its exact gradient (nmpc.hpp gives the formulation).
+//
+// One evaluation integrates the reduced model over the horizon with RK4 and propagates the
+// forward sensitivities to the move-blocked inputs through the RK4 stages, so the gradient is
+// exact for the discretised prediction. It is the solver's inner loop (tens of evaluations per
+// solve, ~100 RK4 steps each), and with the model's 2..6 states and 1..5 moves Eigen's
+// dynamic-size arithmetic spends most of its time on loop and size bookkeeping. So the kernel is
+// a template on (order, moves), instantiated with fixed sizes for the common shapes and with
+// Eigen::Dynamic for everything else; make_shooting_cost() picks one. Both compute the same
+// numbers (tests/control/test_shooting.cpp checks them against each other).
+// All workspaces are members sized by the constructor: evaluate() allocates nothing.
+#include <Eigen/Dense>
+#include <memory>
+#include <vector>
+
+#include "stickslip/model/reduced_model.hpp"
+
+namespace stickslip::control {
+
+// The constant part of the cost, fixed when the controller is built.
+struct ShootingProblem {
+  std::vector<double> blocks;  // move-block lengths [s]
+  std::vector<int> steps;      // RK4 steps per block, then the hold segment if any
+  std::vector<double> h;       // step size per segment [s]
+  double horizon = 0;          // total prediction length [s]
+  double q = 1, r_du = 0, band = 0.2, rho_band = 0, rho_torque = 0;
+  double torque_max = INFINITY;
+};
+
+// What changes from solve to solve: the estimate and the setpoint in force.
+struct ShootingStart {
+  const Eigen::VectorXd* x0 = nullptr;  // estimated reduced state
+  double disturbance = 0;               // integrating bit-torque disturbance (along E0)
+  double bias = 0;                      // bit-speed output bias
+  double target = 0;                    // bit-speed target r
+  double u_prev = 0;                    // setpoint in force (p_{-1})
+};
+
+class ShootingCost {
+ public:
+  virtual ~ShootingCost() = default;
+  // Cost at the knots p[0..moves-1]; the gradient into grad (moves values) unless null.
+  virtual double evaluate(const double* p, double* grad, const ShootingStart& s) noexcept = 0;
+  // "4x3" for a fixed-size kernel, "dynamic" otherwise (for the bench and tests).
+  virtual const char* shape() const noexcept = 0;
+};
+
+enum class KernelChoice { kAuto, kDynamic };
+
+// Throws InputError if the problem does not match the model (sizes, steps).
+std::unique_ptr<ShootingCost> make_shooting_cost(const model::ReducedModel& m,
+                                                 const ShootingProblem& pb,
+                                                 KernelChoice choice = KernelChoice::kAuto);
+
+}  // namespace stickslip::control

@@ -1,0 +1,155 @@
+// The fixed-size shooting kernels compute what the dynamic-size one computes (cost and exact
+// gradient, also against central differences), for every instantiated shape, with the residualized terms, the hold segment and
+// the torque penalty active; and neither allocates in evaluate().
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+
+#include "alloc_guard.hpp"
+#include "small_model.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/control/predictor.hpp"
+#include "stickslip/control/shooting.hpp"
+
+using namespace stickslip;
+using namespace stickslip::control;
+using stickslip::test::AllocGuard;
+
+namespace {
+
+// A synthetic stable r-state model with every term of a residualized one (du, e_bit, g_torque)
+// and the small string's bit friction law: the kernels only need consistent sizes.
+model::ReducedModel synthetic(int r) {
+  const auto ref = control::test::residualized_small_model();
+  model::ReducedModel m;
+  m.A = -3.0 * Eigen::MatrixXd::Identity(r, r);
+  for (int i = 0; i + 1 < r; ++i) {
+    m.A(i, i + 1) = 2.0;
+    m.A(i + 1, i) = -2.0;
+  }
+  m.B = Eigen::VectorXd::LinSpaced(r, 1.0, 2.0);
+  m.f0 = -7.0 * m.B;
+  m.c_bit = Eigen::RowVectorXd::LinSpaced(r, 0.5, -0.2);
+  m.e_bit = 0.05;
+  m.d_bit = 7.0;
+  m.c_torque = Eigen::RowVectorXd::LinSpaced(r, 300.0, 100.0);
+  m.e_torque = 900.0;
+  m.d_torque = 1600.0;
+  model::FrictionChannel c = ref.channels[0];
+  c.E = Eigen::VectorXd::LinSpaced(r, -2e-3, 1e-3);
+  c.cy = m.c_bit;
+  c.du = 0.05;
+  c.dy = 7.0;
+  c.g_torque = 0.04;
+  m.channels = {c};
+  m.x_op = Eigen::VectorXd::Zero(r);
+  m.u_op = 7.0;
+  return m;
+}
+
+ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
+  ShootingProblem pb;
+  pb.blocks.assign(static_cast<std::size_t>(moves), 0.3);
+  if (hold > 0) pb.blocks.back() = 0.3;
+  const double hb = std::min(0.01, 1.0 / spectral_radius(m));
+  auto seg = [&](double len) {
+    const int k = std::max(1, static_cast<int>(std::ceil(len / hb)));
+    pb.steps.push_back(k);
+    pb.h.push_back(len / k);
+    pb.horizon += len;
+  };
+  for (double b : pb.blocks) seg(b);
+  if (hold > 0) seg(hold);
+  pb.q = 1.0;
+  pb.r_du = 0.05;
+  pb.band = 0.05;  // narrow: the band hinge is active on part of the prediction
+  pb.rho_band = 100;
+  pb.rho_torque = 1e-4;
+  pb.torque_max = 1500;  // active
+  return pb;
+}
+
+}  // namespace
+
+TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]") {
+  for (int r : {2, 4, 6}) {
+    const auto m = synthetic(r);
+    for (int moves : {1, 3, 5}) {
+      for (double hold : {0.0, 0.4}) {
+        const ShootingProblem pb = problem(moves, hold, m);
+        auto fixed = make_shooting_cost(m, pb);
+        auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
+        const std::string want = std::to_string(r) + "x" + std::to_string(moves);
+        CHECK(std::strcmp(fixed->shape(), want.c_str()) == 0);
+        CHECK(std::strcmp(dyn->shape(), "dynamic") == 0);
+        Eigen::VectorXd x0 = m.x_op;
+        x0(0) += 0.3;
+        x0(r - 1) -= 0.5;
+        ShootingStart st;
+        st.x0 = &x0;
+        st.disturbance = 40;
+        st.bias = 0.2;
+        st.target = 9.0;
+        st.u_prev = 7.0;
+        std::vector<double> p(static_cast<std::size_t>(moves)), gf(p.size()), gd(p.size());
+        for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
+        const double Jf = fixed->evaluate(p.data(), gf.data(), st);
+        const double Jd = dyn->evaluate(p.data(), gd.data(), st);
+        INFO("order " << r << " moves " << moves << " hold " << hold);
+        REQUIRE(std::isfinite(Jd));
+        CHECK(Jf == Approx(Jd).epsilon(1e-12));
+        for (std::size_t j = 0; j < p.size(); ++j) CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
+        // The cost without a gradient is the same number.
+        CHECK(fixed->evaluate(p.data(), nullptr, st) == Approx(Jf).epsilon(1e-14));
+        // Both come from one template: a logic error would be shared, so check the gradient
+        // against central differences too.
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          auto q = p;
+          q[j] += 1e-5;
+          const double fp = fixed->evaluate(q.data(), nullptr, st);
+          q[j] -= 2e-5;
+          const double fm = fixed->evaluate(q.data(), nullptr, st);
+          CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+        }
+        // The gradient is not trivially zero (else equality proves little).
+        double gn = 0;
+        for (double g : gd) gn += g * g;
+        CHECK(gn > 1e-6);
+      }
+    }
+  }
+}
+
+TEST_CASE("a shape without a fixed kernel falls back to the dynamic one", "[nmpc][shooting]") {
+  const auto m = synthetic(5);
+  auto k = make_shooting_cost(m, problem(3, 0, m));
+  CHECK(std::strcmp(k->shape(), "dynamic") == 0);
+  auto k2 = make_shooting_cost(control::test::small_model(), problem(8, 0, control::test::small_model()));
+  CHECK(std::strcmp(k2->shape(), "dynamic") == 0);
+}
+
+TEST_CASE("a shooting problem that does not fit is refused", "[nmpc][shooting]") {
+  const auto m = control::test::small_model();
+  ShootingProblem pb = problem(3, 0, m);
+  pb.steps.pop_back();
+  CHECK_THROWS_AS(make_shooting_cost(m, pb), InputError);
+  ShootingProblem none;
+  CHECK_THROWS_AS(make_shooting_cost(m, none), InputError);
+}
+
+TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][alloc]") {
+  const auto m = synthetic(4);  // a fixed kernel (4x3) and the dynamic one
+  const ShootingProblem pb = problem(3, 0.4, m);
+  for (KernelChoice kc : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+    auto k = make_shooting_cost(m, pb, kc);
+    Eigen::VectorXd x0 = m.x_op;
+    ShootingStart st;
+    st.x0 = &x0;
+    st.target = 9.0;
+    st.u_prev = 7.0;
+    double p[3] = {7.5, 8.0, 8.5}, g[3];
+    AllocGuard guard;
+    for (int i = 0; i < 20; ++i) k->evaluate(p, g, st);
+    CHECK(guard.count() == 0);
+  }
+}
