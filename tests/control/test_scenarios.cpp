@@ -10,6 +10,7 @@
 #include "stickslip/control/scenario.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/reduction/commission.hpp"
 
 using namespace stickslip;
 using namespace stickslip::control;
@@ -66,6 +67,41 @@ void check_settle(const RunResult& r, double limit) {
   }
 }
 
+// An open-loop "escape" of the driller's kind: from the setpoint in force, up at the slew limit
+// by `up`, hold, back down to the target at the slew limit. Not a controller anyone should ship;
+// it probes what 1 rad/s^2 can do at all (docs/controllers.md, "what the physics allows").
+class Escape final : public Controller {
+ public:
+  Escape(double period, const Limits& l, double up, double hold)
+      : Controller(period, l), up_(up), hold_(hold) {}
+  std::string_view name() const override { return "escape"; }
+  void reset(const Measurement&, double u, double r) override {
+    u_ = u;
+    set_target(r);
+  }
+  Command step(const Measurement&, double t) override {
+    const double ds = limits_.slew * period_, r = target();
+    if (phase_ == 0) {
+      u_ = std::min(u_ + ds, r + up_);
+      if (u_ >= r + up_ - 1e-12) {
+        phase_ = 1;
+        t_top_ = t;
+      }
+    } else if (phase_ == 1) {
+      if (t - t_top_ >= hold_) phase_ = 2;
+    } else {
+      u_ = std::max(u_ - ds, r);
+    }
+    Command c;
+    c.setpoint = u_;
+    return c;
+  }
+
+ private:
+  double up_, hold_, u_ = 0, t_top_ = 0;
+  int phase_ = 0;
+};
+
 }  // namespace
 
 // Limits are the measured values (docs/controllers.md, `stickslip eval ... --set all`) plus a
@@ -74,7 +110,7 @@ TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpee
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.54 s
+  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.40 s
   common_checks(nm);
   check_settle(nm, 3.0);
   CHECK(nm.kpi.est_rms <= 0.45);  // measured 0.34 rad/s: the estimate tracks the bit
@@ -92,11 +128,11 @@ TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpee
 TEST_CASE("steps at 10 rad/s^2: NMPC settles in under 2 s", "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.86 s, overshoot 7.3 %
+  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.64 s, overshoot 7.3 %
   common_checks(a);
   check_settle(a, 1.2);
   CHECK(a.kpi.overshoot_percent <= 10.0);
-  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.94 s, overshoot 6.6 %
+  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.70 s, overshoot 5.9 %
   common_checks(b);
   check_settle(b, 1.2);
   CHECK(b.kpi.overshoot_percent <= 10.0);
@@ -158,4 +194,67 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   const auto rw = f.run("nmpc", w);
   common_checks(rw);
   check_settle(rw, 5.5);  // measured 4.78 s after the WOB step (impedance: 1.86 s)
+}
+
+// The field-1200m preset (PI drive, 88 states), commissioned here from its config as a user
+// would (tests/control/data/field-1200m-commission.toml: 4-state residualization), then run with
+// the same controller settings. Measured with `stickslip eval config/field-1200m.toml --slews 10`.
+TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, baselines as measured",
+          "[scenario][field]") {
+  const std::string cfg = std::string(CONTROL_DATA) + "/field-1200m-commission.toml";
+  const auto com = reduction::commission(cfg, nullptr);
+  REQUIRE(com.artifact.nonlinear.order() == 4);
+  ConfigDoc doc = ConfigDoc::load(std::string(STICKSLIP_SOURCE_DIR) + "/config/field-1200m.toml");
+  const plant::Model pm = plant::load_model(doc.root());
+  const plant::SimOptions so = plant::load_sim_options(doc.root());
+  // The preset and the commissioning copy describe the same well.
+  REQUIRE(com.artifact.config_hash == model::config_hash(pm));
+  ControllerSettings cs = fx().cs;
+  const InternalModels im{&com.artifact.nonlinear, &com.artifact.linear};
+  auto run = [&](const std::string& name, const ScenarioSpec& spec) {
+    return run_scenario(pm, so, spec,
+                        [&](const Limits& l) { return make_controller(name, cs, pm, im, l); },
+                        cs.omega_max);
+  };
+  const auto cure = run("nmpc", cure_scenario(10));  // measured 2.96 s
+  common_checks(cure);
+  check_settle(cure, 3.5);
+  const auto a = run("nmpc", step_scenario(7, 10, 10));  // measured 1.48 s, overshoot 4.3 %
+  common_checks(a);
+  check_settle(a, 1.8);
+  CHECK(a.kpi.overshoot_percent <= 10.0);
+  const auto b = run("nmpc", step_scenario(10, 15, 10));  // measured 1.62 s, overshoot 3.8 %
+  common_checks(b);
+  check_settle(b, 2.0);
+  CHECK(b.kpi.overshoot_percent <= 10.0);
+  const auto z = run("impedance", cure_scenario(10));  // measured 13.74 s
+  common_checks(z);
+  check_settle(z, 16.0);
+  CHECK(cure.kpi.settle < z.kpi.settle);  // never worse than the best baseline
+  for (const char* n : {"stiff-pi", "softspeed", "linear-mpc"}) {
+    const auto r = run(n, cure_scenario(10));  // measured: none cures
+    common_checks(r);
+    check_settle(r, -1);
+  }
+}
+
+// At the thesis's 1 rad/s^2 no controller here cures. The open-loop escapes show what the drive
+// can do: every escape whose ramps fit into 10 s (up to +5 rad/s) leaves the stick-slip as it
+// was (measured: 25 of 25 profiles, up 1..5 rad/s, hold 0..4 s, SSI 0.95-0.97 after 50 s).
+TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[scenario][physics]") {
+  auto& f = fx();
+  for (double up : {2.0, 5.0}) {
+    for (double hold : {0.0, 3.0}) {
+      auto spec = cure_scenario(1);
+      spec.t_end = 60;
+      const auto r = run_scenario(
+          f.pm, f.so, spec,
+          [&](const Limits& l) { return std::make_unique<Escape>(0.02, l, up, hold); },
+          f.cs.omega_max);
+      INFO("escape up " << up << " hold " << hold << ": SSI " << r.kpi.ssi);
+      common_checks(r);
+      check_settle(r, -1);
+      CHECK(r.kpi.ssi >= 0.9);
+    }
+  }
 }
