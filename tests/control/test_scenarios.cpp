@@ -3,10 +3,14 @@
 // commissioning artifact tests/control/data/thesis-1200m/reduced_model.toml (regenerate with
 // `stickslip commission config/thesis-1200m.toml --out tests/control/data/thesis-1200m`).
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/predictor.hpp"
+#include "stickslip/model/reduced_dynamics.hpp"
 #include "stickslip/control/scenario.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
@@ -101,6 +105,66 @@ class Escape final : public Controller {
   double up_, hold_, u_ = 0, t_top_ = 0;
   int phase_ = 0;
 };
+
+// The thesis's setting: the controller on its own reduced model as the plant (RK4 at 1 ms, the
+// drive an ideal slew-limited speed source), measuring what the real one does (top-drive speed
+// and surface torque), 40 s open loop at 7 rad/s from the operating point, then 40 s closed
+// loop. Returns the time after switch-on from which the bit stays within +-5 % of 7 rad/s
+// around its own final mean (< 0: never) and that mean.
+struct OwnModelRun {
+  double settle = -1, final_mean = 0, swing_open = 0;
+};
+OwnModelRun run_on_own_model(const char* name, double slew) {
+  auto& f = fx();
+  const auto& m = f.art->nonlinear;
+  Limits lim;
+  lim.slew = slew;
+  lim.omega_max = f.cs.omega_max;
+  lim.torque_max = f.cs.torque_max;
+  const InternalModels im{&f.art->nonlinear, &f.art->linear};
+  auto c = make_controller(name, f.cs, f.pm, im, lim);
+  Predictor plant(m, 0);
+  Eigen::VectorXd x = m.x_op;
+  const double T = c->period(), t_on = 20, t_end = 60;
+  const int sub = static_cast<int>(std::lround(T / 0.001));
+  double u = 7.0, t = 0, lo = 1e9, hi = -1e9;
+  std::vector<double> tt, ww;
+  bool on = false;
+  while (t < t_end - 1e-9) {
+    const Measurement meas{u, model::surface_torque(m, x, u)};
+    double cmd = 7.0;
+    if (t >= t_on - 1e-9) {
+      if (!on) c->reset(meas, u, 7.0);
+      on = true;
+      cmd = c->step(meas, t).setpoint;
+    } else {
+      c->track(meas, u, t);
+    }
+    const double u1 = u + std::clamp(cmd - u, -slew * T, slew * T);
+    for (int i = 0; i < sub; ++i) {
+      InputPoint in[3];
+      for (int q = 0; q < 3; ++q) in[q].u = u + (u1 - u) * (i + 0.5 * q) / sub;
+      plant.step(x, nullptr, T / sub, 0.0, in);
+    }
+    u = u1;
+    t += T;
+    const double w = model::bit_speed(m, x, u);
+    if (t > t_on - 10 && t < t_on) lo = std::min(lo, w), hi = std::max(hi, w);
+    if (t >= t_on) tt.push_back(t), ww.push_back(w);
+  }
+  OwnModelRun r;
+  int n = 0;
+  for (std::size_t i = 0; i < tt.size(); ++i)
+    if (tt[i] > t_end - 5) r.final_mean += ww[i], ++n;
+  r.final_mean /= n;
+  r.swing_open = (hi - lo) / 14.0;  // swing before switch-on relative to 2 x 7 rad/s
+  for (std::size_t i = 0; i < tt.size(); ++i) {
+    const bool in = std::abs(ww[i] - r.final_mean) <= 0.05 * 7.0;
+    if (in && r.settle < 0) r.settle = tt[i] - t_on;
+    if (!in) r.settle = -1;
+  }
+  return r;
+}
 
 }  // namespace
 
@@ -257,4 +321,24 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
       CHECK(r.kpi.ssi >= 0.9);
     }
   }
+}
+
+// The thesis's NMPC controlled its own reduced model. Ours, put in that setting (through the
+// EKF still), is not faster than on the 86-state plant: the 1.5 s cure goal is not lost to the
+// model's error. And it does not cure at 1 rad/s^2 there either.
+TEST_CASE("on its own reduced model the NMPC cures in about the time it takes on the full plant",
+          "[scenario][own-model]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  const auto a = run_on_own_model("nmpc", 10);  // measured 2.30 s (full plant: 2.40 s)
+  INFO("own model, 10 rad/s^2: settle " << a.settle << " s around " << a.final_mean);
+  CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
+  CHECK(a.settle >= 1.8);
+  CHECK(a.settle <= 2.8);
+  // The mean-speed identity does not hold in the reduced model itself (its bit-speed output has
+  // a 5 % static error at 7 rad/s): measured final mean 7.34 rad/s.
+  CHECK(a.final_mean == Approx(7.34).margin(0.1));
+  const auto b = run_on_own_model("nmpc", 1);  // measured: never
+  INFO("own model, 1 rad/s^2: settle " << b.settle << " around " << b.final_mean);
+  CHECK(b.settle < 0);
 }
