@@ -342,3 +342,31 @@ TEST_CASE("on its own reduced model the NMPC cures in about the time it takes on
   INFO("own model, 1 rad/s^2: settle " << b.settle << " around " << b.final_mean);
   CHECK(b.settle < 0);
 }
+
+// The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
+// switch-on times in one stick-slip period the NMPC cures every time and on average faster than
+// the impedance law as configured (measured mean 2.70 s, range 2.22-3.82 s; impedance 3.35 s,
+// 2.60-4.10 s).
+TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "[scenario][phases]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  double sum_n = 0, sum_i = 0, max_n = 0;
+  for (int k = 0; k < 10; ++k) {
+    auto sp = cure_scenario(10);
+    sp.t_on = 10.0 + 0.18 * k;
+    sp.t_end = sp.t_on + 30.0;
+    const auto n = f.run("nmpc", sp);
+    const auto i = f.run("impedance", sp);
+    common_checks(n);
+    common_checks(i);
+    INFO("switch-on at " << sp.t_on << " s: nmpc " << n.kpi.settle << " s, impedance " << i.kpi.settle);
+    REQUIRE(n.kpi.settle >= 0);
+    REQUIRE(i.kpi.settle >= 0);
+    sum_n += n.kpi.settle;
+    sum_i += i.kpi.settle;
+    max_n = std::max(max_n, n.kpi.settle);
+  }
+  CHECK(sum_n / 10 <= 3.1);
+  CHECK(max_n <= 4.4);
+  CHECK(sum_n < sum_i);  // never worse than the best baseline, on average over the phase
+}

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Plots for `stickslip eval --out DIR`: one figure per scenario and slew limit (bit speed true
 and estimated, top-drive speed, surface torque; one colour per controller) and the slew sweep
-(cure time against slew limit, one curve per controller)."""
+(cure time against slew limit, one curve per controller) and the cure against the switch-on
+phase."""
 import csv
 import os
 import sys
@@ -29,7 +30,7 @@ def main(out):
     summary = read_csv(os.path.join(out, "summary.csv"))
     groups = {}
     for r in summary:
-        if r["set"] == "sweep":
+        if r["set"] in ("sweep", "phases"):
             continue
         groups.setdefault((r["scenario"], r["slew"]), []).append(r["controller"])
     for (scen, slew), ctls in groups.items():
@@ -86,6 +87,31 @@ def main(out):
         ax.legend()
         fig.tight_layout()
         fig.savefig(os.path.join(out, "sweep_cure_vs_slew.png"), dpi=110)
+        plt.close(fig)
+    phases = [r for r in summary if r["set"] == "phases"]
+    if phases:
+        fig, ax = plt.subplots(figsize=(8, 5))
+        ctls = []
+        for r in phases:
+            if r["controller"] not in ctls:
+                ctls.append(r["controller"])
+        top = max([float(r["settle_s"]) for r in phases] + [1.0]) * 1.15
+        for c in ctls:
+            rs = [r for r in phases if r["controller"] == c]
+            ton = [float(r["scenario"].split()[3]) for r in rs]
+            ys = [float(r["settle_s"]) if float(r["settle_s"]) >= 0 else float("nan") for r in rs]
+            ax.plot(ton, ys, "o-", color=COLORS.get(c), label=c)
+            nx = [t for t, r in zip(ton, rs) if float(r["settle_s"]) < 0]
+            ax.plot(nx, [top] * len(nx), "x", color=COLORS.get(c), ms=9)
+        ax.axhline(top, color="k", lw=0.5)
+        ax.text(10.0, top * 0.97, "x: not cured within the run", fontsize=8, va="top")
+        ax.set_xlabel("switch-on time [s] (one stick-slip period)")
+        ax.set_ylabel("cure time [s] (bit within 5 % of 7 rad/s to the end)")
+        ax.set_title("Cure at 10 rad/s$^2$ against the switch-on phase, thesis-1200m")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "cure_vs_phase.png"), dpi=110)
         plt.close(fig)
 
 

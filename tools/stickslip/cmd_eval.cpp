@@ -1,10 +1,12 @@
 // `stickslip eval`: every controller on the full-order plant through the issue-4 scenarios
-// (cure, steps 7->10 and 10->15 at two slew limits, the slew sweep, robustness cases); prints one
+// (cure, steps 7->10 and 10->15 at two slew limits, the slew sweep, robustness cases, the cure
+// at ten switch-on phases); prints one
 // table, writes CSV traces, a JSON summary and PNG plots (tools/eval/plot_eval.py).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "command.hpp"
@@ -64,6 +66,9 @@ std::string slug(std::string s) {
   return o;
 }
 
+constexpr int kPhases = 10;
+constexpr double kPhaseStep = 0.18;  // s: ten switch-on times over one stick-slip period
+
 void run(const Args& a) {
   const ConfigDoc doc = ConfigDoc::load(a.config);
   const plant::Model pm = plant::load_model(doc.root());
@@ -111,6 +116,18 @@ void run(const Args& a) {
       sp.name = "sweep cure";
       jobs.push_back({"sweep", sp});
     }
+  // The cure time depends on where in the stick-slip cycle the controller is switched on (the
+  // bit stuck and winding up, or slipping): ten switch-on times over one period (1.8 s).
+  if (has("phases"))
+    for (int k = 0; k < kPhases; ++k) {
+      auto sp = control::cure_scenario(10);
+      sp.t_on = 10.0 + kPhaseStep * k;
+      sp.t_end = sp.t_on + 30.0;
+      char nm[48];
+      std::snprintf(nm, sizeof nm, "cure on at %.2f s", sp.t_on);
+      sp.name = nm;
+      jobs.push_back({"phases", sp});
+    }
   if (has("robust")) {
     for (double f : {0.8, 1.2}) {
       auto sp = control::cure_scenario(10);
@@ -140,6 +157,7 @@ void run(const Args& a) {
   std::printf("%-22s %5s %-11s %8s %7s %6s %7s %5s %6s %7s %8s\n", "scenario", "slew",
               "controller", "settle_s", "sse_%", "SSI", "over_%", "viol", "flag%", "est_rms",
               "p99_ms");
+  std::map<std::string, std::vector<double>> phase_settle;
   std::ostringstream csv;
   csv << "set,scenario,slew,controller,settle_s,sse_percent,ssi,overshoot_percent,violations,"
          "flagged_fraction,est_rms,step_p50_ms,step_p99_ms,step_max_ms,max_torque\n";
@@ -150,6 +168,7 @@ void run(const Args& a) {
       };
       const auto r = control::run_scenario(pm, so, job.spec, factory, cs.omega_max);
       const auto& k = r.kpi;
+      if (job.set == "phases") phase_settle[name].push_back(k.failed ? -1.0 : k.settle);
       const double ticks = static_cast<double>(std::max<size_t>(1, r.step_seconds.size()));
       const double flag_frac = 100.0 * static_cast<double>(k.flagged) / ticks;
       char over[16];
@@ -194,7 +213,35 @@ void run(const Args& a) {
       }
     }
   }
-  js.end_array().end_object();
+  js.end_array();
+  if (!phase_settle.empty()) {
+    std::printf("\ncure at 10 rad/s^2 over %d switch-on times (10.0 to %.2f s): settle time\n",
+                kPhases, 10.0 + kPhaseStep * (kPhases - 1));
+    std::printf("%-11s %7s %7s %7s %6s\n", "controller", "mean_s", "min_s", "max_s", "never");
+    js.key("phases").begin_array();
+    for (const auto& name : names) {
+      const auto& v = phase_settle[name];
+      double sum = 0, lo = INFINITY, hi = 0;
+      long never = 0, n = 0;
+      for (double x : v) {
+        if (x < 0) {
+          ++never;
+          continue;
+        }
+        sum += x, ++n, lo = std::min(lo, x), hi = std::max(hi, x);
+      }
+      const double mean = n ? sum / static_cast<double>(n) : -1;
+      if (n)
+        std::printf("%-11s %7.2f %7.2f %7.2f %6ld\n", name.c_str(), mean, lo, hi, never);
+      else
+        std::printf("%-11s %7s %7s %7s %6ld\n", name.c_str(), "never", "-", "-", never);
+      js.begin_object().field("controller", name).field("mean_settle_s", mean);
+      js.field("min_settle_s", n ? lo : -1.0).field("max_settle_s", n ? hi : -1.0);
+      js.field("never", never).field("runs", static_cast<long>(v.size())).end_object();
+    }
+    js.end_array();
+  }
+  js.end_object();
   if (!a.json.empty()) write_file_atomic(a.json, js.str() + "\n");
   if (!out.empty()) {
     write_file_atomic(out / "summary.csv", csv.str());
@@ -214,7 +261,7 @@ void setup(CLI::App& app) {
                   "commissioning artifact (file or the directory of `stickslip commission --out`); "
                   "without it the MPCs are skipped");
   sub->add_option("--only", a->only, "controllers to run (stiff-pi softspeed impedance linear-mpc nmpc)");
-  sub->add_option("--set", a->sets, "scenario sets: main sweep robust all")->default_str("main");
+  sub->add_option("--set", a->sets, "scenario sets: main sweep robust phases all")->default_str("main");
   sub->add_option("--slews", a->slews, "slew limits of the main set [rad/s^2]")->default_str("10 1");
   sub->add_option("--sweep", a->sweep, "slew limits of the sweep [rad/s^2]");
   sub->add_option("--t-end", a->t_end, "minimum simulated time per run [s]");
@@ -227,6 +274,7 @@ void setup(CLI::App& app) {
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --set all "
       "--out docs/eval\n"
       "  stickslip eval config/thesis-1200m.toml --only impedance softspeed --set sweep\n"
+      "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --set phases\n"
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --json nmpc.json");
   sub->callback([a] { run(*a); });
