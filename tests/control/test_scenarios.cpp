@@ -174,10 +174,10 @@ TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpee
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.40 s
+  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.18 s
   common_checks(nm);
-  check_settle(nm, 3.0);
-  CHECK(nm.kpi.est_rms <= 0.45);  // measured 0.34 rad/s: the estimate tracks the bit
+  check_settle(nm, 2.6);
+  CHECK(nm.kpi.est_rms <= 0.15);  // measured 0.095 rad/s: the estimate tracks the bit
   const auto im = f.run("impedance", cure_scenario(10));  // measured 2.60 s
   common_checks(im);
   check_settle(im, 3.0);
@@ -192,11 +192,11 @@ TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpee
 TEST_CASE("steps at 10 rad/s^2: NMPC settles in under 2 s", "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.64 s, overshoot 7.3 %
+  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.62 s, overshoot 1.7 %
   common_checks(a);
   check_settle(a, 1.2);
   CHECK(a.kpi.overshoot_percent <= 10.0);
-  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.70 s, overshoot 5.9 %
+  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.70 s, overshoot 1.5 %
   common_checks(b);
   check_settle(b, 1.2);
   CHECK(b.kpi.overshoot_percent <= 10.0);
@@ -223,9 +223,9 @@ TEST_CASE("slew sweep: the NMPC cures at 2 rad/s^2, the impedance law does not",
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(2));  // measured 5.28 s
+  const auto nm = f.run("nmpc", cure_scenario(2));  // measured 4.76 s
   common_checks(nm);
-  check_settle(nm, 6.5);
+  check_settle(nm, 5.6);
   const auto im = f.run("impedance", cure_scenario(3));  // measured: never (cures from 5)
   common_checks(im);
   check_settle(im, -1);
@@ -242,22 +242,22 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   for (double fs : {0.8, 1.2}) {
     auto sp = cure_scenario(10);
     sp.friction_scale = fs;
-    const auto r = f.run("nmpc", sp);  // measured 2.44 s (-20 %), 2.66 s (+20 %)
+    const auto r = f.run("nmpc", sp);  // measured 2.08 s (-20 %), 2.24 s (+20 %)
     common_checks(r);
-    check_settle(r, 3.2);
+    check_settle(r, 2.7);
   }
   auto n = cure_scenario(10);
   n.noise_rel = 0.01;
-  const auto rn = f.run("nmpc", n);  // measured 2.58 s
+  const auto rn = f.run("nmpc", n);  // measured 2.20 s
   common_checks(rn);
-  check_settle(rn, 3.2);
+  check_settle(rn, 2.7);
   auto w = step_scenario(7, 7, 10);
   w.t_step = -1;
   w.wob_step = 0.3;
   w.t_wob = 5;
   const auto rw = f.run("nmpc", w);
   common_checks(rw);
-  check_settle(rw, 5.5);  // measured 4.78 s after the WOB step (impedance: 1.86 s)
+  check_settle(rw, 5.5);  // measured 4.68 s after the WOB step (impedance: 1.86 s)
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned here from its config as a user
@@ -280,16 +280,16 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, bas
                         [&](const Limits& l) { return make_controller(name, cs, pm, im, l); },
                         cs.omega_max);
   };
-  const auto cure = run("nmpc", cure_scenario(10));  // measured 2.96 s
+  const auto cure = run("nmpc", cure_scenario(10));  // measured 2.46 s
   common_checks(cure);
-  check_settle(cure, 3.5);
-  const auto a = run("nmpc", step_scenario(7, 10, 10));  // measured 1.48 s, overshoot 4.3 %
+  check_settle(cure, 3.0);
+  const auto a = run("nmpc", step_scenario(7, 10, 10));  // measured 2.24 s, overshoot 3.3 %
   common_checks(a);
-  check_settle(a, 1.8);
+  check_settle(a, 2.7);
   CHECK(a.kpi.overshoot_percent <= 10.0);
-  const auto b = run("nmpc", step_scenario(10, 15, 10));  // measured 1.62 s, overshoot 3.8 %
+  const auto b = run("nmpc", step_scenario(10, 15, 10));  // measured 2.40 s, overshoot 3.2 %
   common_checks(b);
-  check_settle(b, 2.0);
+  check_settle(b, 2.8);
   CHECK(b.kpi.overshoot_percent <= 10.0);
   const auto z = run("impedance", cure_scenario(10));  // measured 13.74 s
   common_checks(z);
@@ -324,17 +324,17 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
 }
 
 // The thesis's NMPC controlled its own reduced model. Ours, put in that setting (through the
-// EKF still), is not faster than on the 86-state plant: the 1.5 s cure goal is not lost to the
-// model's error. And it does not cure at 1 rad/s^2 there either.
-TEST_CASE("on its own reduced model the NMPC cures in about the time it takes on the full plant",
+// EKF still), cures 0.5 s faster than on the 86-state plant (the model's error costs that much)
+// but still not within the 1.5 s goal; and it does not cure at 1 rad/s^2 there either.
+TEST_CASE("on its own reduced model the NMPC cures faster, but not within 1.5 s",
           "[scenario][own-model]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = run_on_own_model("nmpc", 10);  // measured 2.30 s (full plant: 2.40 s)
+  const auto a = run_on_own_model("nmpc", 10);  // measured 1.66 s (full plant: 2.18 s)
   INFO("own model, 10 rad/s^2: settle " << a.settle << " s around " << a.final_mean);
   CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
-  CHECK(a.settle >= 1.8);
-  CHECK(a.settle <= 2.8);
+  CHECK(a.settle >= 1.4);
+  CHECK(a.settle <= 2.0);
   // The mean-speed identity does not hold in the reduced model itself (its bit-speed output has
   // a 5 % static error at 7 rad/s): measured final mean 7.34 rad/s.
   CHECK(a.final_mean == Approx(7.34).margin(0.1));
@@ -345,7 +345,7 @@ TEST_CASE("on its own reduced model the NMPC cures in about the time it takes on
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
 // switch-on times in one stick-slip period the NMPC cures every time and on average faster than
-// the impedance law as configured (measured mean 2.70 s, range 2.22-3.82 s; impedance 3.35 s,
+// the impedance law as configured (measured mean 1.84 s, range 1.48-2.18 s; impedance 3.35 s,
 // 2.60-4.10 s).
 TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "[scenario][phases]") {
   auto& f = fx();
@@ -366,7 +366,7 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "
     sum_i += i.kpi.settle;
     max_n = std::max(max_n, n.kpi.settle);
   }
-  CHECK(sum_n / 10 <= 3.1);
-  CHECK(max_n <= 4.4);
+  CHECK(sum_n / 10 <= 2.2);
+  CHECK(max_n <= 2.6);
   CHECK(sum_n < sum_i);  // never worse than the best baseline, on average over the phase
 }

@@ -66,6 +66,7 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
   pb.rho_band = 100;
   pb.rho_torque = 1e-4;
   pb.torque_max = 1500;  // active
+  pb.q_torque = 1e-5;    // the wave term (torque_ref below is off the prediction)
   return pb;
 }
 
@@ -91,6 +92,7 @@ TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]
         st.bias = 0.2;
         st.target = 9.0;
         st.u_prev = 7.0;
+        st.torque_ref = 1800.0;
         std::vector<double> p(static_cast<std::size_t>(moves)), gf(p.size()), gd(p.size());
         for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
         const double Jf = fixed->evaluate(p.data(), gf.data(), st);

@@ -237,7 +237,9 @@ TEST_CASE("NMPC gradient is exact with du, e_bit and g_torque", "[nmpc]") {
     Limits lim;
     lim.slew = 2.0;
     lim.torque_max = 1500;  // active: exercises the torque penalty's gradient (g_torque term)
-    Nmpc n(test::residualized_small_model(), EstimatorConfig{}, small_cfg(moves), 0.02, lim);
+    NmpcConfig cfg = small_cfg(moves);
+    cfg.q_torque = 1e-5;    // and the wave term's
+    Nmpc n(test::residualized_small_model(), EstimatorConfig{}, cfg, 0.02, lim);
     n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
     std::vector<double> p(static_cast<size_t>(moves)), g(p.size());
     for (int j = 0; j < moves; ++j) p[static_cast<size_t>(j)] = 7.0 + 0.4 * (j + 1) * (j % 2 ? -1 : 1);

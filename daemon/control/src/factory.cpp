@@ -40,6 +40,8 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.band = t.positive_or("band", c.band);
   c.rho_band = t.nonnegative_or("rho_band", c.rho_band);
   c.rho_torque = t.nonnegative_or("rho_torque", c.rho_torque);
+  c.q_torque = t.nonnegative_or("q_torque", c.q_torque);
+  c.tau_torque = t.positive_or("tau_torque", c.tau_torque);
   c.max_eval = static_cast<int>(t.integer_in_or("max_eval", 1, 100000, c.max_eval));
   c.max_time = t.positive_or("max_time", c.max_time);
   c.ftol_rel = t.positive_or("ftol_rel", c.ftol_rel);

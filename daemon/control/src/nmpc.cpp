@@ -92,6 +92,7 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   pb.band = cfg.band;
   pb.rho_band = cfg.rho_band;
   pb.rho_torque = cfg.rho_torque;
+  pb.q_torque = cfg.q_torque;
   pb.torque_max = limits.torque_max;
   auto add_segment = [&](double len) {
     const int k = std::max(1, static_cast<int>(std::ceil(len / h_bound - 1e-9)));
@@ -138,7 +139,10 @@ BitEstimate Nmpc::bit_estimate() const {
 
 void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) {
   target_ = target;
-  if (!started_) est_.reset(setpoint_in_force, m.torque);
+  if (!started_) {
+    est_.reset(setpoint_in_force, m.torque);
+    torque_mean_ = m.torque;
+  }
   started_ = true;
   u_prev_ = u_prev_prev_ = setpoint_in_force;
   plan_.setConstant(setpoint_in_force);
@@ -147,10 +151,12 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
 void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
   if (!started_) {
     est_.reset(setpoint_in_force, m.torque);
+    torque_mean_ = m.torque;
     started_ = true;
     u_prev_ = setpoint_in_force;
   }
   est_.update(u_prev_, setpoint_in_force, m);
+  torque_mean_ += period_ / (cfg_.tau_torque + period_) * (m.torque - torque_mean_);
   u_prev_ = setpoint_in_force;
   plan_.setConstant(setpoint_in_force);
 }
@@ -207,6 +213,7 @@ double Nmpc::evaluate(const double* p, double* grad) {
   st.bias = est_.bias();
   st.target = target_;
   st.u_prev = u_prev_;
+  st.torque_ref = torque_mean_;
   const double J = cost_->evaluate(p, grad, st);
   ++stats_.evaluations;
   if (std::isfinite(J) && J < best_cost_ && feasible(p, cfg_.feas_tol)) {
@@ -221,6 +228,7 @@ Command Nmpc::step(const Measurement& meas, double) {
   Command c;
   if (!started_) reset(meas, meas.top_drive_speed, target_);
   c.flags |= est_.update(u_prev_prev_, u_prev_, meas);
+  torque_mean_ += period_ / (cfg_.tau_torque + period_) * (meas.torque - torque_mean_);
   // u_prev_prev_ now becomes the start of the old plan's line for the shift.
   shift_plan();
   stats_ = SolveStats{};

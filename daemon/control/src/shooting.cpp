@@ -65,7 +65,8 @@ class Kernel final : public ShootingCost {
       g_.setZero();
     }
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
-    const bool torque_on = std::isfinite(tmax) && pb_.rho_torque > 0;
+    const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
+    const bool torque_on = limit_on || pb_.q_torque > 0;
     double J = 0;
     const int segs = static_cast<int>(pb_.steps.size());
     for (int s = 0; s < segs; ++s) {
@@ -107,9 +108,19 @@ class Kernel final : public ShootingCost {
           double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
           for (const auto& c : ch_)
             if (c.g_torque != 0) T += c.g_torque * c.law.torque(speed(c, x_, ue.u));
+          // dJ/dT: the soft torque limit's hinge and the wave term
+          double cT = 0;
           const double ot = T - tmax;
-          if (ot > 0) {
+          if (limit_on && ot > 0) {
             J += h * pb_.rho_torque * ot * ot;
+            cT += pb_.rho_torque * ot;
+          }
+          if (pb_.q_torque > 0) {
+            const double dT = T - st.torque_ref;
+            J += h * pb_.q_torque * dT * dT;
+            cT += pb_.q_torque * dT;
+          }
+          if (cT != 0) {
             if (want) {
               // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
               row_.head(nc).noalias() = c_torque_ * S_.leftCols(nc);
@@ -121,7 +132,7 @@ class Kernel final : public ShootingCost {
                 row_.head(nc).noalias() += gs * (c.cy * S_.leftCols(nc));
                 add_input(row_, ue, gs * c.du);
               }
-              g_.head(nc) += (2.0 * h * pb_.rho_torque * ot) * row_.head(nc);
+              g_.head(nc) += (2.0 * h * cT) * row_.head(nc);
             }
           }
         }

@@ -54,6 +54,8 @@ struct NmpcConfig {
   double band = 0.2;          // soft band on bit speed, fraction of r
   double rho_band = 100.0;    // its penalty weight
   double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
+  double q_torque = 0;        // weight on (T_surface - its slow mean)^2 [(rad/s)^2/(N m)^2]
+  double tau_torque = 1.0;    // time constant of that mean [s]
   int max_eval = 40;          // per solve
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
@@ -127,6 +129,7 @@ class Nmpc final : public Controller {
   std::unique_ptr<NmpcSlew> slew_;
   Eigen::VectorXd plan_, warm_, best_, lb_, ub_;
   double best_cost_ = 0, u_prev_ = 0, u_prev_prev_ = 0;
+  double torque_mean_ = 0;        // low-passed measured surface torque (tau_torque)
   bool started_ = false;
   std::chrono::steady_clock::time_point deadline_;
   SolveStats stats_;

@@ -25,6 +25,7 @@ struct ShootingProblem {
   std::vector<double> h;       // step size per segment [s]
   double horizon = 0;          // total prediction length [s]
   double q = 1, r_du = 0, band = 0.2, rho_band = 0, rho_torque = 0;
+  double q_torque = 0;  // weight on (T_surface - torque_ref)^2: the torsional wave at the top
   double torque_max = INFINITY;
 };
 
@@ -35,6 +36,7 @@ struct ShootingStart {
   double bias = 0;                      // bit-speed output bias
   double target = 0;                    // bit-speed target r
   double u_prev = 0;                    // setpoint in force (p_{-1})
+  double torque_ref = 0;                // slow mean of the measured surface torque [N m]
 };
 
 class ShootingCost {
