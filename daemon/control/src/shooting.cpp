@@ -120,20 +120,18 @@ class Kernel final : public ShootingCost {
             J += h * pb_.q_torque * dT * dT;
             cT += pb_.q_torque * dT;
           }
-          if (cT != 0) {
-            if (want) {
-              // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
-              row_.head(nc).noalias() = c_torque_ * S_.leftCols(nc);
-              add_input(row_, ue, e_torque_);
-              for (const auto& c : ch_) {
-                if (c.g_torque == 0) continue;
-                const double gs = c.g_torque * c.law.slope(speed(c, x_, ue.u));
-                if (gs == 0) continue;
-                row_.head(nc).noalias() += gs * (c.cy * S_.leftCols(nc));
-                add_input(row_, ue, gs * c.du);
-              }
-              g_.head(nc) += (2.0 * h * cT) * row_.head(nc);
+          if (want && cT != 0) {
+            // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
+            row_.head(nc).noalias() = c_torque_ * S_.leftCols(nc);
+            add_input(row_, ue, e_torque_);
+            for (const auto& c : ch_) {
+              if (c.g_torque == 0) continue;
+              const double gs = c.g_torque * c.law.slope(speed(c, x_, ue.u));
+              if (gs == 0) continue;
+              row_.head(nc).noalias() += gs * (c.cy * S_.leftCols(nc));
+              add_input(row_, ue, gs * c.du);
             }
+            g_.head(nc) += (2.0 * h * cT) * row_.head(nc);
           }
         }
       }

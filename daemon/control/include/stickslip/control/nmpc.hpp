@@ -12,7 +12,10 @@
 //
 // Cost (per second of horizon):
 //   (1/H) * integral[ Q (w_bit - r)^2 + rho_band * max(0, |w_bit - r| - band r)^2
-//                     + rho_torque * max(0, T_surface - T_max)^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
+//                     + rho_torque * max(0, T_surface - T_max)^2
+//                     + q_torque * (T_surface - T_mean)^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
+// T_mean is the measured surface torque low-passed over tau_torque: the q_torque term penalises
+// the torsional wave arriving at the top (what an impedance law absorbs).
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
 // bias. The gradient is exact (discrete forward sensitivities through the RK4, predictor.hpp).
