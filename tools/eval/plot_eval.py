@@ -64,56 +64,46 @@ def main(out):
         plt.close(fig)
     sweep = [r for r in summary if r["set"] == "sweep"]
     if sweep:
-        fig, ax = plt.subplots(figsize=(8, 5))
-        ctls = []
-        for r in sweep:
-            if r["controller"] not in ctls:
-                ctls.append(r["controller"])
-        top = max([float(r["settle_s"]) for r in sweep] + [1.0]) * 1.15
-        for c in ctls:
-            rs = sorted([r for r in sweep if r["controller"] == c], key=lambda r: float(r["slew"]))
-            xs = [float(r["slew"]) for r in rs]
-            ys = [float(r["settle_s"]) if float(r["settle_s"]) >= 0 else float("nan") for r in rs]
-            ax.plot(xs, ys, "o-", color=COLORS.get(c), label=c)
-            nx = [float(r["slew"]) for r in rs if float(r["settle_s"]) < 0]
-            ax.plot(nx, [top] * len(nx), "x", color=COLORS.get(c), ms=9)
-        ax.axhline(top, color="k", lw=0.5)
-        ax.text(0.5, top * 0.97, "x: not cured within the run", fontsize=8, va="top")
-        ax.set_xscale("log")
-        ax.set_xlabel("slew limit [rad/s$^2$]")
-        ax.set_ylabel("cure time [s] (bit within 5 % of 7 rad/s to the end)")
-        ax.set_title("Cure time against the slew limit, thesis-1200m full-order plant")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "sweep_cure_vs_slew.png"), dpi=110)
-        plt.close(fig)
+        cure_plot(sweep, lambda r: float(r["slew"]), "slew limit [rad/s$^2$]",
+                  "Cure time against the slew limit, thesis-1200m full-order plant",
+                  os.path.join(out, "sweep_cure_vs_slew.png"), log_x=True)
     phases = [r for r in summary if r["set"] == "phases"]
     if phases:
-        fig, ax = plt.subplots(figsize=(8, 5))
-        ctls = []
-        for r in phases:
-            if r["controller"] not in ctls:
-                ctls.append(r["controller"])
-        top = max([float(r["settle_s"]) for r in phases] + [1.0]) * 1.15
-        for c in ctls:
-            rs = [r for r in phases if r["controller"] == c]
-            ton = [float(r["scenario"].split()[3]) for r in rs]
-            ys = [float(r["settle_s"]) if float(r["settle_s"]) >= 0 else float("nan") for r in rs]
-            ax.plot(ton, ys, "o-", color=COLORS.get(c), label=c)
-            nx = [t for t, r in zip(ton, rs) if float(r["settle_s"]) < 0]
-            ax.plot(nx, [top] * len(nx), "x", color=COLORS.get(c), ms=9)
-        ax.axhline(top, color="k", lw=0.5)
-        ax.text(10.0, top * 0.97, "x: not cured within the run", fontsize=8, va="top")
-        ax.set_xlabel("switch-on time [s] (one stick-slip period)")
-        ax.set_ylabel("cure time [s] (bit within 5 % of 7 rad/s to the end)")
-        ax.set_title("Cure at 10 rad/s$^2$ against the switch-on phase, thesis-1200m")
-        ax.grid(alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "cure_vs_phase.png"), dpi=110)
-        plt.close(fig)
+        # scenario names are "cure on at T s"
+        cure_plot(phases, lambda r: float(r["scenario"].split()[3]),
+                  "switch-on time [s] (one stick-slip period)",
+                  "Cure at 10 rad/s$^2$ against the switch-on phase, thesis-1200m",
+                  os.path.join(out, "cure_vs_phase.png"), log_x=False)
 
+
+def cure_plot(rows, x_of, xlabel, title, path, log_x):
+    """Cure time against x, one curve per controller; x marks runs that never cured."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    ctls = []
+    for r in rows:
+        if r["controller"] not in ctls:
+            ctls.append(r["controller"])
+    top = max([float(r["settle_s"]) for r in rows] + [1.0]) * 1.15
+    for c in ctls:
+        rs = sorted([r for r in rows if r["controller"] == c], key=x_of)
+        xs = [x_of(r) for r in rs]
+        ys = [float(r["settle_s"]) if float(r["settle_s"]) >= 0 else float("nan") for r in rs]
+        ax.plot(xs, ys, "o-", color=COLORS.get(c), label=c)
+        nx = [x_of(r) for r in rs if float(r["settle_s"]) < 0]
+        ax.plot(nx, [top] * len(nx), "x", color=COLORS.get(c), ms=9)
+    ax.axhline(top, color="k", lw=0.5)
+    ax.text(min(x_of(r) for r in rows), top * 0.97, "x: not cured within the run", fontsize=8,
+            va="top")
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("cure time [s] (bit within 5 % of 7 rad/s to the end)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 if __name__ == "__main__":
     main(sys.argv[1])
