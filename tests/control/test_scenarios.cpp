@@ -170,13 +170,13 @@ OwnModelRun run_on_own_model(const char* name, double slew) {
 
 // Limits are the measured values (docs/controllers.md, `stickslip eval ... --set all`) plus a
 // margin of about 15 % for solver timing differences (the NMPC's solves are time-bounded).
-TEST_CASE("cure at 10 rad/s^2: NMPC and impedance cure, stiff drive and SoftSpeed do not",
+TEST_CASE("cure at 10 rad/s^2: NMPC within 1.5 s, impedance cures, stiff drive and SoftSpeed do not",
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 2.18 s
+  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 1.28 s
   common_checks(nm);
-  check_settle(nm, 2.6);
+  check_settle(nm, 1.5);  // the goal itself (issue 4)
   CHECK(nm.kpi.est_rms <= 0.15);  // measured 0.095 rad/s: the estimate tracks the bit
   const auto im = f.run("impedance", cure_scenario(10));  // measured 2.60 s
   common_checks(im);
@@ -223,7 +223,7 @@ TEST_CASE("slew sweep: the NMPC cures at 2 rad/s^2, the impedance law does not",
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(2));  // measured 4.76 s
+  const auto nm = f.run("nmpc", cure_scenario(2));  // measured 4.88 s
   common_checks(nm);
   check_settle(nm, 5.6);
   const auto im = f.run("impedance", cure_scenario(3));  // measured: never (cures from 5)
@@ -242,22 +242,26 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   for (double fs : {0.8, 1.2}) {
     auto sp = cure_scenario(10);
     sp.friction_scale = fs;
-    const auto r = f.run("nmpc", sp);  // measured 2.08 s (-20 %), 2.24 s (+20 %)
+    const auto r = f.run("nmpc", sp);  // measured 1.18 s (-20 %), 1.34 s (+20 %)
     common_checks(r);
-    check_settle(r, 2.7);
+    check_settle(r, 1.6);
   }
   auto n = cure_scenario(10);
   n.noise_rel = 0.01;
-  const auto rn = f.run("nmpc", n);  // measured 2.20 s
+  const auto rn = f.run("nmpc", n);  // measured 1.28 s
   common_checks(rn);
-  check_settle(rn, 2.7);
+  check_settle(rn, 1.6);
   auto w = step_scenario(7, 7, 10);
   w.t_step = -1;
   w.wob_step = 0.3;
   w.t_wob = 5;
   const auto rw = f.run("nmpc", w);
   common_checks(rw);
-  check_settle(rw, 5.5);  // measured 4.68 s after the WOB step (impedance: 1.86 s)
+  check_settle(rw, 1.8);  // measured 1.58 s after the WOB step
+  const auto iw = f.run("impedance", w);
+  common_checks(iw);
+  check_settle(iw, 2.2);  // measured 1.86 s
+  CHECK(rw.kpi.settle < iw.kpi.settle);  // never worse than the best baseline
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned here from its config as a user
@@ -324,17 +328,18 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
 }
 
 // The thesis's NMPC controlled its own reduced model. Ours, put in that setting (through the
-// EKF still), cures 0.5 s faster than on the 86-state plant (the model's error costs that much)
-// but still not within the 1.5 s goal; and it does not cure at 1 rad/s^2 there either.
-TEST_CASE("on its own reduced model the NMPC cures faster, but not within 1.5 s",
+// EKF still), cures within the 1.5 s goal there too (measured 1.40 s; on the 86-state plant
+// 1.28 s: with the wave term the model's error no longer costs time), and it does not cure at
+// 1 rad/s^2 there either.
+TEST_CASE("on its own reduced model the NMPC cures within 1.5 s, and not at 1 rad/s^2",
           "[scenario][own-model]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = run_on_own_model("nmpc", 10);  // measured 1.66 s (full plant: 2.18 s)
+  const auto a = run_on_own_model("nmpc", 10);  // measured 1.40 s (full plant: 1.28 s)
   INFO("own model, 10 rad/s^2: settle " << a.settle << " s around " << a.final_mean);
   CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
-  CHECK(a.settle >= 1.4);
-  CHECK(a.settle <= 2.0);
+  CHECK(a.settle >= 0);
+  CHECK(a.settle <= 1.5);
   // The mean-speed identity does not hold in the reduced model itself (its bit-speed output has
   // a 5 % static error at 7 rad/s): measured final mean 7.34 rad/s.
   CHECK(a.final_mean == Approx(7.34).margin(0.1));
@@ -345,7 +350,7 @@ TEST_CASE("on its own reduced model the NMPC cures faster, but not within 1.5 s"
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
 // switch-on times in one stick-slip period the NMPC cures every time and on average faster than
-// the impedance law as configured (measured mean 1.84 s, range 1.48-2.18 s; impedance 3.35 s,
+// the impedance law as configured (measured mean 1.27 s, range 0.78-1.68 s; impedance 3.35 s,
 // 2.60-4.10 s).
 TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "[scenario][phases]") {
   auto& f = fx();
@@ -366,7 +371,7 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "
     sum_i += i.kpi.settle;
     max_n = std::max(max_n, n.kpi.settle);
   }
-  CHECK(sum_n / 10 <= 2.2);
-  CHECK(max_n <= 2.6);
+  CHECK(sum_n / 10 <= 1.5);
+  CHECK(max_n <= 2.0);
   CHECK(sum_n < sum_i);  // never worse than the best baseline, on average over the phase
 }

@@ -66,7 +66,9 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
   pb.rho_band = 100;
   pb.rho_torque = 1e-4;
   pb.torque_max = 1500;  // active
-  pb.q_torque = 1e-5;    // the wave term (torque_ref below is off the prediction)
+  pb.q_torque = 1e-5;    // the torque term (torque_ref below is off the prediction)
+  pb.q_wave = 2e-5;      // the downward wave: depends on u directly as well
+  pb.z_wave = 339.3;
   return pb;
 }
 
@@ -119,6 +121,44 @@ TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]
         CHECK(gn > 1e-6);
       }
     }
+  }
+}
+
+TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off",
+          "[nmpc][shooting]") {
+  const auto m = synthetic(4);
+  ShootingProblem pb = problem(3, 0.4, m);
+  pb.q_torque = 0;        // the wave term alone, so its u dependence is what the check sees
+  pb.rho_torque = 0;
+  ShootingProblem off = pb;
+  off.q_wave = 0;
+  for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+    auto cost = make_shooting_cost(m, pb, choice);
+    auto cost_off = make_shooting_cost(m, off, choice);
+    Eigen::VectorXd x0 = m.x_op;
+    x0(1) += 0.4;
+    ShootingStart st;
+    st.x0 = &x0;
+    st.target = 7.0;
+    st.u_prev = 7.0;
+    st.torque_ref = 1800.0;
+    std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3);
+    const double J = cost->evaluate(p.data(), g.data(), st);
+    const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
+    CHECK(J > J_off + 1e-3);  // the term is there
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      auto q = p;
+      q[j] += 1e-5;
+      const double fp = cost->evaluate(q.data(), nullptr, st);
+      q[j] -= 2e-5;
+      const double fm = cost->evaluate(q.data(), nullptr, st);
+      CHECK(g[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+      CHECK(std::abs(g[j] - g_off[j]) > 1e-6);  // and it moves the gradient
+    }
+    st.wave_scale = 0;  // the pause after a target change
+    std::vector<double> g0(3);
+    CHECK(cost->evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
+    for (std::size_t j = 0; j < p.size(); ++j) CHECK(g0[j] == Approx(g_off[j]).epsilon(1e-12));
   }
 }
 

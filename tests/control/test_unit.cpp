@@ -30,7 +30,10 @@ TEST_CASE("NMPC gradient is exact against central differences", "[nmpc]") {
     Limits lim;
     lim.slew = 2.0;
     lim.torque_max = 1500;  // active: exercises the torque penalty's gradient
-    Nmpc n(test::small_model(), EstimatorConfig{}, small_cfg(moves), 0.02, lim);
+    NmpcConfig cfg = small_cfg(moves);
+    cfg.q_wave = 1e-5;  // the downward-wave term, active from the start (no wave pause)
+    cfg.z_wave = 300;
+    Nmpc n(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
     n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
     std::vector<double> p(static_cast<size_t>(moves)), g(p.size()), gd(p.size());
     for (int j = 0; j < moves; ++j) p[static_cast<size_t>(j)] = 7.0 + 0.4 * (j + 1) * (j % 2 ? -1 : 1);
@@ -45,6 +48,40 @@ TEST_CASE("NMPC gradient is exact against central differences", "[nmpc]") {
       gd[j] = (fp - fm) / (2 * h);
       INFO("moves " << moves << " j " << j << " exact " << g[j] << " fd " << gd[j]);
       CHECK(g[j] == Approx(gd[j]).epsilon(1e-5).margin(1e-8));
+    }
+  }
+}
+
+// After a target change the wave term is off for wave_pause: a step has to send a wave down the
+// pipe. An NMPC with the term then commands exactly what one without it does, and only then not.
+TEST_CASE("NMPC's wave pause: no wave term for wave_pause after a target change", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;
+  NmpcConfig with = small_cfg(3);
+  with.q_wave = 1e-4;
+  with.z_wave = 300;
+  with.wave_pause = 0.2;  // 10 periods
+  NmpcConfig without = with;
+  without.q_wave = 0;
+  auto torque = [](int k) { return 1700.0 + 400.0 * std::sin(0.9 * k); };  // a wave at the top
+  for (const double target : {9.0, 7.0}) {  // towards another speed: paused; at the speed: not
+    INFO("switched on at 7 rad/s towards " << target);
+    Nmpc a(test::small_model(), EstimatorConfig{}, with, 0.02, lim);
+    Nmpc b(test::small_model(), EstimatorConfig{}, without, 0.02, lim);
+    a.reset(Measurement{7.0, torque(0)}, 7.0, target);
+    b.reset(Measurement{7.0, torque(0)}, 7.0, target);
+    double ua = 7.0, ub = 7.0;
+    int first_diff = -1;
+    for (int k = 0; k < 20 && first_diff < 0; ++k) {
+      ua = a.step(Measurement{ua, torque(k)}, 0.02 * k).setpoint;
+      ub = b.step(Measurement{ub, torque(k)}, 0.02 * k).setpoint;
+      if (ua != ub) first_diff = k;
+    }
+    if (target == 9.0) {
+      CHECK(first_diff == 9);  // the tenth solve: the first after the pause
+    } else {
+      CHECK(first_diff >= 0);  // (the first solve starts at rest, where the term is zero)
+      CHECK(first_diff < 9);
     }
   }
 }

@@ -42,6 +42,9 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.rho_torque = t.nonnegative_or("rho_torque", c.rho_torque);
   c.q_torque = t.nonnegative_or("q_torque", c.q_torque);
   c.tau_torque = t.positive_or("tau_torque", c.tau_torque);
+  c.q_wave = t.nonnegative_or("q_wave", c.q_wave);
+  c.z_wave = t.nonnegative_or("z_wave", c.z_wave);
+  c.wave_pause = t.nonnegative_or("wave_pause", c.wave_pause);
   c.max_eval = static_cast<int>(t.integer_in_or("max_eval", 1, 100000, c.max_eval));
   c.max_time = t.positive_or("max_time", c.max_time);
   c.ftol_rel = t.positive_or("ftol_rel", c.ftol_rel);
@@ -124,7 +127,12 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Contr
   }
   if (name == "nmpc") {
     if (!im.nonlinear) throw InputError("nmpc", "needs the reduced model (commissioning artifact)");
-    return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, s.nmpc, s.period, limits, "nmpc");
+    NmpcConfig c = s.nmpc;
+    if (c.z_wave == 0) c.z_wave = pm.impedance;
+    // The wave term needs the top-drive speed, which the reduced model has only as its input u:
+    // that holds for an ideal drive; with a PI drive u is a setpoint the drive follows late.
+    if (pm.has_drive()) c.q_wave = 0;
+    return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, c, s.period, limits, "nmpc");
   }
   if (name == "linear-mpc") {
     if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");

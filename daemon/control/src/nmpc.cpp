@@ -93,6 +93,8 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   pb.rho_band = cfg.rho_band;
   pb.rho_torque = cfg.rho_torque;
   pb.q_torque = cfg.q_torque;
+  pb.q_wave = cfg.q_wave;
+  pb.z_wave = cfg.z_wave;
   pb.torque_max = limits.torque_max;
   auto add_segment = [&](double len) {
     const int k = std::max(1, static_cast<int>(std::ceil(len / h_bound - 1e-9)));
@@ -106,6 +108,7 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   }
   if (cfg.hold > 0) add_segment(cfg.hold);
   horizon_ = pb.horizon;
+  pause_ticks_ = static_cast<long>(std::ceil(cfg.wave_pause / period - 1e-9));
   cost_ = make_shooting_cost(model_, pb, cfg.kernel);
   plan_.setZero(m_);
   warm_.setZero(m_);
@@ -146,6 +149,11 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
   started_ = true;
   u_prev_ = u_prev_prev_ = setpoint_in_force;
   plan_.setConstant(setpoint_in_force);
+  // Switching on at the speed in force is not a target change; switching on towards another
+  // speed is (the wave pause, nmpc.hpp).
+  wave_target_ = target;
+  ticks_since_target_ =
+      std::abs(target - setpoint_in_force) > cfg_.band * std::abs(target) ? 0 : pause_ticks_;
 }
 
 void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
@@ -214,6 +222,7 @@ double Nmpc::evaluate(const double* p, double* grad) {
   st.target = target_;
   st.u_prev = u_prev_;
   st.torque_ref = torque_mean_;
+  st.wave_scale = ticks_since_target_ >= pause_ticks_ ? 1.0 : 0.0;
   const double J = cost_->evaluate(p, grad, st);
   ++stats_.evaluations;
   if (std::isfinite(J) && J < best_cost_ && feasible(p, cfg_.feas_tol)) {
@@ -231,6 +240,8 @@ Command Nmpc::step(const Measurement& meas, double) {
   torque_mean_ += period_ / (cfg_.tau_torque + period_) * (meas.torque - torque_mean_);
   // u_prev_prev_ now becomes the start of the old plan's line for the shift.
   shift_plan();
+  if (target_ != wave_target_) wave_target_ = target_, ticks_since_target_ = 0;
+  if (ticks_since_target_ < pause_ticks_) ++ticks_since_target_;
   stats_ = SolveStats{};
   best_cost_ = INFINITY;
   deadline_ = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(

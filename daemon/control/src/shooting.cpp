@@ -66,7 +66,8 @@ class Kernel final : public ShootingCost {
     }
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
-    const bool torque_on = limit_on || pb_.q_torque > 0;
+    const double qw = pb_.q_wave * st.wave_scale;
+    const bool torque_on = limit_on || pb_.q_torque > 0 || qw > 0;
     double J = 0;
     const int segs = static_cast<int>(pb_.steps.size());
     for (int s = 0; s < segs; ++s) {
@@ -120,6 +121,13 @@ class Kernel final : public ShootingCost {
             J += h * pb_.q_torque * dT * dT;
             cT += pb_.q_torque * dT;
           }
+          double cW = 0;  // dJ/dT of the downward wave, which also depends on u
+          if (qw > 0) {
+            const double dW = T - st.torque_ref + pb_.z_wave * (ue.u - r);
+            J += h * qw * dW * dW;
+            cW = qw * dW;
+            cT += cW;
+          }
           if (want && cT != 0) {
             // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
             row_.head(nc).noalias() = c_torque_ * S_.leftCols(nc);
@@ -133,6 +141,7 @@ class Kernel final : public ShootingCost {
             }
             g_.head(nc) += (2.0 * h * cT) * row_.head(nc);
           }
+          if (want && cW != 0) add_input(g_, ue, 2.0 * h * cW * pb_.z_wave);
         }
       }
     }

@@ -13,9 +13,13 @@
 // Cost (per second of horizon):
 //   (1/H) * integral[ Q (w_bit - r)^2 + rho_band * max(0, |w_bit - r| - band r)^2
 //                     + rho_torque * max(0, T_surface - T_max)^2
-//                     + q_torque * (T_surface - T_mean)^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
+//                     + q_torque * (T_surface - T_mean)^2
+//                     + q_wave * (T_surface - T_mean + Z (u - r))^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
 // T_mean is the measured surface torque low-passed over tau_torque: the q_torque term penalises
-// the torsional wave arriving at the top (what an impedance law absorbs).
+// the torsional wave arriving at the top. The q_wave term penalises the wave the top drive sends
+// back down: on a pipe of impedance Z (z_wave) the downward wave is (dT + Z du)/2, which an
+// impedance law u = r - dT/Z sets to zero. A target change has to send a wave down, so q_wave is
+// off for wave_pause seconds after one (not after a switch-on at the speed in force).
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
 // bias. The gradient is exact (discrete forward sensitivities through the RK4, predictor.hpp).
@@ -59,6 +63,9 @@ struct NmpcConfig {
   double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
   double q_torque = 0;        // weight on (T_surface - its slow mean)^2 [(rad/s)^2/(N m)^2]
   double tau_torque = 1.0;    // time constant of that mean [s]
+  double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
+  double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
+  double wave_pause = 0;      // q_wave is off for this long after a target change [s]
   int max_eval = 40;          // per solve
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
@@ -133,6 +140,9 @@ class Nmpc final : public Controller {
   Eigen::VectorXd plan_, warm_, best_, lb_, ub_;
   double best_cost_ = 0, u_prev_ = 0, u_prev_prev_ = 0;
   double torque_mean_ = 0;        // low-passed measured surface torque (tau_torque)
+  double wave_target_ = 0;        // the target the wave pause last restarted for
+  long ticks_since_target_ = 0;   // solves since the target last changed (up to pause_ticks_)
+  long pause_ticks_ = 0;          // wave_pause in control periods
   bool started_ = false;
   std::chrono::steady_clock::time_point deadline_;
   SolveStats stats_;

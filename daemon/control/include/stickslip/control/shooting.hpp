@@ -26,6 +26,8 @@ struct ShootingProblem {
   double horizon = 0;          // total prediction length [s]
   double q = 1, r_du = 0, band = 0.2, rho_band = 0, rho_torque = 0;
   double q_torque = 0;  // weight on (T_surface - torque_ref)^2: the torsional wave at the top
+  double q_wave = 0;    // weight on (T_surface - torque_ref + z_wave (u - r))^2: the wave sent down
+  double z_wave = 0;    // the pipe's characteristic impedance [N m s/rad]
   double torque_max = INFINITY;
 };
 
@@ -37,6 +39,7 @@ struct ShootingStart {
   double target = 0;                    // bit-speed target r
   double u_prev = 0;                    // setpoint in force (p_{-1})
   double torque_ref = 0;                // slow mean of the measured surface torque [N m]
+  double wave_scale = 1;                // multiplies q_wave (0 while a target change settles)
 };
 
 class ShootingCost {
