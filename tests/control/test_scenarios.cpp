@@ -1,7 +1,9 @@
 // The issue-4 scenarios on the full-order thesis-1200m plant, each controller's KPIs asserted at
 // the level measured (docs/controllers.md), so a regression fails. The MPCs use the committed
-// commissioning artifact tests/control/data/thesis-1200m/reduced_model.toml (regenerate with
-// `stickslip commission config/thesis-1200m.toml --out tests/control/data/thesis-1200m`).
+// commissioning artifact tests/control/data/thesis-1200m/reduced_model.toml, made on 2026-12-14 from
+// tests/control/data/thesis-1200m-commission.toml. Today's commissioning of that file gives a
+// slightly different model (the code changed since); the test "thesis-1200m commissioned anew"
+// runs the NMPC on that one, since a user gets it.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -304,6 +306,40 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, bas
     common_checks(r);
     check_settle(r, -1);
   }
+}
+
+// What a user who commissions thesis-1200m today gets: the NMPC's cure is slower than on the
+// committed artifact (measured 1.60 s against 1.12 s; docs/controllers.md, "Robust to the
+// commissioned model"), and the worst switch-on phase is bounded (measured 2.88 s; 8.12 s with the
+// first wave-term tuning, whose estimator diverged there).
+TEST_CASE("thesis-1200m commissioned anew: NMPC cures, worst switch-on phase bounded",
+          "[scenario][recommission]") {
+  auto& f = fx();
+  const auto com =
+      reduction::commission(std::string(CONTROL_DATA) + "/thesis-1200m-commission.toml", nullptr);
+  REQUIRE(com.artifact.nonlinear.order() == 4);
+  REQUIRE(com.artifact.config_hash == model::config_hash(f.pm));
+  const InternalModels im{&com.artifact.nonlinear, &com.artifact.linear};
+  auto run = [&](const ScenarioSpec& spec) {
+    return run_scenario(f.pm, f.so, spec,
+                        [&](const Limits& l) { return make_controller("nmpc", f.cs, f.pm, im, l); },
+                        f.cs.omega_max);
+  };
+  double sum = 0, worst = 0;
+  for (int k = 0; k < 10; ++k) {
+    auto sp = cure_scenario(10);
+    sp.t_on = 10.0 + 0.18 * k;
+    sp.t_end = sp.t_on + 30.0;
+    const auto r = run(sp);
+    common_checks(r);
+    INFO("switch-on at " << sp.t_on << " s: cure " << r.kpi.settle << " s");
+    REQUIRE(r.kpi.settle >= 0);
+    if (k == 0) CHECK(r.kpi.settle <= 1.8);  // measured 1.60 s: the 1.5 s goal missed here
+    sum += r.kpi.settle;
+    worst = std::max(worst, r.kpi.settle);
+  }
+  CHECK(sum / 10 <= 2.2);  // measured 1.91 s
+  CHECK(worst <= 3.3);     // measured 2.88 s
 }
 
 // At the thesis's 1 rad/s^2 no controller here cures. The open-loop escapes show what the drive
