@@ -378,9 +378,11 @@ TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2, and not at 1 r
   // The mean-speed identity does not hold in the reduced model itself (its bit-speed output has
   // a 5 % static error at 7 rad/s): measured final mean 7.34 rad/s.
   CHECK(a.final_mean == Approx(7.34).margin(0.1));
-  const auto b = run_on_own_model("nmpc", 1);  // measured: never
+  // Measured: never settles; once, on a loaded CI machine (solves cut by their time budget), it
+  // came to rest around 4.74 rad/s instead. Either way it is not cured at the target.
+  const auto b = run_on_own_model("nmpc", 1);
   INFO("own model, 1 rad/s^2: settle " << b.settle << " around " << b.final_mean);
-  CHECK(b.settle < 0);
+  CHECK((b.settle < 0 || std::abs(b.final_mean - a.final_mean) > 0.05 * 7.0));
 }
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
