@@ -176,10 +176,10 @@ TEST_CASE("cure at 10 rad/s^2: NMPC within 1.5 s, impedance cures, stiff drive a
           "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 1.12 s
+  const auto nm = f.run("nmpc", cure_scenario(10));  // measured 1.10 s
   common_checks(nm);
   check_settle(nm, 1.5);  // the goal itself (issue 4)
-  CHECK(nm.kpi.est_rms <= 0.15);  // measured 0.095 rad/s: the estimate tracks the bit
+  CHECK(nm.kpi.est_rms <= 0.15);  // measured 0.104 rad/s: the estimate tracks the bit
   const auto im = f.run("impedance", cure_scenario(10));  // measured 2.60 s
   common_checks(im);
   check_settle(im, 3.0);
@@ -194,11 +194,11 @@ TEST_CASE("cure at 10 rad/s^2: NMPC within 1.5 s, impedance cures, stiff drive a
 TEST_CASE("steps at 10 rad/s^2: NMPC settles in under 2 s", "[scenario]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.62 s, overshoot 1.7 %
+  const auto a = f.run("nmpc", step_scenario(7, 10, 10));  // measured 0.60 s, overshoot 8.0 %
   common_checks(a);
   check_settle(a, 1.2);
   CHECK(a.kpi.overshoot_percent <= 10.0);
-  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.70 s, overshoot 1.5 %
+  const auto b = f.run("nmpc", step_scenario(10, 15, 10));  // measured 0.68 s, overshoot 4.3 %
   common_checks(b);
   check_settle(b, 1.2);
   CHECK(b.kpi.overshoot_percent <= 10.0);
@@ -244,13 +244,13 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   for (double fs : {0.8, 1.2}) {
     auto sp = cure_scenario(10);
     sp.friction_scale = fs;
-    const auto r = f.run("nmpc", sp);  // measured 1.06 s (-20 %), 1.66 s (+20 %)
+    const auto r = f.run("nmpc", sp);  // measured 1.04 s (-20 %), 1.18 s (+20 %)
     common_checks(r);
-    check_settle(r, 1.9);
+    check_settle(r, 1.45);
   }
   auto n = cure_scenario(10);
   n.noise_rel = 0.01;
-  const auto rn = f.run("nmpc", n);  // measured 1.12 s
+  const auto rn = f.run("nmpc", n);  // measured 1.10 s
   common_checks(rn);
   check_settle(rn, 1.6);
   auto w = step_scenario(7, 7, 10);
@@ -259,7 +259,7 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   w.t_wob = 5;
   const auto rw = f.run("nmpc", w);
   common_checks(rw);
-  check_settle(rw, 1.85);  // measured 1.60 s after the WOB step
+  check_settle(rw, 1.75);  // measured 1.48 s after the WOB step
   const auto iw = f.run("impedance", w);
   common_checks(iw);
   check_settle(iw, 2.2);  // measured 1.86 s
@@ -286,16 +286,16 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, bas
                         [&](const Limits& l) { return make_controller(name, cs, pm, im, l); },
                         cs.omega_max);
   };
-  const auto cure = run("nmpc", cure_scenario(10));  // measured 3.52 s
+  const auto cure = run("nmpc", cure_scenario(10));  // measured 3.34 s
   common_checks(cure);
   check_settle(cure, 4.0);
-  const auto a = run("nmpc", step_scenario(7, 10, 10));  // measured 2.26 s, overshoot 3.4 %
+  const auto a = run("nmpc", step_scenario(7, 10, 10));  // measured 1.88 s, overshoot 2.3 %
   common_checks(a);
-  check_settle(a, 2.7);
+  check_settle(a, 2.3);
   CHECK(a.kpi.overshoot_percent <= 10.0);
-  const auto b = run("nmpc", step_scenario(10, 15, 10));  // measured 2.44 s, overshoot 3.2 %
+  const auto b = run("nmpc", step_scenario(10, 15, 10));  // measured 2.10 s, overshoot 2.2 %
   common_checks(b);
-  check_settle(b, 2.8);
+  check_settle(b, 2.5);
   CHECK(b.kpi.overshoot_percent <= 10.0);
   const auto z = run("impedance", cure_scenario(10));  // measured 13.74 s
   common_checks(z);
@@ -308,10 +308,11 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, bas
   }
 }
 
-// What a user who commissions thesis-1200m today gets: the NMPC's cure is slower than on the
-// committed artifact (measured 1.60 s against 1.12 s; docs/controllers.md, "Robust to the
-// commissioned model"), and the worst switch-on phase is bounded (measured 2.88 s; 8.12 s with the
-// first wave-term tuning, whose estimator diverged there).
+// What a user who commissions thesis-1200m today gets (a better-fitting model than the committed
+// artifact, docs/controllers.md, "Robust to the commissioned model"): the NMPC meets the 1.5 s cure
+// goal there too (measured 1.46 s against 1.10 s on the committed artifact; 1.60 s with the
+// previous q_torque 5e-6 / q_friction 1e5), and the worst switch-on phase is bounded (measured
+// 3.40 s; 8.12 s with the first wave-term tuning, whose estimator diverged there).
 TEST_CASE("thesis-1200m commissioned anew: NMPC cures, worst switch-on phase bounded",
           "[scenario][recommission]") {
   auto& f = fx();
@@ -334,12 +335,14 @@ TEST_CASE("thesis-1200m commissioned anew: NMPC cures, worst switch-on phase bou
     common_checks(r);
     INFO("switch-on at " << sp.t_on << " s: cure " << r.kpi.settle << " s");
     REQUIRE(r.kpi.settle >= 0);
-    if (k == 0) CHECK(r.kpi.settle <= 1.8);  // measured 1.60 s: the 1.5 s goal missed here
+    // measured 1.46 s (goal 1.5), on the band's edge: the second swing peaks at 7.35 rad/s, and
+    // one that leaves the band settles at ~1.6 s
+    if (k == 0) CHECK(r.kpi.settle <= 1.7);
     sum += r.kpi.settle;
     worst = std::max(worst, r.kpi.settle);
   }
-  CHECK(sum / 10 <= 2.2);  // measured 1.91 s
-  CHECK(worst <= 3.3);     // measured 2.88 s
+  CHECK(sum / 10 <= 2.1);  // measured 1.83 s
+  CHECK(worst <= 3.9);     // measured 3.40 s
 }
 
 // At the thesis's 1 rad/s^2 no controller here cures. The open-loop escapes show what the drive
@@ -364,13 +367,13 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
 }
 
 // The thesis's NMPC controlled its own reduced model. Ours, put in that setting (through the
-// EKF still), cures there too but not faster (measured 2.10 s; on the 86-state plant 1.12 s:
+// EKF still), cures there too but not faster (measured 2.14 s; on the 86-state plant 1.10 s:
 // the tuning is for the plant, docs/controllers.md), and it does not cure at 1 rad/s^2 there.
 TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2, and not at 1 rad/s^2",
           "[scenario][own-model]") {
   auto& f = fx();
   REQUIRE(f.art.has_value());
-  const auto a = run_on_own_model("nmpc", 10);  // measured 2.10 s (full plant: 1.12 s)
+  const auto a = run_on_own_model("nmpc", 10);  // measured 2.14 s (full plant: 1.10 s)
   INFO("own model, 10 rad/s^2: settle " << a.settle << " s around " << a.final_mean);
   CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
   CHECK(a.settle >= 0);
@@ -387,7 +390,7 @@ TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2, and not at 1 r
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
 // switch-on times in one stick-slip period the NMPC cures every time and on average faster than
-// the impedance law as configured (measured mean 1.78 s, range 0.66-2.88 s; impedance 3.35 s,
+// the impedance law as configured (measured mean 1.76 s, range 0.64-2.90 s; impedance 3.35 s,
 // 2.60-4.10 s).
 TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "[scenario][phases]") {
   auto& f = fx();
