@@ -124,6 +124,90 @@ TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]
   }
 }
 
+namespace {
+
+// The cost computed independently: stage-by-stage RK4 of the model (Predictor, model::rhs),
+// the outputs and every term of nmpc.hpp's cost written out again.
+double reference_cost(const model::ReducedModel& m, const ShootingProblem& pb,
+                      const std::vector<double>& p, const ShootingStart& st) {
+  Predictor pr(m, 0);
+  Eigen::VectorXd x = *st.x0;
+  const int moves = static_cast<int>(pb.blocks.size());
+  double J = 0;
+  for (std::size_t s = 0; s < pb.steps.size(); ++s) {
+    const bool hold = static_cast<int>(s) >= moves;
+    const double v0 = hold ? p.back() : (s == 0 ? st.u_prev : p[s - 1]);
+    const double v1 = hold ? p.back() : p[s];
+    const int k = pb.steps[s];
+    const double h = pb.h[s];
+    for (int i = 0; i < k; ++i) {
+      InputPoint u[3];
+      for (int q = 0; q < 3; ++q) u[q].u = v0 + (v1 - v0) * (i + 0.5 * q) / k;
+      pr.step(x, nullptr, h, st.disturbance, u);
+      const double ue = u[2].u;
+      const double e = m.c_bit.dot(x) + m.e_bit * ue + m.d_bit + st.bias - st.target;
+      const double over = std::abs(e) - pb.band * std::abs(st.target);
+      J += h * (pb.q * e * e + (over > 0 ? pb.rho_band * over * over : 0.0));
+      double T = m.c_torque.dot(x) + m.d_torque + m.e_torque * ue;
+      for (const auto& c : m.channels) T += c.g_torque * c.law.torque(c.cy.dot(x) + c.du * ue + c.dy);
+      const double ot = T - pb.torque_max;
+      if (ot > 0) J += h * pb.rho_torque * ot * ot;
+      J += h * pb.q_torque * (T - st.torque_ref) * (T - st.torque_ref);
+      const double W = T - st.torque_ref + pb.z_wave * (ue - st.target);
+      J += h * pb.q_wave * st.wave_scale * W * W;
+    }
+  }
+  J /= pb.horizon;
+  double prev = st.u_prev;
+  for (double v : p) {
+    J += pb.r_du * (v - prev) * (v - prev);
+    prev = v;
+  }
+  return J;
+}
+
+}  // namespace
+
+TEST_CASE("the shooting kernels' affine RK4 is the stage-by-stage RK4", "[nmpc][shooting]") {
+  // One bit channel (the fixed kernels), two channels and none (the dynamic kernel, and the
+  // linear MPC's fixed kernels).
+  auto two = synthetic(4);
+  auto wall = two.channels[0];
+  wall.E = Eigen::VectorXd::LinSpaced(4, 1e-3, -5e-4);
+  wall.cy = Eigen::RowVectorXd::LinSpaced(4, -0.1, 0.3);
+  wall.dy = 6.0;
+  wall.g_torque = 0.02;
+  wall.law.normal *= 0.3;
+  two.channels.push_back(wall);
+  auto none = synthetic(4);
+  none.channels.clear();
+  for (const auto& m : {synthetic(2), synthetic(4), synthetic(6), two, none}) {
+    for (int moves : {1, 3, 5, 7}) {
+      const ShootingProblem pb = problem(moves, 0.4, m);
+      for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+        auto cost = make_shooting_cost(m, pb, choice);
+        Eigen::VectorXd x0 = m.x_op;
+        x0(0) += 0.3;
+        ShootingStart st;
+        st.x0 = &x0;
+        st.disturbance = 40;
+        st.bias = 0.2;
+        st.target = 9.0;
+        st.u_prev = 7.0;
+        st.torque_ref = 1800.0;
+        std::vector<double> p(static_cast<std::size_t>(moves)), g(p.size());
+        for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.7 * ((j * 5) % 3);
+        INFO("order " << m.order() << " channels " << m.channels.size() << " moves " << moves
+                      << " kernel " << cost->shape());
+        const double ref = reference_cost(m, pb, p, st);
+        CHECK(ref > 1e-3);
+        CHECK(cost->evaluate(p.data(), g.data(), st) == Approx(ref).epsilon(1e-11));
+        CHECK(cost->evaluate(p.data(), nullptr, st) == Approx(ref).epsilon(1e-11));
+      }
+    }
+  }
+}
+
 TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off",
           "[nmpc][shooting]") {
   const auto m = synthetic(4);

@@ -106,3 +106,21 @@ TEST_CASE("wall friction adds its torque to the steady surface torque", "[plant]
   plant::rhs(m, m.nominal, xs.data(), plant::Input{w, 0}, f.data());
   for (double v : f) CHECK(std::abs(v) < 1e-9);
 }
+
+TEST_CASE("torque_and_slope equals torque() and slope(), and slope is dT/dw", "[plant][friction]") {
+  plant::FrictionLaw quadratic{0.1, 163333.3, 0.108, 0.55, 1.5, -0.28, 31.4};  // thesis bit
+  plant::FrictionLaw viscous = quadratic;
+  viscous.omega1 = INFINITY;
+  viscous.D = 0.3;
+  for (const auto& law : {quadratic, viscous}) {
+    for (double w : {-12.0, -0.7, -1e-3, 0.0, 1e-4, 0.3, 0.55, 0.9, 3.0, 7.0, 15.0, 40.0}) {
+      double t = 0, s = 0;
+      law.torque_and_slope(w, t, s);
+      INFO("w " << w << " omega1 " << law.omega1);
+      CHECK(t == Approx(law.torque(w)).epsilon(1e-13).margin(1e-10));
+      CHECK(s == Approx(law.slope(w)).epsilon(1e-13).margin(1e-10));
+      const double hd = 1e-6;
+      CHECK(s == Approx((law.torque(w + hd) - law.torque(w - hd)) / (2 * hd)).epsilon(1e-5));
+    }
+  }
+}

@@ -1,6 +1,18 @@
 // Single-shooting cost with exact forward sensitivities, templated on sizes (shooting.hpp).
+//
+// The reduced model is linear in its state but for the friction torques, which depend on one
+// scalar speed per channel. So one classic RK4 step is an affine map of the state, the input at
+// the three stage times and the 4 torques per channel at the stages:
+//   x+  = Phi x + MT T + NU u + c1 + cd d,
+//   v_i = Vx_i x + VT_i T_{<i} + Vu_i u + v1_i + vd_i d      (speed at stage i, T_{<i} before it)
+// with T_i = law(v_i). The matrices come from running the RK4 stage formulas once on the affine
+// parts (SegmentMap::build); a step then costs two small products and a scalar chain of four
+// friction laws, instead of four A-products of the state and its sensitivities each, with the
+// friction laws between them. In exact arithmetic it is the same RK4 step (the tests check the
+// cost against a stage-by-stage RK4); the sensitivities follow by differentiating the same map.
 #include "stickslip/control/shooting.hpp"
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -11,48 +23,98 @@ namespace stickslip::control {
 
 namespace {
 
-template <int R, int M>
+constexpr int kStages = 4;
+constexpr std::array<int, kStages> kStageInput{0, 1, 1, 2};  // u at t, t + h/2, t + h/2, t + h
+
+// C: friction channels (Eigen::Dynamic: any). Speeds and torques are indexed stage-major,
+// idx = i * C + c, so what stage i may depend on is idx < i * C.
+template <int R, int M, int C>
 class Kernel final : public ShootingCost {
+  static constexpr int NT = C == Eigen::Dynamic ? Eigen::Dynamic : kStages * C;
   using Vec = Eigen::Matrix<double, R, 1>;
   using Row = Eigen::Matrix<double, 1, R>;
   using Mat = Eigen::Matrix<double, R, R>;
-  using Sens = Eigen::Matrix<double, R, M>;   // dx/dp
+  using Sens = Eigen::Matrix<double, R, M>;    // dx/dp
   using Grad = Eigen::Matrix<double, 1, M>;
+  using VecT = Eigen::Matrix<double, NT, 1>;   // per (stage, channel)
+  using SensT = Eigen::Matrix<double, NT, M>;  // d(stage torques)/dp
 
   struct Channel {
-    Vec E;
     Row cy;
     double du = 0, dy = 0, g_torque = 0;
     plant::FrictionLaw law;
   };
-
-  // The input at an RK4 stage: u = (1 - th) v0 + th v1 on a block, du/dp_{i0} = w0,
+  // The friction torque and slope last computed for a channel, at speed v. The state at a
+  // step's end, where the outputs are read, is the next step's first stage: the law is
+  // evaluated there once (reused only when the speed is bitwise the same).
+  struct Cached {
+    double v = NAN, T = 0, slope = 0;
+  };
+  // The input at a stage: u = (1 - th) v0 + th v1 on a block, du/dp_{i0} = w0,
   // du/dp_{i1} = w1 (index < 0: none).
   struct Input {
     double u = 0, w0 = 0, w1 = 0;
     int i0 = -1, i1 = -1;
   };
 
+  // The first nc sensitivity columns: block s's input depends on p_0..p_s only, so the columns
+  // after s are still zero. The dynamic kernel (any number of moves) skips them; with a fixed
+  // number all are computed (the zeros stay exactly zero), which lets Eigen unroll.
+  template <class X>
+  static decltype(auto) cols(X& a, int nc) {
+    if constexpr (M != Eigen::Dynamic)
+      return (a);
+    else
+      return a.leftCols(nc);
+  }
+  template <class X>
+  static decltype(auto) head(X& a, int nc) {
+    if constexpr (M != Eigen::Dynamic)
+      return (a);
+    else
+      return a.head(nc);
+  }
+
+  // One RK4 step of size h as an affine map (see the top of the file).
+  struct SegmentMap {
+    Mat Phi;
+    Eigen::Matrix<double, R, NT> MT;
+    Eigen::Matrix<double, R, 3> NU;
+    Vec c1, cd;
+    Eigen::Matrix<double, NT, R> Vx;
+    Eigen::Matrix<double, NT, NT> VT;  // strictly lower by stage
+    Eigen::Matrix<double, NT, 3> Vu;
+    VecT v1, vd;
+  };
+
  public:
   Kernel(const model::ReducedModel& m, const ShootingProblem& pb) : pb_(pb) {
     r_ = m.order();
     m_ = static_cast<int>(pb.blocks.size());
-    A_ = m.A;
-    B_ = m.B;
-    f0_ = m.f0;
-    ed_ = disturbance_direction(m);
+    nch_ = static_cast<int>(m.channels.size());
+    nt_ = kStages * nch_;
     c_bit_ = m.c_bit;
     c_torque_ = m.c_torque;
     e_bit_ = m.e_bit;
     d_bit_ = m.d_bit;
     e_torque_ = m.e_torque;
     d_torque_ = m.d_torque;
-    for (const auto& c : m.channels) ch_.push_back(Channel{c.E, c.cy, c.du, c.dy, c.g_torque, c.law});
-    for (auto* v : {&x_, &xs_, &k1_, &k2_, &k3_, &k4_}) v->setZero(r_);
-    for (auto* s : {&S_, &Ss_, &K1_, &K2_, &K3_, &K4_}) s->setZero(r_, m_);
+    for (const auto& c : m.channels) ch_.push_back(Channel{c.cy, c.du, c.dy, c.g_torque, c.law});
+    cache_.resize(ch_.size());
+    for (double h : pb.h) maps_.push_back(build(m, h));
+    x_.setZero(r_);
+    xn_.setZero(r_);
+    vb_.setZero(nt_);
+    T_.setZero(nt_);
+    S_.setZero(r_, m_);
+    Sn_.setZero(r_, m_);
+    dV_.setZero(nt_, m_);
+    dT_.setZero(nt_, m_);
     row_.setZero(m_);
     g_.setZero(m_);
-    shape_ = R == Eigen::Dynamic ? "dynamic" : std::to_string(R) + "x" + std::to_string(M);
+    shape_ = R == Eigen::Dynamic || M == Eigen::Dynamic || C == Eigen::Dynamic
+                 ? "dynamic"
+                 : std::to_string(R) + "x" + std::to_string(M);
   }
 
   const char* shape() const noexcept override { return shape_.c_str(); }
@@ -64,6 +126,7 @@ class Kernel final : public ShootingCost {
       S_.setZero();
       g_.setZero();
     }
+    for (auto& c : cache_) c = Cached{};
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
     const double qw = pb_.q_wave * st.wave_scale;
@@ -77,9 +140,8 @@ class Kernel final : public ShootingCost {
       const int i0 = hold ? m_ - 1 : s - 1, i1 = hold ? -1 : s;
       const int k = pb_.steps[static_cast<std::size_t>(s)];
       const double h = pb_.h[static_cast<std::size_t>(s)];
-      // Block s's input depends on p_0..p_s only, so the sensitivity columns after s are
-      // still zero: propagate the first nc.
-      const int nc = hold ? m_ : s + 1;
+      const SegmentMap& map = maps_[static_cast<std::size_t>(s)];
+      const int nc = hold ? m_ : s + 1;  // sensitivity columns that can be nonzero
       for (int i = 0; i < k; ++i) {
         Input u[3];
         for (int q = 0; q < 3; ++q) {
@@ -90,7 +152,7 @@ class Kernel final : public ShootingCost {
           u[q].i1 = i1;
           u[q].w1 = th;
         }
-        rk4(h, st.disturbance, u, want ? nc : 0);
+        step(map, st.disturbance, u, want ? nc : 0);
         const Input& ue = u[2];  // the input at the step's end, where x_ now is
         const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
         double coef = pb_.q * e;
@@ -101,14 +163,17 @@ class Kernel final : public ShootingCost {
           coef += pb_.rho_band * over * (e > 0 ? 1.0 : -1.0);
         }
         if (want) {
-          row_.head(nc).noalias() = c_bit_ * S_.leftCols(nc);
+          head(row_, nc).noalias() = c_bit_ * cols(S_, nc);
           add_input(row_, ue, e_bit_);
-          g_.head(nc) += (2.0 * h * coef) * row_.head(nc);
+          head(g_, nc) += (2.0 * h * coef) * head(row_, nc);
         }
         if (torque_on) {
           double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
-          for (const auto& c : ch_)
-            if (c.g_torque != 0) T += c.g_torque * c.law.torque(speed(c, x_, ue.u));
+          for (std::size_t j = 0; j < ch_.size(); ++j) {
+            const Channel& c = ch_[j];
+            if (c.g_torque == 0) continue;
+            T += c.g_torque * friction(j, speed(c, x_, ue.u)).T;
+          }
           // dJ/dT: the soft torque limit's hinge and the wave term
           double cT = 0;
           const double ot = T - tmax;
@@ -130,16 +195,17 @@ class Kernel final : public ShootingCost {
           }
           if (want && cT != 0) {
             // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
-            row_.head(nc).noalias() = c_torque_ * S_.leftCols(nc);
+            head(row_, nc).noalias() = c_torque_ * cols(S_, nc);
             add_input(row_, ue, e_torque_);
-            for (const auto& c : ch_) {
+            for (std::size_t j = 0; j < ch_.size(); ++j) {
+              const Channel& c = ch_[j];
               if (c.g_torque == 0) continue;
-              const double gs = c.g_torque * c.law.slope(speed(c, x_, ue.u));
+              const double gs = c.g_torque * cache_[j].slope;  // friction() above set it
               if (gs == 0) continue;
-              row_.head(nc).noalias() += gs * (c.cy * S_.leftCols(nc));
+              head(row_, nc).noalias() += gs * (c.cy * cols(S_, nc));
               add_input(row_, ue, gs * c.du);
             }
-            g_.head(nc) += (2.0 * h * cT) * row_.head(nc);
+            head(g_, nc) += (2.0 * h * cT) * head(row_, nc);
           }
           if (want && cW != 0) add_input(g_, ue, 2.0 * h * cW * pb_.z_wave);
         }
@@ -166,75 +232,147 @@ class Kernel final : public ShootingCost {
   static double speed(const Channel& c, const Vec& x, double u) {
     return c.cy.dot(x) + c.du * u + c.dy;
   }
-  static void add_input(Grad& row, const Input& u, double k) {
+  template <class G>
+  static void add_input(G&& row, const Input& u, double k) {
     if (k == 0) return;
     if (u.i0 >= 0) row(u.i0) += k * u.w0;
     if (u.i1 >= 0) row(u.i1) += k * u.w1;
   }
-
-  // xdot = A x + B u + f0 + d E0 + sum_c E_c T_c(v_c), and (nc > 0) the first nc columns of its
-  // sensitivity K = A S + B du/dp + sum_c slope_c E_c (cy_c S + du_c du/dp).
-  void stage(const Vec& x, const Sens& S, int nc, const Input& u, double d, Vec& k, Sens& K) {
-    k.noalias() = A_ * x;
-    k += B_ * u.u + f0_ + d * ed_;
-    if (nc > 0) {
-      K.leftCols(nc).noalias() = A_ * S.leftCols(nc);
-      if (u.i0 >= 0) K.col(u.i0) += u.w0 * B_;
-      if (u.i1 >= 0) K.col(u.i1) += u.w1 * B_;
+  // Channel j's torque and slope at speed v, from the cache when v is the same.
+  const Cached& friction(std::size_t j, double v) {
+    Cached& f = cache_[j];
+    if (v != f.v) {
+      ch_[j].law.torque_and_slope(v, f.T, f.slope);
+      f.v = v;
     }
-    for (const auto& c : ch_) {
-      const double v = speed(c, x, u.u);
-      if (nc == 0) {
-        k += c.law.torque(v) * c.E;
-        continue;
+    return f;
+  }
+
+  // Build the affine map of one RK4 step of size h: the stage formulas run on affine
+  // expressions, columns [x (r) | T (nt) | u_0 u_1 u_2 | 1 | d].
+  static SegmentMap build(const model::ReducedModel& m, double h) {
+    const int r = m.order(), nc = static_cast<int>(m.channels.size()), nt = kStages * nc;
+    const int cu = r + nt, c1 = cu + 3, cd = c1 + 1, K = cd + 1;
+    const Eigen::VectorXd ed = disturbance_direction(m);
+    Eigen::MatrixXd X0 = Eigen::MatrixXd::Zero(r, K);
+    X0.leftCols(r).setIdentity();
+    Eigen::MatrixXd Y = X0, sum = Eigen::MatrixXd::Zero(r, K), V(nt, K);
+    const double a[kStages] = {0.5, 0.5, 1.0, 0.0}, w[kStages] = {1, 2, 2, 1};
+    for (int i = 0; i < kStages; ++i) {
+      const int q = kStageInput[static_cast<std::size_t>(i)];
+      Eigen::MatrixXd kst = m.A * Y;
+      kst.col(cu + q) += m.B;
+      kst.col(c1) += m.f0;
+      kst.col(cd) += ed;
+      for (int c = 0; c < nc; ++c) {
+        const auto& ch = m.channels[static_cast<std::size_t>(c)];
+        V.row(i * nc + c) = ch.cy * Y;
+        V(i * nc + c, cu + q) += ch.du;
+        V(i * nc + c, c1) += ch.dy;
+        kst.col(r + i * nc + c) += ch.E;
       }
-      double T, sl;
-      c.law.torque_and_slope(v, T, sl);
-      k += T * c.E;
-      if (sl == 0) continue;
-      row_.head(nc).noalias() = sl * (c.cy * S.leftCols(nc));
-      add_input(row_, u, sl * c.du);
-      K.leftCols(nc).noalias() += c.E * row_.head(nc);
+      sum += w[i] * kst;
+      Y = X0 + (a[i] * h) * kst;
+    }
+    const Eigen::MatrixXd Xn = X0 + (h / 6.0) * sum;
+    SegmentMap s;
+    s.Phi = Xn.leftCols(r);
+    s.MT = Xn.middleCols(r, nt);
+    s.NU = Xn.middleCols(cu, 3);
+    s.c1 = Xn.col(c1);
+    s.cd = Xn.col(cd);
+    s.Vx = V.leftCols(r);
+    s.VT = V.middleCols(r, nt);
+    s.Vu = V.middleCols(cu, 3);
+    s.v1 = V.col(c1);
+    s.vd = V.col(cd);
+    return s;
+  }
+
+  // The stage speeds and torques T_ (and their sensitivities dT_): the scalar chain.
+  void stage_torques(const SegmentMap& mp, double d, const Input u[3], const Eigen::Vector3d& uq,
+                     int nc) {
+    const bool want = nc > 0;
+    vb_.noalias() = mp.Vx * x_;
+    vb_.noalias() += mp.Vu * uq;
+    vb_ += mp.v1 + d * mp.vd;
+    if (want) {
+      cols(dV_, nc).noalias() = mp.Vx * cols(S_, nc);
+      for (int q = 0; q < 3; ++q) add_input_col(dV_, u[q], mp.Vu.col(q));
+    }
+    const int nch = nch_;
+    for (int i = 0; i < kStages; ++i) {
+      for (int c = 0; c < nch; ++c) {
+        const int idx = i * nch + c;
+        // Stage 1 is the step's start: its speed computed as at the last step's end (cache).
+        const double v = i == 0 ? speed(ch_[static_cast<std::size_t>(c)], x_, u[0].u)
+                                : vb_(idx) + mp.VT.row(idx).head(i * nch).dot(T_.head(i * nch));
+        const Cached& f = friction(static_cast<std::size_t>(c), v);
+        T_(idx) = f.T;
+        if (want) {
+          if (i > 0)
+            cols(dV_, nc).row(idx).noalias() +=
+                mp.VT.row(idx).head(i * nch) * cols(dT_, nc).topRows(i * nch);
+          cols(dT_, nc).row(idx) = f.slope * cols(dV_, nc).row(idx);
+        }
+      }
     }
   }
 
-  void rk4(double h, double d, const Input u[3], int nc) {
-    const double h2 = 0.5 * h;
-    stage(x_, S_, nc, u[0], d, k1_, K1_);
-    xs_ = x_ + h2 * k1_;
-    if (nc) Ss_.leftCols(nc) = S_.leftCols(nc) + h2 * K1_.leftCols(nc);
-    stage(xs_, Ss_, nc, u[1], d, k2_, K2_);
-    xs_ = x_ + h2 * k2_;
-    if (nc) Ss_.leftCols(nc) = S_.leftCols(nc) + h2 * K2_.leftCols(nc);
-    stage(xs_, Ss_, nc, u[1], d, k3_, K3_);
-    xs_ = x_ + h * k3_;
-    if (nc) Ss_.leftCols(nc) = S_.leftCols(nc) + h * K3_.leftCols(nc);
-    stage(xs_, Ss_, nc, u[2], d, k4_, K4_);
-    x_ += (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
-    if (nc)
-      S_.leftCols(nc) += (h / 6.0) * (K1_.leftCols(nc) + 2.0 * K2_.leftCols(nc) +
-                                      2.0 * K3_.leftCols(nc) + K4_.leftCols(nc));
+  // One RK4 step of x_ (and the first nc columns of S_, none if 0) through the affine map.
+  void step(const SegmentMap& mp, double d, const Input u[3], int nc) {
+    const bool want = nc > 0;
+    const Eigen::Vector3d uq(u[0].u, u[1].u, u[2].u);
+    if constexpr (C != 0) stage_torques(mp, d, u, uq, nc);
+    xn_.noalias() = mp.Phi * x_;
+    xn_.noalias() += mp.MT * T_;
+    xn_.noalias() += mp.NU * uq;
+    xn_ += mp.c1 + d * mp.cd;
+    x_ = xn_;
+    if (want) {
+      cols(Sn_, nc).noalias() = mp.Phi * cols(S_, nc);
+      cols(Sn_, nc).noalias() += mp.MT * cols(dT_, nc);
+      for (int q = 0; q < 3; ++q) add_input_col(Sn_, u[q], mp.NU.col(q));
+      cols(S_, nc) = cols(Sn_, nc);
+    }
+  }
+  template <class X, class V>
+  static void add_input_col(X& a, const Input& u, const V& col) {
+    if (u.i0 >= 0) a.col(u.i0) += u.w0 * col;
+    if (u.i1 >= 0) a.col(u.i1) += u.w1 * col;
   }
 
   ShootingProblem pb_;
-  int r_ = 0, m_ = 0;
-  Mat A_;
-  Vec B_, f0_, ed_;
+  int r_ = 0, m_ = 0, nch_ = 0, nt_ = 0;
   Row c_bit_, c_torque_;
   double e_bit_ = 0, d_bit_ = 0, e_torque_ = 0, d_torque_ = 0;
   std::vector<Channel> ch_;
-  Vec x_, xs_, k1_, k2_, k3_, k4_;
-  Sens S_, Ss_, K1_, K2_, K3_, K4_;
+  std::vector<Cached> cache_;
+  std::vector<SegmentMap> maps_;
+  Vec x_, xn_;
+  VecT vb_, T_;
+  Sens S_, Sn_;
+  SensT dV_, dT_;
   Grad row_, g_;
   std::string shape_;
 };
 
-template <int R>
+template <int R, int C>
 std::unique_ptr<ShootingCost> by_moves(const model::ReducedModel& m, const ShootingProblem& pb) {
   switch (pb.blocks.size()) {
-    case 1: return std::make_unique<Kernel<R, 1>>(m, pb);
-    case 3: return std::make_unique<Kernel<R, 3>>(m, pb);
-    case 5: return std::make_unique<Kernel<R, 5>>(m, pb);
+    case 1: return std::make_unique<Kernel<R, 1, C>>(m, pb);
+    case 3: return std::make_unique<Kernel<R, 3, C>>(m, pb);
+    case 5: return std::make_unique<Kernel<R, 5, C>>(m, pb);
+    default: return nullptr;
+  }
+}
+
+template <int R>
+std::unique_ptr<ShootingCost> by_channels(const model::ReducedModel& m,
+                                          const ShootingProblem& pb) {
+  switch (m.channels.size()) {
+    case 0: return by_moves<R, 0>(m, pb);  // the linear MPC's model
+    case 1: return by_moves<R, 1>(m, pb);  // the bit
     default: return nullptr;
   }
 }
@@ -251,14 +389,14 @@ std::unique_ptr<ShootingCost> make_shooting_cost(const model::ReducedModel& m,
   if (choice == KernelChoice::kAuto) {
     std::unique_ptr<ShootingCost> k;
     switch (m.order()) {
-      case 2: k = by_moves<2>(m, pb); break;
-      case 4: k = by_moves<4>(m, pb); break;
-      case 6: k = by_moves<6>(m, pb); break;
+      case 2: k = by_channels<2>(m, pb); break;
+      case 4: k = by_channels<4>(m, pb); break;
+      case 6: k = by_channels<6>(m, pb); break;
       default: break;
     }
     if (k) return k;
   }
-  return std::make_unique<Kernel<Eigen::Dynamic, Eigen::Dynamic>>(m, pb);
+  return std::make_unique<Kernel<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>>(m, pb);
 }
 
 }  // namespace stickslip::control

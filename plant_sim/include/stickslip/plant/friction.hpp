@@ -32,15 +32,17 @@ struct FrictionLaw {
            D * dquad;
   }
 
-  // torque(w) and slope(w) together, sharing the square root (the NMPC's inner loop).
+  // torque(w) and slope(w) together (the NMPC's inner loop, where this is the critical path of
+  // every RK4 stage): 1/sqrt(s2) as sqrt(s2) * (1/s2), the root and the division in parallel.
   void torque_and_slope(double w, double& t, double& s) const {
-    const double w0 = omega0, s2 = w * w + w0 * w0, rs = std::sqrt(s2), inv = 1.0 / s2;
+    const double w0 = omega0, w0sq = w0 * w0, w2 = w * w, s2 = w2 + w0sq;
+    const double inv = 1.0 / s2, irs = std::sqrt(s2) * inv;
     const bool lin = std::isinf(omega1);
     const double quad = lin ? -1.0 : (w / omega1 - 1.0);
     const double dquad = lin ? -1.0 : (2.0 * w / omega1 - 1.0);
-    const double k = scale();
-    t = k * (w / rs + p * w0 * w * inv) - D * w * quad;
-    s = k * (w0 * w0 * inv / rs + p * w0 * (w0 * w0 - w * w) * inv * inv) - D * dquad;
+    const double k = scale(), pw0 = p * w0;
+    t = k * w * (irs + pw0 * inv) - D * w * quad;
+    s = k * inv * (w0sq * irs + pw0 * (w0sq - w2) * inv) - D * dquad;
   }
 };
 
