@@ -203,6 +203,23 @@ TEST_CASE("the shooting kernels' affine RK4 is the stage-by-stage RK4", "[nmpc][
         CHECK(ref > 1e-3);
         CHECK(cost->evaluate(p.data(), g.data(), st) == Approx(ref).epsilon(1e-11));
         CHECK(cost->evaluate(p.data(), nullptr, st) == Approx(ref).epsilon(1e-11));
+        // The gradient against central differences of the reference: covers the cross-channel
+        // recurrence of the stage torques (2 channels) and the path without any (0).
+        double gn = 0;
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          auto q = p;
+          q[j] += 1e-5;
+          const double fp = reference_cost(m, pb, q, st);
+          q[j] -= 2e-5;
+          const double fm = reference_cost(m, pb, q, st);
+          CHECK(g[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+          gn += g[j] * g[j];
+        }
+        CHECK(gn > 1e-6);
+        // and nothing allocates, whatever the shape
+        AllocGuard guard;
+        cost->evaluate(p.data(), g.data(), st);
+        CHECK(guard.count() == 0);
       }
     }
   }

@@ -113,11 +113,18 @@ TEST_CASE("torque_and_slope equals torque() and slope(), and slope is dT/dw", "[
   viscous.omega1 = INFINITY;
   viscous.D = 0.3;
   for (const auto& law : {quadratic, viscous}) {
-    for (double w : {-12.0, -0.7, -1e-3, 0.0, 1e-4, 0.3, 0.55, 0.9, 3.0, 7.0, 15.0, 40.0}) {
+    for (double w : {-1e200, -12.0, -0.7, -1e-3, 0.0, 1e-4, 0.3, 0.55, 0.9, 3.0, 7.0, 15.0, 40.0,
+                     1e160}) {
       double t = 0, s = 0;
       law.torque_and_slope(w, t, s);
       INFO("w " << w << " omega1 " << law.omega1);
       CHECK(t == Approx(law.torque(w)).epsilon(1e-13).margin(1e-10));
+      // Far out (a diverged prediction) the torque may overflow (quadratic term) but must not be
+      // NaN; slope() itself overflows to NaN there.
+      if (std::abs(w) > 1e100) {
+        CHECK_FALSE(std::isnan(t));
+        continue;
+      }
       CHECK(s == Approx(law.slope(w)).epsilon(1e-13).margin(1e-10));
       const double hd = 1e-6;
       CHECK(s == Approx((law.torque(w + hd) - law.torque(w - hd)) / (2 * hd)).epsilon(1e-5));

@@ -36,7 +36,9 @@ struct FrictionLaw {
   // every RK4 stage): 1/sqrt(s2) as sqrt(s2) * (1/s2), the root and the division in parallel.
   void torque_and_slope(double w, double& t, double& s) const {
     const double w0 = omega0, w0sq = w0 * w0, w2 = w * w, s2 = w2 + w0sq;
-    const double inv = 1.0 / s2, irs = std::sqrt(s2) * inv;
+    // (s2 past ~1e308 is inf, and inf * 0 would be NaN where w / sqrt(s2) is 0: a diverged
+    // prediction must still give a finite torque, as torque() does.)
+    const double inv = 1.0 / s2, irs = s2 < 1e300 ? std::sqrt(s2) * inv : 1.0 / std::sqrt(s2);
     const bool lin = std::isinf(omega1);
     const double quad = lin ? -1.0 : (w / omega1 - 1.0);
     const double dquad = lin ? -1.0 : (2.0 * w / omega1 - 1.0);
