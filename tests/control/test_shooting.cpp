@@ -1,6 +1,7 @@
 // The fixed-size shooting kernels compute what the dynamic-size one computes (cost and exact
-// gradient, also against central differences), for every instantiated shape, with the residualized terms, the hold segment and
-// the torque penalty active; and neither allocates in evaluate().
+// gradient by the adjoint, also against central differences), for every instantiated shape,
+// with the residualized terms, the hold segment and the torque penalty active; and neither
+// allocates in evaluate().
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
@@ -77,12 +78,14 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
 TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]") {
   for (int r : {2, 4, 6}) {
     const auto m = synthetic(r);
-    for (int moves : {1, 3, 5}) {
+    for (int moves : {1, 3, 5, 8}) {
       for (double hold : {0.0, 0.4}) {
         const ShootingProblem pb = problem(moves, hold, m);
         auto fixed = make_shooting_cost(m, pb);
         auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
-        const std::string want = std::to_string(r) + "x" + std::to_string(moves);
+        // 1, 3, 5 moves: fixed sizes throughout; any other number: a fixed order only
+        const std::string want =
+            std::to_string(r) + "x" + (moves == 8 ? std::string("n") : std::to_string(moves));
         CHECK(std::strcmp(fixed->shape(), want.c_str()) == 0);
         CHECK(std::strcmp(dyn->shape(), "dynamic") == 0);
         Eigen::VectorXd x0 = m.x_op;
@@ -267,7 +270,7 @@ TEST_CASE("a shape without a fixed kernel falls back to the dynamic one", "[nmpc
   const auto m = synthetic(5);
   auto k = make_shooting_cost(m, problem(3, 0, m));
   CHECK(std::strcmp(k->shape(), "dynamic") == 0);
-  auto k2 = make_shooting_cost(control::test::small_model(), problem(8, 0, control::test::small_model()));
+  auto k2 = make_shooting_cost(m, problem(8, 0, m));
   CHECK(std::strcmp(k2->shape(), "dynamic") == 0);
 }
 
@@ -281,18 +284,25 @@ TEST_CASE("a shooting problem that does not fit is refused", "[nmpc][shooting]")
 }
 
 TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][alloc]") {
-  const auto m = synthetic(4);  // a fixed kernel (4x3) and the dynamic one
-  const ShootingProblem pb = problem(3, 0.4, m);
-  for (KernelChoice kc : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
-    auto k = make_shooting_cost(m, pb, kc);
-    Eigen::VectorXd x0 = m.x_op;
-    ShootingStart st;
-    st.x0 = &x0;
-    st.target = 9.0;
-    st.u_prev = 7.0;
-    double p[3] = {7.5, 8.0, 8.5}, g[3];
-    AllocGuard guard;
-    for (int i = 0; i < 20; ++i) k->evaluate(p, g, st);
-    CHECK(guard.count() == 0);
+  const auto m = synthetic(4);  // fixed kernels (4x3, 4xn) and the dynamic one
+  for (int moves : {3, 8}) {
+    const ShootingProblem pb = problem(moves, 0.4, m);
+    for (KernelChoice kc : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+      auto k = make_shooting_cost(m, pb, kc);
+      Eigen::VectorXd x0 = m.x_op;
+      ShootingStart st;
+      st.x0 = &x0;
+      st.target = 9.0;
+      st.u_prev = 7.0;
+      double p[8] = {7.5, 8.0, 8.5, 8.5, 8.0, 7.5, 7.0, 7.0}, g[8];
+      INFO("moves " << moves << " kernel " << k->shape());
+      std::size_t allocs = 0;
+      {
+        AllocGuard guard;
+        for (int i = 0; i < 20; ++i) k->evaluate(p, g, st);
+        allocs = guard.count();
+      }
+      CHECK(allocs == 0);
+    }
   }
 }

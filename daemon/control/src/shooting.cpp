@@ -1,4 +1,4 @@
-// Single-shooting cost with exact forward sensitivities, templated on sizes (shooting.hpp).
+// Single-shooting cost with its exact gradient by the adjoint, templated on sizes (shooting.hpp).
 //
 // The reduced model is linear in its state but for the friction torques, which depend on one
 // scalar speed per channel. So one classic RK4 step is an affine map of the state, the input at
@@ -9,7 +9,9 @@
 // parts (SegmentMap::build); a step then costs two small products and a scalar chain of four
 // friction laws, instead of four A-products of the state and its sensitivities each, with the
 // friction laws between them. In exact arithmetic it is the same RK4 step (the tests check the
-// cost against a stage-by-stage RK4); the sensitivities follow by differentiating the same map.
+// cost against a stage-by-stage RK4). The gradient is the adjoint of the same map, swept from
+// the horizon's end back (backward()); the forward pass keeps the friction slopes and the
+// cost's direct derivatives at each step, in buffers sized by the constructor.
 #include "stickslip/control/shooting.hpp"
 
 #include <array>
@@ -34,10 +36,8 @@ class Kernel final : public ShootingCost {
   using Vec = Eigen::Matrix<double, R, 1>;
   using Row = Eigen::Matrix<double, 1, R>;
   using Mat = Eigen::Matrix<double, R, R>;
-  using Sens = Eigen::Matrix<double, R, M>;    // dx/dp
   using Grad = Eigen::Matrix<double, 1, M>;
   using VecT = Eigen::Matrix<double, NT, 1>;   // per (stage, channel)
-  using SensT = Eigen::Matrix<double, NT, M>;  // d(stage torques)/dp
 
   struct Channel {
     Row cy;
@@ -56,24 +56,6 @@ class Kernel final : public ShootingCost {
     double u = 0, w0 = 0, w1 = 0;
     int i0 = -1, i1 = -1;
   };
-
-  // The first nc sensitivity columns: block s's input depends on p_0..p_s only, so the columns
-  // after s are still zero. The dynamic kernel (any number of moves) skips them; with a fixed
-  // number all are computed (the zeros stay exactly zero), which lets Eigen unroll.
-  template <class X>
-  static decltype(auto) cols(X& a, int nc) {
-    if constexpr (M != Eigen::Dynamic)
-      return (a);
-    else
-      return a.leftCols(nc);
-  }
-  template <class X>
-  static decltype(auto) head(X& a, int nc) {
-    if constexpr (M != Eigen::Dynamic)
-      return (a);
-    else
-      return a.head(nc);
-  }
 
   // One RK4 step of size h as an affine map (see the top of the file).
   struct SegmentMap {
@@ -102,19 +84,21 @@ class Kernel final : public ShootingCost {
     for (const auto& c : m.channels) ch_.push_back(Channel{c.cy, c.du, c.dy, c.g_torque, c.law});
     cache_.resize(ch_.size());
     for (double h : pb.h) maps_.push_back(build(m, h));
+    for (int k : pb.steps) total_steps_ += k;
     x_.setZero(r_);
     xn_.setZero(r_);
+    lam_.setZero(r_);
+    lx_.setZero(r_);
     vb_.setZero(nt_);
     T_.setZero(nt_);
-    S_.setZero(r_, m_);
-    Sn_.setZero(r_, m_);
-    dV_.setZero(nt_, m_);
-    dT_.setZero(nt_, m_);
-    row_.setZero(m_);
+    muT_.setZero(nt_);
+    slope_.setZero(nt_, total_steps_);
+    gx_.setZero(r_, total_steps_);
+    gu_.setZero(total_steps_);
     g_.setZero(m_);
-    shape_ = R == Eigen::Dynamic || M == Eigen::Dynamic || C == Eigen::Dynamic
+    shape_ = R == Eigen::Dynamic || C == Eigen::Dynamic
                  ? "dynamic"
-                 : std::to_string(R) + "x" + std::to_string(M);
+                 : std::to_string(R) + "x" + (M == Eigen::Dynamic ? "n" : std::to_string(M));
   }
 
   const char* shape() const noexcept override { return shape_.c_str(); }
@@ -122,10 +106,6 @@ class Kernel final : public ShootingCost {
   double evaluate(const double* p, double* grad, const ShootingStart& st) noexcept override {
     x_ = *st.x0;
     const bool want = grad != nullptr;
-    if (want) {
-      S_.setZero();
-      g_.setZero();
-    }
     for (auto& c : cache_) c = Cached{};
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
@@ -133,26 +113,15 @@ class Kernel final : public ShootingCost {
     const bool torque_on = limit_on || pb_.q_torque > 0 || qw > 0;
     double J = 0;
     const int segs = static_cast<int>(pb_.steps.size());
+    int n = 0;  // step index over the whole horizon
     for (int s = 0; s < segs; ++s) {
-      const bool hold = s >= m_;
-      const double v0 = hold ? p[m_ - 1] : (s == 0 ? st.u_prev : p[s - 1]);
-      const double v1 = hold ? p[m_ - 1] : p[s];
-      const int i0 = hold ? m_ - 1 : s - 1, i1 = hold ? -1 : s;
       const int k = pb_.steps[static_cast<std::size_t>(s)];
       const double h = pb_.h[static_cast<std::size_t>(s)];
       const SegmentMap& map = maps_[static_cast<std::size_t>(s)];
-      const int nc = hold ? m_ : s + 1;  // sensitivity columns that can be nonzero
-      for (int i = 0; i < k; ++i) {
+      for (int i = 0; i < k; ++i, ++n) {
         Input u[3];
-        for (int q = 0; q < 3; ++q) {
-          const double th = (i + 0.5 * q) / k;
-          u[q].u = hold ? v1 : v0 + th * (v1 - v0);
-          u[q].i0 = i0;
-          u[q].w0 = hold ? 1.0 : 1.0 - th;
-          u[q].i1 = i1;
-          u[q].w1 = th;
-        }
-        step(map, st.disturbance, u, want ? nc : 0);
+        inputs(s, i, p, st, u);
+        step(map, st.disturbance, u, want ? n : -1);
         const Input& ue = u[2];  // the input at the step's end, where x_ now is
         const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
         double coef = pb_.q * e;
@@ -162,11 +131,9 @@ class Kernel final : public ShootingCost {
           J += h * pb_.rho_band * over * over;
           coef += pb_.rho_band * over * (e > 0 ? 1.0 : -1.0);
         }
-        if (want) {
-          head(row_, nc).noalias() = c_bit_ * cols(S_, nc);
-          add_input(row_, ue, e_bit_);
-          head(g_, nc) += (2.0 * h * coef) * head(row_, nc);
-        }
+        // dJ/dx and the direct dJ/du at the step's end, for the backward sweep
+        double gu = 2.0 * h * coef * e_bit_;
+        if (want) gx_.col(n).noalias() = (2.0 * h * coef) * c_bit_.transpose();
         if (torque_on) {
           double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
           for (std::size_t j = 0; j < ch_.size(); ++j) {
@@ -194,25 +161,29 @@ class Kernel final : public ShootingCost {
             cT += cW;
           }
           if (want && cT != 0) {
-            // dT/dp = c_torque S + e_torque du/dp + sum_c g_c slope_c (cy_c S + du_c du/dp)
-            head(row_, nc).noalias() = c_torque_ * cols(S_, nc);
-            add_input(row_, ue, e_torque_);
+            // dT/dx = c_torque + sum_c g_c slope_c cy_c, dT/du = e_torque + sum_c g_c slope_c du_c
+            const double w = 2.0 * h * cT;
+            gx_.col(n).noalias() += w * c_torque_.transpose();
+            gu += w * e_torque_;
             for (std::size_t j = 0; j < ch_.size(); ++j) {
               const Channel& c = ch_[j];
               if (c.g_torque == 0) continue;
               const double gs = c.g_torque * cache_[j].slope;  // friction() above set it
               if (gs == 0) continue;
-              head(row_, nc).noalias() += gs * (c.cy * cols(S_, nc));
-              add_input(row_, ue, gs * c.du);
+              gx_.col(n).noalias() += (w * gs) * c.cy.transpose();
+              gu += w * gs * c.du;
             }
-            head(g_, nc) += (2.0 * h * cT) * head(row_, nc);
           }
-          if (want && cW != 0) add_input(g_, ue, 2.0 * h * cW * pb_.z_wave);
+          gu += 2.0 * h * cW * pb_.z_wave;
         }
+        if (want) gu_(n) = gu;
       }
     }
     J /= pb_.horizon;
-    if (want) g_ /= pb_.horizon;
+    if (want) {
+      backward(p, st);
+      g_ /= pb_.horizon;
+    }
     double prev = st.u_prev;
     for (int j = 0; j < m_; ++j) {
       const double du = p[j] - prev;
@@ -231,6 +202,22 @@ class Kernel final : public ShootingCost {
  private:
   static double speed(const Channel& c, const Vec& x, double u) {
     return c.cy.dot(x) + c.du * u + c.dy;
+  }
+  // The inputs at step i of segment s: linear on a block from its start knot to its end knot
+  // (the first block starts at the setpoint in force), constant on the hold segment.
+  void inputs(int s, int i, const double* p, const ShootingStart& st, Input u[3]) const {
+    const bool hold = s >= m_;
+    const double v0 = hold ? p[m_ - 1] : (s == 0 ? st.u_prev : p[s - 1]);
+    const double v1 = hold ? p[m_ - 1] : p[s];
+    const int k = pb_.steps[static_cast<std::size_t>(s)];
+    for (int q = 0; q < 3; ++q) {
+      const double th = (i + 0.5 * q) / k;
+      u[q].u = hold ? v1 : v0 + th * (v1 - v0);
+      u[q].i0 = hold ? m_ - 1 : s - 1;
+      u[q].w0 = hold ? 1.0 : 1.0 - th;
+      u[q].i1 = hold ? -1 : s;
+      u[q].w1 = th;
+    }
   }
   template <class G>
   static void add_input(G&& row, const Input& u, double k) {
@@ -289,17 +276,13 @@ class Kernel final : public ShootingCost {
     return s;
   }
 
-  // The stage speeds and torques T_ (and their sensitivities dT_): the scalar chain.
+  // The stage speeds and torques T_: the scalar chain. With n >= 0 the friction slopes are
+  // kept for step n's backward sweep.
   void stage_torques(const SegmentMap& mp, double d, const Input u[3], const Eigen::Vector3d& uq,
-                     int nc) {
-    const bool want = nc > 0;
+                     int n) {
     vb_.noalias() = mp.Vx * x_;
     vb_.noalias() += mp.Vu * uq;
     vb_ += mp.v1 + d * mp.vd;
-    if (want) {
-      cols(dV_, nc).noalias() = mp.Vx * cols(S_, nc);
-      for (int q = 0; q < 3; ++q) add_input_col(dV_, u[q], mp.Vu.col(q));
-    }
     const int nch = nch_;
     for (int i = 0; i < kStages; ++i) {
       for (int c = 0; c < nch; ++c) {
@@ -309,37 +292,57 @@ class Kernel final : public ShootingCost {
                                 : vb_(idx) + mp.VT.row(idx).head(i * nch).dot(T_.head(i * nch));
         const Cached& f = friction(static_cast<std::size_t>(c), v);
         T_(idx) = f.T;
-        if (want) {
-          if (i > 0)
-            cols(dV_, nc).row(idx).noalias() +=
-                mp.VT.row(idx).head(i * nch) * cols(dT_, nc).topRows(i * nch);
-          cols(dT_, nc).row(idx) = f.slope * cols(dV_, nc).row(idx);
-        }
+        if (n >= 0) slope_(idx, n) = f.slope;
       }
     }
   }
 
-  // One RK4 step of x_ (and the first nc columns of S_, none if 0) through the affine map.
-  void step(const SegmentMap& mp, double d, const Input u[3], int nc) {
-    const bool want = nc > 0;
+  // One RK4 step of x_ through the affine map (n >= 0: keep what step n's backward sweep needs).
+  void step(const SegmentMap& mp, double d, const Input u[3], int n) {
     const Eigen::Vector3d uq(u[0].u, u[1].u, u[2].u);
-    if constexpr (C != 0) stage_torques(mp, d, u, uq, nc);
+    if constexpr (C != 0) stage_torques(mp, d, u, uq, n);
     xn_.noalias() = mp.Phi * x_;
     xn_.noalias() += mp.MT * T_;
     xn_.noalias() += mp.NU * uq;
     xn_ += mp.c1 + d * mp.cd;
     x_ = xn_;
-    if (want) {
-      cols(Sn_, nc).noalias() = mp.Phi * cols(S_, nc);
-      cols(Sn_, nc).noalias() += mp.MT * cols(dT_, nc);
-      for (int q = 0; q < 3; ++q) add_input_col(Sn_, u[q], mp.NU.col(q));
-      cols(S_, nc) = cols(Sn_, nc);
-    }
   }
-  template <class X, class V>
-  static void add_input_col(X& a, const Input& u, const V& col) {
-    if (u.i0 >= 0) a.col(u.i0) += u.w0 * col;
-    if (u.i1 >= 0) a.col(u.i1) += u.w1 * col;
+
+  // The gradient by the adjoint of the steps, last to first: lam_ is dJ/dx at a step's end.
+  // Through one step, x+ depends on x, the stage inputs and the stage torques; each torque on
+  // its stage speed (slope), and that on x, the inputs and the earlier stages' torques. So the
+  // torques' adjoints are taken latest stage first. Unlike forward sensitivities (one column
+  // per move), a step costs the same for any number of moves.
+  void backward(const double* p, const ShootingStart& st) {
+    g_.setZero();
+    lam_.setZero();
+    int n = total_steps_;
+    const int nch = nch_;
+    for (int s = static_cast<int>(pb_.steps.size()) - 1; s >= 0; --s) {
+      const SegmentMap& mp = maps_[static_cast<std::size_t>(s)];
+      for (int i = pb_.steps[static_cast<std::size_t>(s)] - 1; i >= 0; --i) {
+        --n;
+        Input u[3];
+        inputs(s, i, p, st, u);
+        lam_ += gx_.col(n);
+        add_input(g_, u[2], gu_(n));
+        lx_.noalias() = mp.Phi.transpose() * lam_;
+        Eigen::Vector3d mu = mp.NU.transpose() * lam_;
+        if constexpr (C != 0) {
+          muT_.noalias() = mp.MT.transpose() * lam_;
+          for (int idx = nt_ - 1; idx >= 0; --idx) {
+            const double a = muT_(idx) * slope_(idx, n);  // adjoint of the stage speed
+            if (a == 0) continue;
+            lx_.noalias() += a * mp.Vx.row(idx).transpose();
+            mu.noalias() += a * mp.Vu.row(idx).transpose();
+            const int before = (idx / nch) * nch;  // the torques of earlier stages
+            if (before > 0) muT_.head(before) += a * mp.VT.row(idx).head(before).transpose();
+          }
+        }
+        for (int q = 0; q < 3; ++q) add_input(g_, u[q], mu(q));
+        lam_ = lx_;
+      }
+    }
   }
 
   ShootingProblem pb_;
@@ -349,11 +352,13 @@ class Kernel final : public ShootingCost {
   std::vector<Channel> ch_;
   std::vector<Cached> cache_;
   std::vector<SegmentMap> maps_;
-  Vec x_, xn_;
-  VecT vb_, T_;
-  Sens S_, Sn_;
-  SensT dV_, dT_;
-  Grad row_, g_;
+  Vec x_, xn_, lam_, lx_;
+  VecT vb_, T_, muT_;
+  int total_steps_ = 0;
+  Eigen::Matrix<double, NT, Eigen::Dynamic> slope_;  // friction slope per (stage, channel), step
+  Eigen::Matrix<double, R, Eigen::Dynamic> gx_;      // dJ/dx at each step's end (direct terms)
+  Eigen::RowVectorXd gu_;                            // dJ/du at each step's end (direct terms)
+  Grad g_;
   std::string shape_;
 };
 
@@ -363,7 +368,8 @@ std::unique_ptr<ShootingCost> by_moves(const model::ReducedModel& m, const Shoot
     case 1: return std::make_unique<Kernel<R, 1, C>>(m, pb);
     case 3: return std::make_unique<Kernel<R, 3, C>>(m, pb);
     case 5: return std::make_unique<Kernel<R, 5, C>>(m, pb);
-    default: return nullptr;
+    // The adjoint's cost does not grow with the moves: a fixed order is what matters.
+    default: return std::make_unique<Kernel<R, Eigen::Dynamic, C>>(m, pb);
   }
 }
 
