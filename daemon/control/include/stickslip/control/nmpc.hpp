@@ -22,7 +22,7 @@
 // off for wave_pause seconds after one (not after a switch-on at the speed in force).
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
-// bias. The gradient is exact (discrete forward sensitivities through the RK4, predictor.hpp).
+// bias. The gradient is exact for the discrete RK4 prediction (its adjoint, shooting.hpp).
 //
 // Robustness around NLopt 2.7.1's SLSQP: the warm start (the previous plan shifted by one
 // period) is projected into the feasible set, since a start outside the bounds throws; maxeval

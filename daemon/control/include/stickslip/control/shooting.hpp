@@ -1,17 +1,18 @@
 #pragma once
 // The NMPC's single-shooting cost and its exact gradient (nmpc.hpp gives the formulation).
 //
-// One evaluation integrates the reduced model over the horizon with classic RK4 and propagates
-// the forward sensitivities to the move-blocked inputs through the same steps, so the gradient
-// is exact for the discretised prediction. Each RK4 step is applied as a precomputed affine map
-// of the state, the stage inputs and the stage friction torques (shooting.cpp explains it), so
-// what is left per stage is the scalar chain of friction laws. It is the solver's inner loop
-// (tens of evaluations per solve, ~100 steps each), and with 2..6 states and 1..5 moves Eigen's
-// dynamic-size arithmetic spends most of its time on loop and size bookkeeping. So the kernel is
-// a template on (order, moves, friction channels), instantiated with fixed sizes for the common
-// shapes and with Eigen::Dynamic for everything else; make_shooting_cost() picks one. Both
-// compute the same numbers (tests/control/test_shooting.cpp checks them against each other and
-// against a stage-by-stage RK4).
+// One evaluation integrates the reduced model over the horizon with classic RK4, then sweeps the
+// adjoint of the same steps back from the horizon's end, so the gradient is exact for the
+// discretised prediction and costs about one more pass whatever the number of moves. Each RK4
+// step is applied as a precomputed affine map of the state, the stage inputs and the stage
+// friction torques (shooting.cpp explains it), so what is left per stage is the scalar chain of
+// friction laws. It is the solver's inner loop (tens of evaluations per solve, ~100 steps each),
+// and with 2..6 states Eigen's dynamic-size arithmetic spends most of its time on loop and size
+// bookkeeping. So the kernel is a template on (order, moves, friction channels), instantiated
+// with fixed sizes for the common shapes ("4x3"), with a fixed order for any other number of
+// moves ("4xn"), and with Eigen::Dynamic for everything else; make_shooting_cost() picks one.
+// All compute the same numbers (tests/control/test_shooting.cpp checks them against each other
+// and against a stage-by-stage RK4).
 // All workspaces are members sized by the constructor: evaluate() allocates nothing.
 #include <Eigen/Dense>
 #include <memory>
