@@ -66,7 +66,7 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
   pb.band = 0.05;  // narrow: the band hinge is active on part of the prediction
   pb.rho_band = 100;
   pb.rho_torque = 1e-4;
-  pb.torque_max = 1500;  // active
+  pb.torque_max = 8500;  // T runs 7860-9830 N m in these tests: the hinge is on at ~half the steps
   pb.q_torque = 1e-5;    // the torque term (torque_ref below is off the prediction)
   pb.q_wave = 2e-5;      // the downward wave: depends on u directly as well
   pb.z_wave = 339.3;
@@ -130,12 +130,17 @@ TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]
 namespace {
 
 // The cost computed independently: stage-by-stage RK4 of the model (Predictor, model::rhs),
-// the outputs and every term of nmpc.hpp's cost written out again.
+// the outputs and every term of nmpc.hpp's cost written out again. With `grad`, also its exact
+// gradient by the Predictor's forward sensitivities (dx/dp through the RK4 stages): an oracle
+// for the kernel's adjoint that shares none of its code.
 double reference_cost(const model::ReducedModel& m, const ShootingProblem& pb,
-                      const std::vector<double>& p, const ShootingStart& st) {
-  Predictor pr(m, 0);
-  Eigen::VectorXd x = *st.x0;
+                      const std::vector<double>& p, const ShootingStart& st,
+                      std::vector<double>* grad = nullptr) {
   const int moves = static_cast<int>(pb.blocks.size());
+  Predictor pr(m, grad ? moves : 0);
+  Eigen::VectorXd x = *st.x0;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(m.order(), moves);
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(moves);
   double J = 0;
   for (std::size_t s = 0; s < pb.steps.size(); ++s) {
     const bool hold = static_cast<int>(s) >= moves;
@@ -145,27 +150,54 @@ double reference_cost(const model::ReducedModel& m, const ShootingProblem& pb,
     const double h = pb.h[s];
     for (int i = 0; i < k; ++i) {
       InputPoint u[3];
-      for (int q = 0; q < 3; ++q) u[q].u = v0 + (v1 - v0) * (i + 0.5 * q) / k;
-      pr.step(x, nullptr, h, st.disturbance, u);
+      for (int q = 0; q < 3; ++q) {
+        const double th = (i + 0.5 * q) / k;
+        u[q].u = v0 + (v1 - v0) * th;
+        u[q].i0 = hold ? moves - 1 : static_cast<int>(s) - 1;
+        u[q].w0 = hold ? 1.0 : 1.0 - th;
+        u[q].i1 = hold ? -1 : static_cast<int>(s);
+        u[q].w1 = hold ? 0.0 : th;
+      }
+      pr.step(x, grad ? &S : nullptr, h, st.disturbance, u);
       const double ue = u[2].u;
+      Eigen::RowVectorXd due = Eigen::RowVectorXd::Zero(moves);  // d(ue)/dp
+      if (u[2].i0 >= 0) due(u[2].i0) += u[2].w0;
+      if (u[2].i1 >= 0) due(u[2].i1) += u[2].w1;
       const double e = m.c_bit.dot(x) + m.e_bit * ue + m.d_bit + st.bias - st.target;
       const double over = std::abs(e) - pb.band * std::abs(st.target);
       J += h * (pb.q * e * e + (over > 0 ? pb.rho_band * over * over : 0.0));
+      const Eigen::RowVectorXd de = m.c_bit * S + m.e_bit * due;
+      g += 2 * h * (pb.q * e + (over > 0 ? pb.rho_band * over * (e > 0 ? 1 : -1) : 0.0)) * de;
       double T = m.c_torque.dot(x) + m.d_torque + m.e_torque * ue;
-      for (const auto& c : m.channels) T += c.g_torque * c.law.torque(c.cy.dot(x) + c.du * ue + c.dy);
+      Eigen::RowVectorXd dT = m.c_torque * S + m.e_torque * due;
+      for (const auto& c : m.channels) {
+        const double v = c.cy.dot(x) + c.du * ue + c.dy;
+        T += c.g_torque * c.law.torque(v);
+        dT += c.g_torque * c.law.slope(v) * (c.cy * S + c.du * due);
+      }
       const double ot = T - pb.torque_max;
-      if (ot > 0) J += h * pb.rho_torque * ot * ot;
+      if (ot > 0) {
+        J += h * pb.rho_torque * ot * ot;
+        g += 2 * h * pb.rho_torque * ot * dT;
+      }
       J += h * pb.q_torque * (T - st.torque_ref) * (T - st.torque_ref);
+      g += 2 * h * pb.q_torque * (T - st.torque_ref) * dT;
       const double W = T - st.torque_ref + pb.z_wave * (ue - st.target);
       J += h * pb.q_wave * st.wave_scale * W * W;
+      g += 2 * h * pb.q_wave * st.wave_scale * W * (dT + pb.z_wave * due);
     }
   }
   J /= pb.horizon;
+  g /= pb.horizon;
   double prev = st.u_prev;
-  for (double v : p) {
+  for (int j = 0; j < moves; ++j) {
+    const double v = p[static_cast<std::size_t>(j)];
     J += pb.r_du * (v - prev) * (v - prev);
+    g(j) += 2 * pb.r_du * (v - prev);
+    if (j > 0) g(j - 1) -= 2 * pb.r_du * (v - prev);
     prev = v;
   }
+  if (grad) grad->assign(g.data(), g.data() + moves);
   return J;
 }
 
@@ -219,6 +251,13 @@ TEST_CASE("the shooting kernels' affine RK4 is the stage-by-stage RK4", "[nmpc][
           gn += g[j] * g[j];
         }
         CHECK(gn > 1e-6);
+        // and against the reference's exact gradient (forward sensitivities), much tighter
+        std::vector<double> gref;
+        reference_cost(m, pb, p, st, &gref);
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          INFO("move " << j);
+          CHECK(g[j] == Approx(gref[j]).epsilon(1e-9).margin(1e-12));
+        }
         // and nothing allocates, whatever the shape
         AllocGuard guard;
         cost->evaluate(p.data(), g.data(), st);
@@ -266,12 +305,12 @@ TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off
   }
 }
 
-TEST_CASE("a shape without a fixed kernel falls back to the dynamic one", "[nmpc][shooting]") {
-  const auto m = synthetic(5);
-  auto k = make_shooting_cost(m, problem(3, 0, m));
-  CHECK(std::strcmp(k->shape(), "dynamic") == 0);
-  auto k2 = make_shooting_cost(m, problem(8, 0, m));
-  CHECK(std::strcmp(k2->shape(), "dynamic") == 0);
+TEST_CASE("an order without a fixed kernel falls back to the dynamic one", "[nmpc][shooting]") {
+  const auto m = synthetic(5);  // any number of moves: the order decides
+  for (int moves : {3, 8}) {
+    auto k = make_shooting_cost(m, problem(moves, 0, m));
+    CHECK(std::strcmp(k->shape(), "dynamic") == 0);
+  }
 }
 
 TEST_CASE("a shooting problem that does not fit is refused", "[nmpc][shooting]") {

@@ -28,8 +28,8 @@ namespace {
 constexpr int kStages = 4;
 constexpr std::array<int, kStages> kStageInput{0, 1, 1, 2};  // u at t, t + h/2, t + h/2, t + h
 
-// C: friction channels (Eigen::Dynamic: any). Speeds and torques are indexed stage-major,
-// idx = i * C + c, so what stage i may depend on is idx < i * C.
+// C: friction channels (Eigen::Dynamic: any; nch_ at run time). Speeds and torques are indexed
+// stage-major, idx = i * nch + c, so what stage i may depend on is idx < i * nch.
 template <int R, int M, int C>
 class Kernel final : public ShootingCost {
   static constexpr int NT = C == Eigen::Dynamic ? Eigen::Dynamic : kStages * C;

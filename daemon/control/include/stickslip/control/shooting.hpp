@@ -51,7 +51,8 @@ class ShootingCost {
   virtual ~ShootingCost() = default;
   // Cost at the knots p[0..moves-1]; the gradient into grad (moves values) unless null.
   virtual double evaluate(const double* p, double* grad, const ShootingStart& s) noexcept = 0;
-  // "4x3" for a fixed-size kernel, "dynamic" otherwise (for the bench and tests).
+  // "4x3" for a fixed-size kernel, "4xn" for a fixed order with any number of moves, "dynamic"
+  // otherwise (for the bench and tests).
   virtual const char* shape() const noexcept = 0;
 };
 
