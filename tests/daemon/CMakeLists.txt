@@ -78,9 +78,12 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   # skips only if the machine stays busy with something else. SCHED_FIFO as a rig would run it:
   # user-mode linux is one virtual CPU shared with plant_sim's integration and candump, and at
   # normal priority the solver thread waits behind them (20 misses in 6000 ticks, measured).
+  # The miss limit (not the setpoint guarantee) is skipped when the VM itself stalled: plant_sim's
+  # p99.9 lateness over 50 ms (healthy runs: max 12-27 ms; a 12-16 run that failed: 218 ms,
+  # plant_sim up to 1.07 s late, 184 misses).
   add_test(NAME daemon_soak_short
     COMMAND $<TARGET_FILE:stickslip> soak --duration 120 --controller nmpc --max-misses 60
-            --skip-if-loaded --wait-for-idle 120 --fifo 40
+            --skip-if-loaded --wait-for-idle 120 --skip-if-stalled 50 --fifo 40
             --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
             --bin-dir ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600

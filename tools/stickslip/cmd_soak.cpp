@@ -39,6 +39,7 @@ struct Args {
   int fifo = 0;
   bool skip_if_loaded = false;
   double wait_for_idle = 0;  // s, with --skip-if-loaded
+  double skip_if_stalled_ms = 0;  // 0: off
 };
 
 struct Dist {
@@ -234,12 +235,23 @@ void run(const Args& a) {
   write_file_atomic(out / "soak.json", js.str() + "\n");
   if (!a.json.empty()) write_file_atomic(a.json, js.str() + "\n");
   std::printf("wrote %s/soak.json, telemetry.csv, truth.csv, bus.log\n", out.string().c_str());
-  if (a.max_misses >= 0 && n_miss > a.max_misses)
-    throw std::runtime_error("soak: " + std::to_string(n_miss) + " deadline misses (allowed " +
-                             std::to_string(a.max_misses) + ")");
+  // The setpoint guarantee is checked whatever the machine did.
   if (active == 0) throw std::runtime_error("soak: the controller never became ACTIVE");
   if (gaps > 0)
     throw std::runtime_error("soak: " + std::to_string(gaps) + " engaged ticks sent no setpoint");
+  if (a.max_misses >= 0 && n_miss > a.max_misses) {
+    // plant_sim does no solving: when its own loop runs hundreds of ms late the VM stalled, and
+    // the daemon's misses measure the VM, not the daemon. Skip then, saying so.
+    if (a.skip_if_stalled_ms > 0 && plate.p999 > a.skip_if_stalled_ms * 1e3) {
+      std::printf("soak: skipped: the VM stalled (plant_sim p99.9 lateness %.0f ms > %.0f ms); %ld "
+                  "deadline misses (allowed %ld) say nothing about stickslipd\n",
+                  plate.p999 / 1e3, a.skip_if_stalled_ms, n_miss, a.max_misses);
+      std::fflush(stdout);
+      std::exit(77);
+    }
+    throw std::runtime_error("soak: " + std::to_string(n_miss) + " deadline misses (allowed " +
+                             std::to_string(a.max_misses) + ")");
+  }
 }
 
 void setup(CLI::App& app) {
@@ -253,6 +265,9 @@ void setup(CLI::App& app) {
                 "exit 77 (skipped) if the 1-minute load average is above 0.75 per CPU");
   sub->add_option("--wait-for-idle", a->wait_for_idle,
                   "with --skip-if-loaded: wait up to this many seconds for the load to fall first");
+  sub->add_option("--skip-if-stalled", a->skip_if_stalled_ms,
+                  "with --max-misses: exit 77 (skipped) instead of failing on misses if plant_sim's "
+                  "p99.9 loop lateness was over this many ms (the VM stalled)");
   sub->add_option("--fifo", a->fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", a->daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", a->plant_config, "plant_sim config")->check(CLI::ExistingFile);
