@@ -675,16 +675,24 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     const auto& sent = tele.col("sent");
     const auto& mode = tele.txt("mode");
     const auto& src = tele.txt("source");
+    const auto& timeouts = tele.col("timeouts");
     double engaged = std::nan(""), first_off = std::nan(""), fb = std::nan("");
-    std::size_t missing = 0, rows = 0, on_solver = 0;
+    std::size_t missing = 0, rows = 0, on_solver = 0, disengaged = 0;
+    double timeouts0 = std::nan(""), timeouts1 = 0;
     for (std::size_t i = 0; i < t.size(); ++i) {
       const bool on = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
       if (on && !std::isfinite(engaged)) engaged = t[i];
       // From the injection until well before plant_sim's scenario ends (it stops at kDur).
       if (t[i] < kAt - 1e-9 || t[i] > kAt + kCheck + 1e-9 || !std::isfinite(engaged)) continue;
       ++rows;
+      if (!std::isfinite(timeouts0)) timeouts0 = timeouts[i];
+      timeouts1 = timeouts[i];
       on_solver += src[i] == "solver" && mode[i] == "ACTIVE";
-      if (!on || sent[i] != 1) ++missing;
+      // Engaged, a setpoint every tick. Disengaged (FAULT) is right only when plant_sim's status
+      // frames stopped coming (status timeouts rose: the VM stalled plant_sim; a 12-16 CI run
+      // saw it 250 ms late), never as the reaction to a solver fault.
+      if (on && sent[i] != 1) ++missing;
+      if (!on) ++disengaged;
       if (!std::isfinite(first_off) && (src[i] != "solver" || mode[i] != "ACTIVE")) first_off = t[i];
       if (!std::isfinite(fb) && mode[i] == "FALLBACK") fb = t[i];
     }
@@ -697,7 +705,7 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
                                                              std::find(t.begin(), t.end(), first_off) - t.begin())]
                                                        : "none") +
                    (std::isfinite(fb) ? ", FALLBACK after " + std::to_string(static_cast<int>(std::lround(1e3 * (fb - kAt)))) + " ms" : ", no FALLBACK") +
-                   ", " + std::to_string(rows - missing) + "/" + std::to_string(rows) + " ticks with a setpoint";
+                   ", " + std::to_string(rows - disengaged - missing) + "/" + std::to_string(rows - disengaged) + " engaged ticks with a setpoint";
       fail_if(r, !std::isfinite(first_off), "the faulty result was used");
       fail_if(r, std::isfinite(first_off) && r.detect_ms > r.bound_ms + 1e-6, "detected too late");
       fail_if(r, !std::isfinite(fb), "never fell back to SoftSpeed");
@@ -708,12 +716,18 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
       const double share = rows ? static_cast<double>(on_solver) / static_cast<double>(rows) : 0;
       r.reaction = std::string(std::isfinite(fb) ? "FALLBACK" : "stayed ACTIVE") + ", solver drove " +
                    std::to_string(static_cast<int>(std::lround(100 * share))) + " % of the ticks, " +
-                   std::to_string(rows - missing) + "/" + std::to_string(rows) + " ticks with a setpoint";
+                   std::to_string(rows - disengaged - missing) + "/" + std::to_string(rows - disengaged) + " engaged ticks with a setpoint";
       fail_if(r, std::isfinite(fb), "fell back to SoftSpeed");
       fail_if(r, share < 0.8, "the solver drove less than 80 % of the ticks");
     }
+    const double stalls = timeouts1 - timeouts0;
+    if (disengaged > 0)
+      r.reaction += "; " + std::to_string(disengaged) + " ticks in FAULT, plant status timeouts +" +
+                    std::to_string(static_cast<long>(stalls));
     fail_if(r, rows == 0, "no ticks after the injection");
-    fail_if(r, missing > 0, std::to_string(missing) + " ticks without a setpoint");
+    fail_if(r, missing > 0, std::to_string(missing) + " engaged ticks without a setpoint");
+    fail_if(r, disengaged > 0 && !(stalls > 0),
+            std::to_string(disengaged) + " ticks disengaged without a plant status timeout");
     results.push_back(r);
   }
 }
