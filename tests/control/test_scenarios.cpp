@@ -266,6 +266,28 @@ TEST_CASE("robustness at 10 rad/s^2: friction +-20 %, 1 % torque noise, WOB +30 
   CHECK(rw.kpi.settle < iw.kpi.settle);  // never worse than the best baseline
 }
 
+// Switched on in stick-slip towards another speed: the NMPC keeps its wave term (no wave pause
+// after a change in stick-slip, wave_steady) and cures faster than the impedance law. With the
+// pause after every change (before wave_steady) the cure to 5 rad/s took 4.38 s.
+TEST_CASE("cure switched on towards 10 and 5 rad/s, at 10 rad/s^2", "[scenario]") {
+  auto& f = fx();
+  REQUIRE(f.art.has_value());
+  const double limit[2] = {2.6, 3.6};     // NMPC measured 2.26 s, 3.16 s
+  const double baseline[2] = {3.1, 4.5};  // impedance measured 2.76 s, 4.08 s
+  int i = 0;
+  for (double r1 : {10.0, 5.0}) {
+    const auto sp = cure_to_scenario(r1, 10);
+    const auto n = f.run("nmpc", sp);
+    const auto z = f.run("impedance", sp);
+    common_checks(n);
+    common_checks(z);
+    check_settle(n, limit[i]);
+    check_settle(z, baseline[i]);
+    CHECK(n.kpi.settle < z.kpi.settle);  // never worse than the best baseline
+    ++i;
+  }
+}
+
 // The field-1200m preset (PI drive, 88 states), commissioned here from its config as a user
 // would (tests/control/data/field-1200m-commission.toml: 4-state residualization), then run with
 // the same controller settings. Measured with `stickslip eval config/field-1200m.toml --slews 10`.

@@ -86,6 +86,53 @@ TEST_CASE("NMPC's wave pause: no wave term for wave_pause after a target change"
   }
 }
 
+// wave_steady: the pause applies only when the string ran steady before the change. Tracked
+// through a stuck bit (the surface torque winding up as if the bit stood still), the estimate
+// leaves the band, so a switch-on towards another speed keeps the wave term; a cold switch-on
+// (the estimator starts at rest at the speed in force) pauses as before.
+TEST_CASE("NMPC's wave pause only after steady running (wave_steady)", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;
+  NmpcConfig with = small_cfg(3);
+  with.q_wave = 1e-4;
+  with.z_wave = 300;
+  with.wave_pause = 0.2;  // 10 periods
+  with.wave_steady = 1.0;
+  NmpcConfig without = with;
+  without.q_wave = 0;
+  auto torque = [](int k) { return 1700.0 + 400.0 * std::sin(0.9 * k); };
+  for (const bool stuck : {true, false}) {
+    INFO((stuck ? "tracked through a stuck bit" : "cold switch-on"));
+    Nmpc a(test::small_model(), EstimatorConfig{}, with, 0.02, lim);
+    Nmpc b(test::small_model(), EstimatorConfig{}, without, 0.02, lim);
+    double off_band = 0;
+    if (stuck) {
+      for (int k = 0; k < 40; ++k) {  // 0.8 s: torque rising at k_eff * 7 rad/s
+        const Measurement m{7.0, 1700.0 + 889.0 * 7.0 * 0.02 * k};
+        a.track(m, 7.0, 0.02 * k);
+        b.track(m, 7.0, 0.02 * k);
+        off_band = std::max(off_band, std::abs(a.bit_estimate().speed - 7.0));
+      }
+      REQUIRE(off_band > with.band * 7.0);  // the precondition: the estimate left the band
+    }
+    a.reset(Measurement{7.0, torque(0)}, 7.0, 9.0);
+    b.reset(Measurement{7.0, torque(0)}, 7.0, 9.0);
+    double ua = 7.0, ub = 7.0;
+    int first_diff = -1;
+    for (int k = 0; k < 20 && first_diff < 0; ++k) {
+      ua = a.step(Measurement{ua, torque(k)}, 0.02 * k).setpoint;
+      ub = b.step(Measurement{ub, torque(k)}, 0.02 * k).setpoint;
+      if (ua != ub) first_diff = k;
+    }
+    if (stuck) {
+      CHECK(first_diff >= 0);
+      CHECK(first_diff < 9);  // no pause
+    } else {
+      CHECK(first_diff == 9);  // paused
+    }
+  }
+}
+
 TEST_CASE("NMPC commands respect bounds and slew against the setpoint in force", "[nmpc]") {
   Limits lim;
   lim.slew = 1.0;

@@ -145,6 +145,8 @@ void run(const Args& a) {
     w.t_wob = 5;
     w.name = "WOB +30% at 7";
     jobs.push_back({"robust", w});
+    // Switched on in stick-slip towards another speed: the NMPC's wave pause applies.
+    for (double r1 : {10.0, 5.0}) jobs.push_back({"robust", control::cure_to_scenario(r1, 10)});
   }
   for (auto& j : jobs) j.spec.t_end = std::max(j.spec.t_end, a.t_end);
 

@@ -109,6 +109,8 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   if (cfg.hold > 0) add_segment(cfg.hold);
   horizon_ = pb.horizon;
   pause_ticks_ = static_cast<long>(std::ceil(cfg.wave_pause / period - 1e-9));
+  steady_need_ = static_cast<long>(std::ceil(cfg.wave_steady / period - 1e-9));
+  ticks_since_target_ = pause_ticks_;  // no pause running
   cost_ = make_shooting_cost(model_, pb, cfg.kernel);
   plan_.setZero(m_);
   warm_.setZero(m_);
@@ -145,6 +147,7 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
   if (!started_) {
     est_.reset(setpoint_in_force, m.torque);
     torque_mean_ = m.torque;
+    steady_ticks_ = steady_need_;  // the estimator starts at rest at that speed
   }
   started_ = true;
   u_prev_ = u_prev_prev_ = setpoint_in_force;
@@ -153,7 +156,12 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
   // speed is (the wave pause, nmpc.hpp).
   wave_target_ = target;
   ticks_since_target_ =
-      std::abs(target - setpoint_in_force) > cfg_.band * std::abs(target) ? 0 : pause_ticks_;
+      std::abs(target - setpoint_in_force) > cfg_.band * std::abs(target) ? pause_after_change() : pause_ticks_;
+}
+
+void Nmpc::note_steadiness(double setpoint_in_force) {
+  const bool in_band = std::abs(est_.bit_speed() - setpoint_in_force) <= cfg_.band * std::abs(setpoint_in_force);
+  steady_ticks_ = in_band ? std::min(steady_ticks_ + 1, steady_need_) : 0;
 }
 
 void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
@@ -162,8 +170,10 @@ void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
     torque_mean_ = m.torque;
     started_ = true;
     u_prev_ = setpoint_in_force;
+    steady_ticks_ = steady_need_;
   }
   est_.update(u_prev_, setpoint_in_force, m);
+  note_steadiness(setpoint_in_force);
   torque_mean_ += period_ / (cfg_.tau_torque + period_) * (m.torque - torque_mean_);
   u_prev_ = setpoint_in_force;
   plan_.setConstant(setpoint_in_force);
@@ -240,7 +250,8 @@ Command Nmpc::step(const Measurement& meas, double) {
   torque_mean_ += period_ / (cfg_.tau_torque + period_) * (meas.torque - torque_mean_);
   // u_prev_prev_ now becomes the start of the old plan's line for the shift.
   shift_plan();
-  if (target_ != wave_target_) wave_target_ = target_, ticks_since_target_ = 0;
+  note_steadiness(u_prev_);
+  if (target_ != wave_target_) wave_target_ = target_, ticks_since_target_ = pause_after_change();
   if (ticks_since_target_ < pause_ticks_) ++ticks_since_target_;
   stats_ = SolveStats{};
   best_cost_ = INFINITY;

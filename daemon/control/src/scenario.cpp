@@ -24,6 +24,16 @@ ScenarioSpec cure_scenario(double slew) {
   return s;
 }
 
+ScenarioSpec cure_to_scenario(double r1, double slew) {
+  ScenarioSpec s = cure_scenario(slew);
+  s.r1 = r1;
+  s.t_step = s.t_on;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "cure to %g rad/s", r1);
+  s.name = buf;
+  return s;
+}
+
 ScenarioSpec step_scenario(double r0, double r1, double slew) {
   ScenarioSpec s;
   char buf[64];
@@ -83,7 +93,9 @@ Kpis compute_kpis(const ScenarioSpec& spec, const Trace& tr) {
   k.sse_percent = 100.0 * std::abs(mean - r) / std::abs(r);
   const auto last10 = tail(10.0);
   k.ssi = plant::stick_slip_index(last10);
-  if (spec.t_step >= 0 && spec.r1 != spec.r0) {
+  // (A step at a switch-on in stick-slip has no overshoot to speak of: the bit is slipping.)
+  const bool in_stick_slip = spec.start_at_rest && spec.t_step <= spec.t_on;
+  if (spec.t_step >= 0 && spec.r1 != spec.r0 && !in_stick_slip) {
     double peak = -INFINITY;
     for (size_t i = first; i < n; ++i)
       peak = std::max(peak, (spec.r1 > spec.r0 ? 1.0 : -1.0) * (tr.bit[i] - spec.r1));

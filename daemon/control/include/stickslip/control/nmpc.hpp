@@ -19,7 +19,9 @@
 // the torsional wave arriving at the top. The q_wave term penalises the wave the top drive sends
 // back down: on a pipe of impedance Z (z_wave) the downward wave is (dT + Z du)/2, which an
 // impedance law u = r - dT/Z sets to zero. A target change has to send a wave down, so q_wave is
-// off for wave_pause seconds after one (not after a switch-on at the speed in force).
+// off for wave_pause seconds after one (not after a switch-on at the speed in force), when the
+// string ran steady before it (wave_steady): a change in stick-slip keeps the term, which is
+// what cures it.
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
 // bias. The gradient is exact for the discrete RK4 prediction (its adjoint, shooting.hpp).
@@ -66,6 +68,8 @@ struct NmpcConfig {
   double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
   double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
   double wave_pause = 0;      // q_wave is off for this long after a target change [s]
+  double wave_steady = 0;     // ... if the bit estimate stayed within band of the setpoint in
+                              // force this long before it [s] (0: after every change)
   int max_eval = 40;          // per solve
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
@@ -126,6 +130,11 @@ class Nmpc final : public Controller {
 
  private:
   void shift_plan();
+  void note_steadiness(double setpoint_in_force);  // after each estimator update
+  // A change from steady running, or during a pause, (re)starts the pause; one in stick-slip not.
+  long pause_after_change() const {
+    return steady_ticks_ >= steady_need_ || ticks_since_target_ < pause_ticks_ ? 0 : pause_ticks_;
+  }
   void project(Eigen::VectorXd& p) const;
 
   model::ReducedModel model_;
@@ -143,6 +152,8 @@ class Nmpc final : public Controller {
   double wave_target_ = 0;        // the target the wave pause last restarted for
   long ticks_since_target_ = 0;   // solves since the target last changed (up to pause_ticks_)
   long pause_ticks_ = 0;          // wave_pause in control periods
+  long steady_ticks_ = 0;         // periods the bit estimate has been in band (up to steady_need_)
+  long steady_need_ = 0;          // wave_steady in control periods
   bool started_ = false;
   std::chrono::steady_clock::time_point deadline_;
   SolveStats stats_;

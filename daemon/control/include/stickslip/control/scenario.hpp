@@ -67,6 +67,8 @@ Kpis compute_kpis(const ScenarioSpec& spec, const Trace& tr);
 
 // The standard scenario set of issue 4 at one slew limit.
 ScenarioSpec cure_scenario(double slew);
+// The cure, switched on towards another speed r1 (a target change in stick-slip).
+ScenarioSpec cure_to_scenario(double r1, double slew);
 ScenarioSpec step_scenario(double r0, double r1, double slew);
 
 }  // namespace stickslip::control
