@@ -305,6 +305,56 @@ TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off
   }
 }
 
+// SLSQP asks for the gradient at the point it just evaluated without it; the kernel then only
+// sweeps back over what the forward pass kept. The result must be exactly that of a fresh
+// evaluation, and nothing may be reused once the knots or any part of the start changed (the
+// NMPC passes the same x0 vector every time, with new contents).
+TEST_CASE("a gradient at the point just evaluated equals a fresh evaluation's, bit for bit",
+          "[nmpc][shooting]") {
+  const auto m = synthetic(4);
+  const ShootingProblem pb = problem(3, 0.4, m);
+  for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+    auto k = make_shooting_cost(m, pb, choice);
+    Eigen::VectorXd x0 = m.x_op;
+    x0(1) += 0.4;
+    ShootingStart st;
+    st.x0 = &x0;
+    st.target = 7.0;
+    st.u_prev = 7.0;
+    st.torque_ref = 1800.0;
+    std::vector<double> p{7.6, 6.8, 7.2};
+    auto fresh = [&](const std::vector<double>& q, const ShootingStart& s, std::vector<double>& g) {
+      auto f = make_shooting_cost(m, pb, choice);
+      return f->evaluate(q.data(), g.data(), s);
+    };
+    auto check_same = [&](const char* what, const std::vector<double>& q, const ShootingStart& s) {
+      INFO(k->shape() << ": " << what);
+      std::vector<double> g(3), gf(3);
+      const double J = k->evaluate(q.data(), g.data(), s);
+      CHECK(J == fresh(q, s, gf));
+      for (std::size_t j = 0; j < 3; ++j) CHECK(g[j] == gf[j]);
+    };
+    k->evaluate(p.data(), nullptr, st);
+    check_same("the same point", p, st);
+    k->evaluate(p.data(), nullptr, st);
+    auto q = p;
+    q[2] += 1e-9;
+    check_same("another knot", q, st);
+    k->evaluate(p.data(), nullptr, st);
+    x0(0) += 1e-6;  // same pointer, new estimate
+    check_same("another x0 in the same vector", p, st);
+    double ShootingStart::*fields[] = {&ShootingStart::disturbance, &ShootingStart::bias,
+                                             &ShootingStart::target, &ShootingStart::u_prev,
+                                             &ShootingStart::torque_ref, &ShootingStart::wave_scale};
+    for (auto f : fields) {
+      k->evaluate(p.data(), nullptr, st);
+      ShootingStart s2 = st;
+      s2.*f += 0.01;
+      check_same("another start field", p, s2);
+    }
+  }
+}
+
 TEST_CASE("an order without a fixed kernel falls back to the dynamic one", "[nmpc][shooting]") {
   const auto m = synthetic(5);  // any number of moves: the order decides
   for (int moves : {3, 8}) {
@@ -338,7 +388,12 @@ TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][all
       std::size_t allocs = 0;
       {
         AllocGuard guard;
-        for (int i = 0; i < 20; ++i) k->evaluate(p, g, st);
+        for (int i = 0; i < 20; ++i) {  // cost only, then the gradient there, then a new point
+          k->evaluate(p, nullptr, st);
+          k->evaluate(p, g, st);
+          p[0] += 1e-3;
+          k->evaluate(p, g, st);
+        }
         allocs = guard.count();
       }
       CHECK(allocs == 0);

@@ -11,7 +11,9 @@
 // friction laws between them. In exact arithmetic it is the same RK4 step (the tests check the
 // cost against a stage-by-stage RK4). The gradient is the adjoint of the same map, swept from
 // the horizon's end back (backward()); the forward pass keeps the friction slopes and the
-// cost's direct derivatives at each step, in buffers sized by the constructor.
+// cost's direct derivatives at each step, in buffers sized by the constructor, so a gradient
+// asked for at the point just evaluated (SLSQP does so after each line search) is the backward
+// sweep alone.
 #include "stickslip/control/shooting.hpp"
 
 #include <array>
@@ -96,6 +98,8 @@ class Kernel final : public ShootingCost {
     gx_.setZero(r_, total_steps_);
     gu_.setZero(total_steps_);
     g_.setZero(m_);
+    p_.setZero(m_);
+    x0_.setZero(r_);
     shape_ = R == Eigen::Dynamic || C == Eigen::Dynamic
                  ? "dynamic"
                  : std::to_string(R) + "x" + (M == Eigen::Dynamic ? "n" : std::to_string(M));
@@ -104,8 +108,44 @@ class Kernel final : public ShootingCost {
   const char* shape() const noexcept override { return shape_.c_str(); }
 
   double evaluate(const double* p, double* grad, const ShootingStart& st) noexcept override {
-    x_ = *st.x0;
     const bool want = grad != nullptr;
+    // NLopt's SLSQP evaluates a line-search point without the gradient and, when the search
+    // accepts it, the same point again with it. The forward pass therefore always keeps what
+    // the backward sweep needs, and a repeat at the same knots and start only sweeps back.
+    double J = want && same_as_stored(p, st) ? stored_J_ : forward(p, st);
+    if (want) {
+      backward(p, st);
+      g_ /= pb_.horizon;
+    }
+    double prev = st.u_prev;
+    for (int j = 0; j < m_; ++j) {
+      const double du = p[j] - prev;
+      J += pb_.r_du * du * du;
+      if (want) {
+        g_(j) += 2.0 * pb_.r_du * du;
+        if (j > 0) g_(j - 1) -= 2.0 * pb_.r_du * du;
+      }
+      prev = p[j];
+    }
+    if (want)
+      for (int j = 0; j < m_; ++j) grad[j] = g_(j);
+    return J;
+  }
+
+ private:
+  bool same_as_stored(const double* p, const ShootingStart& st) const {
+    if (!stored_) return false;
+    for (int j = 0; j < m_; ++j)
+      if (p[j] != p_(j)) return false;
+    return st.x0->size() == x0_.size() && *st.x0 == x0_ && st.disturbance == st_.disturbance &&
+           st.bias == st_.bias && st.target == st_.target && st.u_prev == st_.u_prev &&
+           st.torque_ref == st_.torque_ref && st.wave_scale == st_.wave_scale;
+  }
+
+  // The prediction and its cost over the horizon (without the move penalty), keeping the
+  // friction slopes and the cost's direct derivatives at each step for backward().
+  double forward(const double* p, const ShootingStart& st) {
+    x_ = *st.x0;
     for (auto& c : cache_) c = Cached{};
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
@@ -121,7 +161,7 @@ class Kernel final : public ShootingCost {
       for (int i = 0; i < k; ++i, ++n) {
         Input u[3];
         inputs(s, i, p, st, u);
-        step(map, st.disturbance, u, want ? n : -1);
+        step(map, st.disturbance, u, n);
         const Input& ue = u[2];  // the input at the step's end, where x_ now is
         const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
         double coef = pb_.q * e;
@@ -133,7 +173,7 @@ class Kernel final : public ShootingCost {
         }
         // dJ/dx and the direct dJ/du at the step's end, for the backward sweep
         double gu = 2.0 * h * coef * e_bit_;
-        if (want) gx_.col(n).noalias() = (2.0 * h * coef) * c_bit_.transpose();
+        gx_.col(n).noalias() = (2.0 * h * coef) * c_bit_.transpose();
         if (torque_on) {
           double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
           for (std::size_t j = 0; j < ch_.size(); ++j) {
@@ -160,7 +200,7 @@ class Kernel final : public ShootingCost {
             cW = qw * dW;
             cT += cW;
           }
-          if (want && cT != 0) {
+          if (cT != 0) {
             // dT/dx = c_torque + sum_c g_c slope_c cy_c, dT/du = e_torque + sum_c g_c slope_c du_c
             const double w = 2.0 * h * cT;
             gx_.col(n).noalias() += w * c_torque_.transpose();
@@ -176,30 +216,19 @@ class Kernel final : public ShootingCost {
           }
           gu += 2.0 * h * cW * pb_.z_wave;
         }
-        if (want) gu_(n) = gu;
+        gu_(n) = gu;
       }
     }
     J /= pb_.horizon;
-    if (want) {
-      backward(p, st);
-      g_ /= pb_.horizon;
-    }
-    double prev = st.u_prev;
-    for (int j = 0; j < m_; ++j) {
-      const double du = p[j] - prev;
-      J += pb_.r_du * du * du;
-      if (want) {
-        g_(j) += 2.0 * pb_.r_du * du;
-        if (j > 0) g_(j - 1) -= 2.0 * pb_.r_du * du;
-      }
-      prev = p[j];
-    }
-    if (want)
-      for (int j = 0; j < m_; ++j) grad[j] = g_(j);
+    for (int j = 0; j < m_; ++j) p_(j) = p[j];
+    x0_ = *st.x0;
+    st_ = st;
+    st_.x0 = nullptr;
+    stored_J_ = J;
+    stored_ = true;
     return J;
   }
 
- private:
   static double speed(const Channel& c, const Vec& x, double u) {
     return c.cy.dot(x) + c.du * u + c.dy;
   }
@@ -276,8 +305,8 @@ class Kernel final : public ShootingCost {
     return s;
   }
 
-  // The stage speeds and torques T_: the scalar chain. With n >= 0 the friction slopes are
-  // kept for step n's backward sweep.
+  // The stage speeds and torques T_: the scalar chain. The friction slopes are kept for step
+  // n's backward sweep.
   void stage_torques(const SegmentMap& mp, double d, const Input u[3], const Eigen::Vector3d& uq,
                      int n) {
     vb_.noalias() = mp.Vx * x_;
@@ -292,12 +321,12 @@ class Kernel final : public ShootingCost {
                                 : vb_(idx) + mp.VT.row(idx).head(i * nch).dot(T_.head(i * nch));
         const Cached& f = friction(static_cast<std::size_t>(c), v);
         T_(idx) = f.T;
-        if (n >= 0) slope_(idx, n) = f.slope;
+        slope_(idx, n) = f.slope;
       }
     }
   }
 
-  // One RK4 step of x_ through the affine map (n >= 0: keep what step n's backward sweep needs).
+  // One RK4 step of x_ through the affine map, keeping what step n's backward sweep needs.
   void step(const SegmentMap& mp, double d, const Input u[3], int n) {
     const Eigen::Vector3d uq(u[0].u, u[1].u, u[2].u);
     if constexpr (C != 0) stage_torques(mp, d, u, uq, n);
@@ -359,6 +388,12 @@ class Kernel final : public ShootingCost {
   Eigen::Matrix<double, R, Eigen::Dynamic> gx_;      // dJ/dx at each step's end (direct terms)
   Eigen::RowVectorXd gu_;                            // dJ/du at each step's end (direct terms)
   Grad g_;
+  // The knots, start and cost of the last forward pass (same_as_stored()).
+  Grad p_;
+  Vec x0_;
+  ShootingStart st_;
+  double stored_J_ = 0;
+  bool stored_ = false;
   std::string shape_;
 };
 
