@@ -155,12 +155,13 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
   // Switching on at the speed in force is not a target change; switching on towards another
   // speed is (the wave pause, nmpc.hpp).
   wave_target_ = target;
-  ticks_since_target_ =
-      std::abs(target - setpoint_in_force) > cfg_.band * std::abs(target) ? pause_after_change() : pause_ticks_;
+  const bool change = std::abs(target - setpoint_in_force) > cfg_.band * std::abs(target);
+  ticks_since_target_ = change ? pause_after_change() : pause_ticks_;
 }
 
 void Nmpc::note_steadiness(double setpoint_in_force) {
-  const bool in_band = std::abs(est_.bit_speed() - setpoint_in_force) <= cfg_.band * std::abs(setpoint_in_force);
+  const bool in_band =
+      std::abs(est_.bit_speed() - setpoint_in_force) <= cfg_.band * std::abs(setpoint_in_force);
   steady_ticks_ = in_band ? std::min(steady_ticks_ + 1, steady_need_) : 0;
 }
 
