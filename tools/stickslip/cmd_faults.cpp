@@ -219,6 +219,7 @@ struct Result {
   std::string fault, expect, reaction;
   double detect_ms = std::nan(""), recover_ms = std::nan(""), bound_ms = std::nan("");
   bool ok = true;
+  bool precondition_failed = false;  // the fault met a state it was not meant for (retried)
   std::string why;
 };
 
@@ -346,6 +347,14 @@ void fail_if(Result& r, bool bad, const std::string& why) {
   if (!bad) return;
   r.ok = false;
   r.why += (r.why.empty() ? "" : "; ") + why;
+}
+
+// A real-time fault injected while stickslipd was not ACTIVE tests nothing: on this shared VM a
+// stall of plant_sim just before it can trip a status timeout (a 12-16 CI run: a 66 ms gap in
+// its frames 140 ms before the link went down). run() repeats such a run once.
+void precondition_if(Result& r, bool bad, const std::string& why) {
+  fail_if(r, bad, why);
+  if (bad) r.precondition_failed = true;
 }
 
 // Run 1, lockstep: plant-side faults at scheduled simulated times.
@@ -506,7 +515,7 @@ void realtime_bus_faults(const Args& a, const fs::path& dir, std::vector<Result>
     const double last = last_before(read_bus(pr.bus_logs.at(0)), proto::TopDriveStatus::kId, up_at);
     const double trip = first_row(ut, mode, last, up_at + 0.5, kFault);
     const double back = first_row(ut, mode, up_at, up_at + 2.0, kActive);
-    fail_if(r, mode_before(ut, mode, last) != "ACTIVE", "not ACTIVE when the link went down");
+    precondition_if(r, mode_before(ut, mode, last) != "ACTIVE", "not ACTIVE when the link went down");
     fail_if(r, sent_in_fault(tele1, ut, last, up_at + 2.0) > 0, "setpoints sent in FAULT");
     r.bound_ms = 60;
     r.detect_ms = 1e3 * (trip - last);
@@ -578,7 +587,7 @@ void kill_faults(const Args& a, const fs::path& dir, std::vector<Result>& result
     r.expect = "FAULT (status timeout), setpoints stop; ACTIVE again on its frames";
     const double on = last_before(b, proto::TopDriveStatus::kId, kp + 0.001);
     const double trip = first_row(ut, mode, on, rp, kFault);
-    fail_if(r, mode_before(ut, mode, on) != "ACTIVE", "not ACTIVE when plant_sim was killed");
+    precondition_if(r, mode_before(ut, mode, on) != "ACTIVE", "not ACTIVE when plant_sim was killed");
     fail_if(r, sent_in_fault(tele1, ut, on, rp) > 0, "setpoints sent in FAULT");
     const double wall = first_status(b, on, rp, bus_not_active);
     double first_new = std::nan("");
@@ -752,8 +761,27 @@ void run(const Args& a) {
   std::string run_errors;
   Logs logs;
   bus_faults(a, out / "bus", results, run_errors, logs);
-  realtime_bus_faults(a, out / "realtime-bus", results, run_errors, logs);
-  kill_faults(a, out / "realtime-kill", results, run_errors, logs);
+  // The real-time runs, once more if a fault met stickslipd outside ACTIVE (precondition_if);
+  // the setpoint invariant below covers both attempts.
+  using RunFn = void (*)(const Args&, const fs::path&, std::vector<Result>&, std::string&, Logs&);
+  auto with_retry = [&](RunFn fn, const fs::path& dir) {
+    std::vector<Result> rs;
+    fn(a, dir, rs, run_errors, logs);
+    const bool again = std::any_of(rs.begin(), rs.end(), [](const Result& r) { return r.precondition_failed; });
+    if (again) {
+      std::string why;
+      for (const auto& r : rs)
+        if (r.precondition_failed) why += (why.empty() ? "" : "; ") + r.fault + ": " + r.why;
+      std::fprintf(stderr, "faults: %s: %s; running it again (%s-retry)\n", dir.filename().c_str(),
+                   why.c_str(), dir.filename().c_str());
+      rs.clear();
+      fn(a, dir.string() + "-retry", rs, run_errors, logs);
+      for (auto& r : rs) r.reaction += " (second run: the first met stickslipd outside ACTIVE)";
+    }
+    results.insert(results.end(), rs.begin(), rs.end());
+  };
+  with_retry(realtime_bus_faults, out / "realtime-bus");
+  with_retry(kill_faults, out / "realtime-kill");
   solver_faults(a, out / "solver", results, run_errors, logs);
 
   // The invariant. On the bus: every SpeedSetpoint decodes, finite, inside [omega_min,
