@@ -206,6 +206,14 @@ def bits_of(sig):
     return out
 
 
+def defined_bits(m):
+    mask = 0
+    for sig in m.signals:
+        for b in bits_of(sig):
+            mask |= 1 << b
+    return mask
+
+
 def validate(dbc):
     ids = set()
     for m in dbc.messages:
@@ -307,6 +315,8 @@ def gen_header(dbc, src):
         w(f"  static constexpr uint32_t kCycleMs = {m.cycle_ms};")
         w(f"  static constexpr uint64_t kTimeoutNs = uint64_t{{{m.cycle_ms}}} * kTimeoutCycles * 1000000u;")
         w(f'  static constexpr const char* kName = "{m.name}";')
+        w(f"  // Frame bits (byte * 8 + bit) some signal occupies, CRC and counter included.")
+        w(f"  static constexpr uint64_t kDefinedBits = {defined_bits(m):#018x}u;")
         for s in m.signals:
             if s.is_e2e:
                 continue
@@ -376,9 +386,11 @@ def gen_encode(w, m):
 
 
 def gen_unpack(w, m):
-    w(f"// Payload only (ranges); decode() also checks id, DLC and CRC.")
+    w(f"// Payload only (reserved bits, then ranges); decode() also checks id, DLC and CRC.")
     w(f"inline DecodeResult unpack(const can_frame& f, {m.name}& m) noexcept {{")
     body = [s for s in m.signals if not s.is_e2e]
+    w(f"  if (detail::undefined_bits_set(f.data, {m.name}::kDefinedBits))")
+    w("    return DecodeResult::ReservedBits;")
     for s in body:
         get = f"detail::get_{accessor(s)}{'_signed' if s.signed else '_u'}"
         w(f"  const int64_t r_{snake(s.name)} = {get}(f.data, {s.start}, {s.length});")

@@ -12,6 +12,7 @@ const char* to_string(DecodeResult r) noexcept {
     case DecodeResult::WrongDlc: return "wrong DLC";
     case DecodeResult::BadCrc: return "bad CRC";
     case DecodeResult::OutOfRange: return "out of range";
+    case DecodeResult::ReservedBits: return "reserved bit set";
   }
   return "?";
 }

@@ -10,6 +10,8 @@ RxResult to_rx_result(DecodeResult r) noexcept {
     case DecodeResult::WrongDlc: return RxResult::WrongDlc;
     case DecodeResult::BadCrc: return RxResult::BadCrc;
     case DecodeResult::OutOfRange: return RxResult::OutOfRange;
+    // A payload outside the DBC's layout: counted with the out-of-range ones (BusStats).
+    case DecodeResult::ReservedBits: return RxResult::OutOfRange;
   }
   return RxResult::OutOfRange;
 }

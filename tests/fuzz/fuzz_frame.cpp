@@ -11,15 +11,15 @@
 //   [7..14] data bytes
 //
 // Invariants, per frame:
-//  - decode_any agrees with an independent oracle (own CRC-8/SAE-J1850, DBC ids/DLC) on the
-//    result class; the visitor is called exactly when the result is Ok;
+//  - decode_any agrees with an independent oracle (own CRC-8/SAE-J1850, DBC ids/DLC, the bits
+//    each message defines) on the result class; the visitor is called exactly when the result
+//    is Ok;
 //  - Ok => every value is finite and inside its DBC range, re-encoding with the frame's counter
-//    succeeds, gives the same bits under every signal and the counter, and (when the unused
-//    bits of the frame are 0) the same 8 bytes including the CRC; decoding that again gives the
-//    same values;
+//    succeeds and gives the same 8 bytes including the CRC; decoding that again gives the same
+//    values;
 //  - the two receive sets (stickslipd's and plant_sim's) give exactly the results, latest()
 //    messages, freshness and BusStats counters of a reference model of the documented E2E rules
-//    (verify -> counter -> ranges; resync on first frame, after a timeout and after a jump);
+//    (verify -> counter -> reserved bits and ranges; resync on first frame, after a timeout and after a jump);
 //    a rejected frame never changes latest().
 #include <array>
 #include <cmath>
@@ -59,14 +59,41 @@ bool known_id(uint32_t id) {
   return false;
 }
 
-// What decode() must return, up to the range check (which the oracle does not model).
-// nullopt: "Ok or OutOfRange".
-std::optional<DecodeResult> oracle(const can_frame& f) {
+// The bits each message's signals occupy (CRC and counter included), per data byte, written
+// out from proto/rig.dbc independently of the generator.
+std::array<uint8_t, 8> defined_bits(uint32_t id) {
+  switch (id) {
+    case 0x100: return {0xFF, 0x0F, 0xFF, 0xFF, 0, 0, 0, 0};           // SpeedSetpoint
+    case 0x110: return {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};  // ControllerStatus
+    case 0x120: return {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0};     // ControllerHeartbeat
+    case 0x200: return {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x3F, 0xFF, 0xFF};  // TopDriveStatus
+    case 0x210: return {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x3F, 0, 0};     // SimTruth
+    case 0x220: return {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0};     // PlantHeartbeat
+    case 0x300: return {0xFF, 0x7F, 0x07, 0xFF, 0xFF, 0, 0, 0};        // DrillerCommand
+    default: return {};
+  }
+}
+bool reserved_set(const can_frame& f) {
+  const auto m = defined_bits(f.can_id & CAN_SFF_MASK);
+  for (int i = 0; i < 8; ++i)
+    if (f.data[i] & ~m[static_cast<std::size_t>(i)]) return true;
+  return false;
+}
+
+// What verify() must return: id, DLC, CRC. nullopt: they pass.
+std::optional<DecodeResult> oracle_frame(const can_frame& f) {
   if (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) return DecodeResult::UnknownId;
   if (!known_id(f.can_id & CAN_SFF_MASK)) return DecodeResult::UnknownId;
   if (f.can_id & CAN_RTR_FLAG) return DecodeResult::RemoteFrame;
   if (f.len != 8) return DecodeResult::WrongDlc;
   if (f.data[0] != ref_frame_crc(f.can_id & CAN_SFF_MASK, f.data)) return DecodeResult::BadCrc;
+  return std::nullopt;
+}
+// What decode() must return, up to the range check (which the oracle does not model).
+// nullopt: "Ok or OutOfRange".
+std::optional<DecodeResult> oracle(const can_frame& f) {
+  if (auto v = oracle_frame(f)) return v;
+  if (reserved_set(f)) return DecodeResult::ReservedBits;
   return std::nullopt;
 }
 
@@ -122,31 +149,9 @@ bool same_msg(const DrillerCommand& a, const DrillerCommand& b) {
          a.controller_request == b.controller_request && a.target_bit_speed == b.target_bit_speed;
 }
 
-// Which payload bits a message's decoder reads: flipping any other bit (and resealing) leaves
-// the decoded message unchanged. Found once, from the decoder itself; the counter nibble is
-// always "used" (the receiver reads it).
-template <class M>
-std::array<uint8_t, 8> used_bits() {
-  std::array<uint8_t, 8> mask{};
-  mask[1] = 0x0F;
-  can_frame base;
-  FUZZ_CHECK(encode(M{}, 0, base) == EncodeResult::Ok, "default %s does not encode", M::kName);
-  M m0;
-  FUZZ_CHECK(decode(base, m0) == DecodeResult::Ok, "default %s does not decode", M::kName);
-  for (unsigned bit = 8; bit < 64; ++bit) {
-    can_frame f = base;
-    f.data[bit / 8] = static_cast<uint8_t>(f.data[bit / 8] ^ (1u << (bit % 8)));
-    f.data[0] = ref_frame_crc(M::kId, f.data);
-    M m;
-    if (decode(f, m) != DecodeResult::Ok || !same_msg(m, m0))
-      mask[bit / 8] = static_cast<uint8_t>(mask[bit / 8] | (1u << (bit % 8)));
-  }
-  return mask;
-}
-
 template <class M>
 void check_decoded(const can_frame& f, const M& m) {
-  static const std::array<uint8_t, 8> mask = used_bits<M>();
+  FUZZ_CHECK(!reserved_set(f), "%s decoded with a reserved bit set", M::kName);
   FUZZ_CHECK(in_range(m), "%s decoded outside its DBC range: %s", M::kName, describe(m).c_str());
   can_frame g;
   const uint8_t counter = detail::alive_counter(f);
@@ -154,15 +159,9 @@ void check_decoded(const can_frame& f, const M& m) {
              M::kName, describe(m).c_str());
   FUZZ_CHECK(g.can_id == M::kId && g.len == M::kDlc, "re-encoded %s: id %x len %u", M::kName,
              g.can_id, g.len);
-  bool unused_zero = true;
-  for (int i = 1; i < 8; ++i) {
-    FUZZ_CHECK((g.data[i] & mask[i]) == (f.data[i] & mask[i]),
-               "%s byte %d: re-encoded %02x, received %02x (signal mask %02x)", M::kName, i,
-               g.data[i], f.data[i], mask[i]);
-    unused_zero = unused_zero && (f.data[i] & ~mask[i]) == 0;
-  }
-  if (unused_zero)
-    FUZZ_CHECK(std::memcmp(g.data, f.data, 8) == 0, "%s re-encodes to different bytes", M::kName);
+  for (int i = 0; i < 8; ++i)
+    FUZZ_CHECK(g.data[i] == f.data[i], "%s byte %d: re-encoded %02x, received %02x", M::kName, i,
+               g.data[i], f.data[i]);
   M m2;
   FUZZ_CHECK(decode(g, m2) == DecodeResult::Ok && same_msg(m, m2),
              "%s: decode(encode(m)) != m: %s vs %s", M::kName, describe(m).c_str(),
@@ -210,6 +209,7 @@ RxResult rx_of(DecodeResult d) {
     case DecodeResult::WrongDlc: return RxResult::WrongDlc;
     case DecodeResult::BadCrc: return RxResult::BadCrc;
     case DecodeResult::OutOfRange: return RxResult::OutOfRange;
+    case DecodeResult::ReservedBits: return RxResult::OutOfRange;
   }
   return RxResult::OutOfRange;
 }
@@ -229,7 +229,7 @@ void count(RxResult r, RefStats& s) {
 
 template <class M>
 RxResult ref_on_frame(RefRx<M>& st, const can_frame& f, uint64_t now, RefStats& s) {
-  if (auto v = oracle(f)) return rx_of(*v);
+  if (auto v = oracle_frame(f)) return rx_of(*v);
   // Sequence (documented E2EChecker rules), before the range check.
   const uint8_t c = f.data[1] & 0x0F;
   if (!st.have_counter || st.stale) {
@@ -242,6 +242,7 @@ RxResult ref_on_frame(RefRx<M>& st, const can_frame& f, uint64_t now, RefStats& 
     if (delta > kDefaultMaxDeltaCounter) return RxResult::CounterJump;
     s.lost_frames += static_cast<uint64_t>(delta - 1);
   }
+  if (reserved_set(f)) return RxResult::OutOfRange;  // counted with the ranges (BusStats)
   M m;
   if (unpack(f, m) != DecodeResult::Ok) return RxResult::OutOfRange;
   // unpack is the codec under test; its values were checked against the DBC in decode_any.

@@ -132,6 +132,35 @@ TEST_CASE("decode rejects wrong id, remote frames, wrong DLC, bad CRC and out-of
   CHECK(decode(f, cs) == DecodeResult::OutOfRange);
 }
 
+TEST_CASE("decode rejects a set bit that no signal of the message defines, CRC valid") {
+  // SpeedSetpoint defines bits 0..11 (CRC, counter) and 16..31 (Speed): 12..15 and 32..63 are
+  // reserved. A sender on another layout of the message would set them.
+  can_frame good;
+  REQUIRE(encode(SpeedSetpoint{7.0}, 3, good) == EncodeResult::Ok);
+  CHECK(SpeedSetpoint::kDefinedBits == 0x00000000FFFF0FFFu);
+  SpeedSetpoint m{1.0};
+  for (unsigned bit : {12u, 15u, 32u, 47u, 63u}) {
+    can_frame f = good;
+    f.data[bit / 8] = static_cast<uint8_t>(f.data[bit / 8] | (1u << (bit % 8)));
+    reseal(f);
+    CAPTURE(bit);
+    CHECK(decode(f, m) == DecodeResult::ReservedBits);
+    CHECK(m.speed == 1.0);  // untouched
+  }
+  CHECK(std::string(to_string(DecodeResult::ReservedBits)) == "reserved bit set");
+  // A message whose signals cover every bit has none to reject.
+  CHECK(ControllerStatus::kDefinedBits == ~uint64_t{0});
+  // DrillerCommand: bit 15 between ModeRequest and ControllerRequest is reserved.
+  can_frame d;
+  REQUIRE(encode(DrillerCommand{true, ControllerMode::Active, ControllerKind::Nmpc, 7.0}, 1, d) ==
+          EncodeResult::Ok);
+  DrillerCommand dc;
+  REQUIRE(decode(d, dc) == DecodeResult::Ok);
+  d.data[1] = static_cast<uint8_t>(d.data[1] | 0x80u);
+  reseal(d);
+  CHECK(decode(d, dc) == DecodeResult::ReservedBits);
+}
+
 TEST_CASE("Motorola (@0) helpers follow DBC sawtooth bit numbering") {
   uint8_t d[8] = {};
   detail::put_motorola(d, 7, 16, 0x1234);  // MSB at byte 0 bit 7: plain big endian

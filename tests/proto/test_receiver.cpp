@@ -70,6 +70,15 @@ TEST_CASE("frame errors are counted once each and never reach latest()") {
   CHECK(s.unknown_ids == 1);
   // The out-of-range frame had a valid CRC, so its counter (1) counts: 2 is in sequence.
   CHECK(rx.on_frame(setpoint(2.0, 2), 6) == RxResult::Ok);
+  // A reserved bit set (byte 5, no signal there), CRC valid: a payload outside the DBC's
+  // layout, counted with the out-of-range frames; its counter (3) still counts.
+  f = setpoint(3.0, 3);
+  f.data[5] = 0x01;
+  f.data[0] = frame_crc(0x100, f.data, 8);
+  CHECK(rx.on_frame(f, 7) == RxResult::OutOfRange);
+  CHECK(s.out_of_range == 2);
+  CHECK(rx.latest().speed == 2.0);
+  CHECK(rx.on_frame(setpoint(3.0, 4), 8) == RxResult::Ok);
 }
 
 TEST_CASE("timeout after 3 cycles: counted once, then a fresh frame resynchronises") {

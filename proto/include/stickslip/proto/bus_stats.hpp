@@ -17,7 +17,7 @@ struct BusStats {
   uint64_t repeats = 0;        // alive counter unchanged
   uint64_t counter_jumps = 0;  // alive counter advanced by more than the allowed delta
   uint64_t lost_frames = 0;    // frames skipped within the allowed delta (frame still used)
-  uint64_t out_of_range = 0;
+  uint64_t out_of_range = 0;   // payload outside the DBC: a signal's range, or a reserved bit set
   uint64_t timeouts = 0;       // a message went stale (counted once per episode)
   // Socket and controller.
   uint64_t rx_overflows = 0;   // frames the kernel dropped because we read too slowly

@@ -21,6 +21,7 @@ enum class DecodeResult : uint8_t {
   WrongDlc,
   BadCrc,
   OutOfRange,   // a signal outside its DBC range (enums: undefined value)
+  ReservedBits, // a bit no signal defines is set: a sender on another layout of the message
 };
 
 const char* to_string(DecodeResult r) noexcept;
@@ -75,6 +76,13 @@ inline int64_t get_intel_u(const uint8_t* d, unsigned s, unsigned l) noexcept {
 }
 inline int64_t get_motorola_u(const uint8_t* d, unsigned s, unsigned l) noexcept {
   return static_cast<int64_t>(get_motorola(d, s, l));
+}
+
+// True if a bit outside `defined` (frame bit byte * 8 + bit) is set in the 8 data bytes.
+inline bool undefined_bits_set(const uint8_t* d, uint64_t defined) noexcept {
+  uint64_t v = 0;
+  for (unsigned i = 0; i < 8; ++i) v |= uint64_t{d[i]} << (8 * i);
+  return (v & ~defined) != 0;
 }
 
 // Physical -> raw, rounding to the nearest step; false for NaN or outside [raw_min, raw_max].
