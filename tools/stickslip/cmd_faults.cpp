@@ -138,13 +138,14 @@ const std::vector<FaultSpec> kBusFaults = {
     {"stale_counter", 9.0, 0.5, Expect::Trip, 60, "repeats", ""},
     {"wrong_dlc", 12.0, 0.5, Expect::Trip, 60, "dlc_errors", ""},
     {"out_of_range", 15.0, 0.5, Expect::Trip, 60, "out_of_range", ""},
-    {"loss", 18.0, 2.0, Expect::Degraded, 0, "lost_frames", "fault_rate = 0.1"},
-    {"burst_loss", 22.0, 2.0, Expect::Trip, 60, "timeouts", "fault_burst = 5"},  // a timeout, then a resync: no jump
-    {"delay", 26.0, 1.0, Expect::Trip, 60, "", "fault_delay = 0.05"},
-    {"duplicate", 29.0, 1.0, Expect::RideThrough, 0, "repeats", ""},
-    {"reorder", 32.0, 1.0, Expect::RideThrough, 0, "counter_jumps", ""},  // one frame in ten
-    {"ignore_setpoints", 35.0, 2.0, Expect::DriveHolds, 60 + 20, "", ""},
-    {"mute_driller", 39.0, 1.0, Expect::Standby, 300 + 20 + 20, "", ""},
+    {"reserved_bits", 18.0, 0.5, Expect::Trip, 60, "out_of_range", ""},  // counted with the ranges
+    {"loss", 21.0, 2.0, Expect::Degraded, 0, "lost_frames", "fault_rate = 0.1"},
+    {"burst_loss", 25.0, 2.0, Expect::Trip, 60, "timeouts", "fault_burst = 5"},  // a timeout, then a resync: no jump
+    {"delay", 29.0, 1.0, Expect::Trip, 60, "", "fault_delay = 0.05"},
+    {"duplicate", 32.0, 1.0, Expect::RideThrough, 0, "repeats", ""},
+    {"reorder", 35.0, 1.0, Expect::RideThrough, 0, "counter_jumps", ""},  // one frame in ten
+    {"ignore_setpoints", 38.0, 2.0, Expect::DriveHolds, 60 + 20, "", ""},
+    {"mute_driller", 42.0, 1.0, Expect::Standby, 300 + 20 + 20, "", ""},
 };
 // Real-time runs: seconds after plant_sim starts.
 constexpr double kLinkDownAt = 3.0, kLinkDownFor = 0.5;
@@ -153,7 +154,7 @@ constexpr double kRtBusDuration = 12.5;
 constexpr double kKillPlantAt = 3.0, kRestartPlantAfter = 1.0;
 constexpr double kKillDaemonAt = 7.0, kRestartDaemonAfter = 1.5;
 constexpr double kRtKillDuration = 12.0;
-constexpr double kBusRunDuration = 42.0;
+constexpr double kBusRunDuration = 45.0;
 
 std::string scenario_text(const std::string& controller) {
   std::ostringstream o;

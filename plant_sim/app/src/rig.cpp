@@ -188,6 +188,10 @@ int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
           proto::detail::put_intel(f.data, 12, 16, 32767u);
           proto::detail::seal(f, proto::TopDriveStatus::kId, ctr);
           break;
+        case Fault::ReservedBits:  // bit 46 (between MotorTorque and StatusWord), resealed
+          f.data[5] = static_cast<uint8_t>(f.data[5] | 0x40u);
+          proto::detail::seal(f, proto::TopDriveStatus::kId, ctr);
+          break;
         default: break;
       }
       bool send = true;

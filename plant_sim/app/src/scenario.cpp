@@ -22,6 +22,7 @@ const char* to_string(Fault f) noexcept {
     case Fault::Reorder: return "reorder";
     case Fault::WrongDlc: return "wrong_dlc";
     case Fault::OutOfRange: return "out_of_range";
+    case Fault::ReservedBits: return "reserved_bits";
   }
   return "?";
 }
@@ -67,7 +68,7 @@ Scenario parse_scenario(const ConfigTable& root) {
     if (e.has("fault")) {
       static const std::vector<std::string> names = [] {
         std::vector<std::string> n;
-        for (int f = 1; f <= static_cast<int>(Fault::OutOfRange); ++f)
+        for (int f = 1; f <= static_cast<int>(Fault::ReservedBits); ++f)
           n.emplace_back(to_string(static_cast<Fault>(f)));
         return n;
       }();

@@ -27,6 +27,7 @@
 //                              #   reorder         one TopDriveStatus in ten sent after the next
 //                              #   wrong_dlc       TopDriveStatus with 7 data bytes
 //                              #   out_of_range    speed beyond its DBC range, CRC valid
+//                              #   reserved_bits   a bit no signal defines set, CRC valid
 //   fault_duration = 1.0
 //   fault_rate = 0.1           # loss: probability per frame (seeded, reproducible)
 //   fault_burst = 5            # burst_loss: frames per burst
@@ -45,7 +46,7 @@ namespace stickslip::rig {
 
 enum class Fault {
   None, MuteStatus, BadCrc, StaleCounter, IgnoreSetpoints, MuteDriller,
-  Loss, BurstLoss, Delay, Duplicate, Reorder, WrongDlc, OutOfRange
+  Loss, BurstLoss, Delay, Duplicate, Reorder, WrongDlc, OutOfRange, ReservedBits
 };
 const char* to_string(Fault f) noexcept;
 
