@@ -67,11 +67,20 @@ class EvalCounter final : public control::Controller {
   std::vector<double>* evals_;
 };
 
+// One scenario's solves, pooled over the repeats: where a grid's tail comes from (a controller
+// that never settles keeps SLSQP on a rough cost for the whole run).
+struct ScenarioTimes {
+  std::string name;
+  std::vector<double> times, evals;
+  std::vector<double> settle;  // per repeat [s]; < 0: never within +-5 %
+};
+
 // One grid and kernel over `repeat` runs of the three scenarios.
 struct GridResult {
   std::string name, kernel;
   std::vector<double> p50, p99, mx, c50, c99, cmx;  // per repeat
   std::vector<double> evals;                        // all solves
+  std::vector<ScenarioTimes> scenarios;
   long misses = 0, flagged = 0, ticks = 0;
 };
 
@@ -83,10 +92,16 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
   std::snprintf(name, sizeof name, "%zu moves (%s)", cs.nmpc.blocks.size(),
                 mv > 0 ? "uniform" : "controllers.toml");
   g.name = name;
+  const std::vector<control::ScenarioSpec> specs{control::cure_scenario(a.slew),
+                                                 control::step_scenario(7, 10, a.slew),
+                                                 control::step_scenario(10, 15, a.slew)};
+  for (const auto& spec : specs) g.scenarios.push_back(ScenarioTimes{spec.name, {}, {}, {}});
   for (int rep = 0; rep < a.repeat; ++rep) {
     std::vector<double> times, cpu;
-    for (const auto& spec : {control::cure_scenario(a.slew), control::step_scenario(7, 10, a.slew),
-                             control::step_scenario(10, 15, a.slew)}) {
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      const control::ScenarioSpec& spec = specs[k];
+      ScenarioTimes& sc = g.scenarios[k];
+      const std::size_t ev0 = g.evals.size();
       control::InternalModels im{&art.nonlinear, &art.linear};
       auto factory = [&](const control::Limits& l) -> std::unique_ptr<control::Controller> {
         auto c = std::make_unique<EvalCounter>(control::make_controller("nmpc", cs, pm, im, l),
@@ -99,6 +114,10 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
         times.push_back(s);
         if (s > cs.period) ++g.misses;
       }
+      sc.times.insert(sc.times.end(), r.step_seconds.begin(), r.step_seconds.end());
+      sc.evals.insert(sc.evals.end(), g.evals.begin() + static_cast<std::ptrdiff_t>(ev0),
+                      g.evals.end());
+      sc.settle.push_back(r.kpi.settle);
       cpu.insert(cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
       g.ticks += static_cast<long>(r.step_seconds.size());
       g.flagged += r.kpi.flagged;
@@ -129,6 +148,20 @@ void print(const GridResult& g) {
               g.name.c_str(), g.kernel.c_str(), 1e3 * median(g.p50), p99, mx, 1e3 * median(g.c50),
               1e3 * median(g.c99), 1e3 * hi(g.cmx), pct(g.evals, 0.5), pct(g.evals, 0.99),
               g.evals.empty() ? 0.0 : hi(g.evals), g.misses, flagged);
+  // Per scenario, all repeats pooled: wall p50 / p99 / max and evaluations, and whether the
+  // NMPC settled (cure: bit speed within +-5 % for good), per repeat.
+  for (const ScenarioTimes& sc : g.scenarios) {
+    std::string settled;
+    for (double t : sc.settle) {
+      char b[16];
+      std::snprintf(b, sizeof b, t < 0 ? "%snever" : "%s%.2f s", settled.empty() ? "" : ", ", t);
+      settled += b;
+    }
+    std::printf("    %-22s %-7s %7.3f %-21.3f %-21.3f | %23s | %4.0f %4.0f %4.0f  settled: %s\n",
+                sc.name.c_str(), "", 1e3 * pct(sc.times, 0.5), 1e3 * pct(sc.times, 0.99),
+                sc.times.empty() ? 0.0 : 1e3 * hi(sc.times), "", pct(sc.evals, 0.5),
+                pct(sc.evals, 0.99), sc.evals.empty() ? 0.0 : hi(sc.evals), settled.c_str());
+  }
 }
 
 void to_json(JsonWriter& j, const GridResult& g) {
@@ -149,8 +182,21 @@ void to_json(JsonWriter& j, const GridResult& g) {
       .field("deadline_misses", g.misses)
       .field("ticks", g.ticks)
       .field("flagged_percent",
-             100.0 * static_cast<double>(g.flagged) / static_cast<double>(std::max(1L, g.ticks)))
-      .end_object();
+             100.0 * static_cast<double>(g.flagged) / static_cast<double>(std::max(1L, g.ticks)));
+  j.key("scenarios").begin_array();
+  for (const ScenarioTimes& sc : g.scenarios) {
+    j.begin_object()
+        .field("scenario", sc.name)
+        .field("p50_s", pct(sc.times, 0.5))
+        .field("p99_s", pct(sc.times, 0.99))
+        .field("max_s", sc.times.empty() ? 0.0 : hi(sc.times))
+        .field("evaluations_p50", pct(sc.evals, 0.5))
+        .field("evaluations_p99", pct(sc.evals, 0.99));
+    j.key("settle_s").begin_array();
+    for (double t : sc.settle) j.value(t);
+    j.end_array().end_object();
+  }
+  j.end_array().end_object();
 }
 
 void run(const Args& a) {
