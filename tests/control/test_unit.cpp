@@ -86,6 +86,35 @@ TEST_CASE("NMPC's wave pause: no wave term for wave_pause after a target change"
   }
 }
 
+// stop_cost: once the loop has settled, the warm start is already optimal (the cost, a sum of
+// squares, is ~0) and a solve ends at its first evaluation; without it SLSQP spent tens of
+// evaluations on line searches in rounding noise, for the same setpoint.
+TEST_CASE("NMPC: a settled solve stops at its first evaluation (stop_cost)", "[nmpc]") {
+  NmpcConfig with = small_cfg(3);
+  NmpcConfig without = with;
+  without.stop_cost = 0;  // off: the cost is never below 0
+  Nmpc a(test::small_model(), EstimatorConfig{}, with, 0.02, Limits{});
+  Nmpc b(test::small_model(), EstimatorConfig{}, without, 0.02, Limits{});
+  const Measurement m{7.0, 1700.0};  // steady at the target, constant torque
+  a.reset(m, 7.0, 7.0);
+  b.reset(m, 7.0, 7.0);
+  int settled_a = 0, more_b = 0;
+  double max_diff = 0;
+  for (int k = 0; k < 1000; ++k) {  // 20 s: the estimator's disturbance and bias settle
+    const double ua = a.step(m, 0.02 * k).setpoint, ub = b.step(m, 0.02 * k).setpoint;
+    if (k < 900) continue;
+    max_diff = std::max(max_diff, std::abs(ua - ub));
+    if (a.last_solve().evaluations == 1 && a.last_solve().cost < with.stop_cost) ++settled_a;
+    if (b.last_solve().evaluations > 1) ++more_b;
+  }
+  INFO("last solve: with stop_cost " << a.last_solve().evaluations << " evaluations, cost "
+       << a.last_solve().cost << "; without " << b.last_solve().evaluations << ", cost "
+       << b.last_solve().cost);
+  CHECK(settled_a == 100);
+  CHECK(more_b == 100);         // what it saves
+  CHECK(max_diff < 1e-6);       // and the setpoints agree far below the bus's 1e-3 rad/s
+}
+
 // wave_steady: the pause applies only when the string ran steady before the change. Tracked
 // through a stuck bit (the surface torque winding up as if the bit stood still), the estimate
 // leaves the band, so a switch-on towards another speed keeps the wave term; a cold switch-on

@@ -50,6 +50,7 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.max_time = t.positive_or("max_time", c.max_time);
   c.ftol_rel = t.positive_or("ftol_rel", c.ftol_rel);
   c.xtol_rel = t.positive_or("xtol_rel", c.xtol_rel);
+  c.stop_cost = t.nonnegative_or("stop_cost", c.stop_cost);
   t.reject_unknown();
 }
 

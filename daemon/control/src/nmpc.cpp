@@ -132,6 +132,7 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   nlopt_set_maxtime(opt_, cfg.max_time);
   nlopt_set_ftol_rel(opt_, cfg.ftol_rel);
   nlopt_set_xtol_rel(opt_, cfg.xtol_rel);
+  nlopt_set_stopval(opt_, cfg.stop_cost);
 }
 
 Nmpc::~Nmpc() {

@@ -74,6 +74,11 @@ struct NmpcConfig {
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
   double xtol_rel = 1e-6;
+  // A solve stops at a cost this small (NLopt's stopval). The cost is a sum of squares, >= 0,
+  // so no plan can be better by more: mean (w_bit - r)^2 of 1e-12 is 1e-6 rad/s RMS, a
+  // thousandth of the bus's setpoint step. Without it a settled loop, whose warm start is
+  // already optimal (cost ~1e-21), spent 25 evaluations on two line searches in rounding noise.
+  double stop_cost = 1e-12;
   double feas_tol = 1e-9;     // [rad/s] tolerance of the constraint check on NLopt's x
   KernelChoice kernel = KernelChoice::kAuto;  // fixed-size cost kernel where one exists
 };
