@@ -56,10 +56,12 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
     COMMAND sh -c "test -f '${DAEMON_TEST_ARTIFACT}/reduced_model.toml' || '$<TARGET_FILE:stickslip>' commission '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --out '${DAEMON_TEST_ARTIFACT}'")
   set_tests_properties(daemon_commission PROPERTIES FIXTURES_SETUP daemon_artifact TIMEOUT 900 LABELS daemon)
   # Lockstep HIL: SoftSpeed and NMPC through the 7 -> 10 step; fails on a setpoint outside the
-  # limits or a bit-speed trace further than the tolerance from the in-process eval.
+  # limits or a bit-speed trace further than the tolerance (0.05 rad/s) from the in-process
+  # eval, with no KPI fallback: in lockstep no solve is cut short, so the two differ only by the
+  # bus's quantisation (0.0015 / 0.0026 rad/s measured, 12-16).
   add_test(NAME daemon_hil_lockstep
     COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/step-7-10.toml
-            --controller softspeed,nmpc --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
+            --controller softspeed,nmpc --trace-only --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
             --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")

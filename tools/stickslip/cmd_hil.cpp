@@ -223,7 +223,7 @@ struct Args {
   std::string daemon_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/stickslipd.toml";
   std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
   std::string out = "out/hil", json, bin_dir;
-  bool realtime = false, plots = true, compare = true;
+  bool realtime = false, plots = true, compare = true, trace_only = false;
   double tolerance = 0.05;  // rad/s: max |bit speed (HIL) - bit speed (eval)|, lockstep
   double timeout = 1800;
   std::string wrap_daemon;  // e.g. "valgrind --error-exitcode=99": stickslipd runs under it
@@ -375,6 +375,8 @@ RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& 
 void run(const Args& a) {
   if (!a.wrap_daemon.empty() && a.realtime)
     throw InputError("--wrap-daemon", "only in lockstep: under a tool like valgrind no deadline can be kept");
+  if (a.trace_only && (a.realtime || !a.compare))
+    throw InputError("--trace-only", "needs the lockstep comparison with eval (not --realtime or --no-compare)");
   if (!inside_vcan()) {
     const int rc = reexec_in_vcan(a.timeout + 120);
     if (rc != 0) throw std::runtime_error("hil run failed inside tools/vcan-run (status " + std::to_string(rc) + ")");
@@ -394,7 +396,11 @@ void run(const Args& a) {
   const ConfigDoc wdoc = ConfigDoc::load(well);
   const plant::Model pm = plant::load_model(wdoc.root());
   const plant::SimOptions so = plant::load_sim_options(wdoc.root());
-  const control::ControllerSettings cs = control::load_controller_settings(ctl_path);
+  control::ControllerSettings cs = control::load_controller_settings(ctl_path);
+  // stickslipd --lockstep lifts the MPCs' wall-clock budget (no solve is cut short); the
+  // in-process eval it is compared with does the same, so neither side depends on how busy the
+  // machine was and the two differ only by what the bus does (quantisation, bumpless start).
+  if (!a.realtime) cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
   const model::Artifact art = model::load_artifact(art_path, model::config_hash(pm));
   control::InternalModels im{&art.nonlinear, &art.linear};
 
@@ -491,23 +497,23 @@ void run(const Args& a) {
         }
         r.max_diff = n ? mx : -1;
         r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
-        // The stated tolerance: the trace within --tolerance; or, for runs that are not
-        // reproducible sample by sample (the MPCs' solves stop on a wall-clock budget; a
-        // stick-slip cycle amplifies any difference), the KPIs: settle within 0.25 s (or both
-        // never), SSI within 0.05, steady-state error within 1 percentage point.
+        // The stated tolerance: the trace within --tolerance; or, unless --trace-only, for runs
+        // where the bus's quantisation grows along the run (a stick-slip cycle amplifies any
+        // difference), the KPIs: settle within 0.25 s (or both never), SSI within 0.05,
+        // steady-state error within 1 percentage point.
         const control::Kpis& e = ev.kpi;
         const bool settle_ok = (e.settle < 0 && r.kpi.settle < 0) ||
                                (e.settle >= 0 && r.kpi.settle >= 0 && std::abs(e.settle - r.kpi.settle) <= 0.25);
         r.kpi_within = settle_ok && std::abs(e.ssi - r.kpi.ssi) <= 0.05 &&
                        std::abs(e.sse_percent - r.kpi.sse_percent) <= 1.0;
-        r.within = (n > 0 && mx <= a.tolerance) || r.kpi_within;
+        r.within = (n > 0 && mx <= a.tolerance) || (r.kpi_within && !a.trace_only);
       }
       const auto& k = r.kpi;
       char over[16], diff[48];
       std::snprintf(over, sizeof over, k.overshoot_percent < 0 ? "-" : "%.1f", k.overshoot_percent);
       if (r.max_diff >= 0)
         std::snprintf(diff, sizeof diff, "%.4f %s", r.max_diff,
-                      r.max_diff <= a.tolerance ? "trace ok" : (r.kpi_within ? "KPIs ok" : "OUT (!)"));
+                      r.max_diff <= a.tolerance ? "trace ok" : (r.within ? "KPIs ok" : "OUT (!)"));
       else
         diff[0] = 0;
       if (!r.ok) {
@@ -606,11 +612,19 @@ void setup(CLI::App& app) {
   sub->add_flag("--realtime", a->realtime, "real time instead of lockstep (no eval comparison)");
   sub->add_option("--tolerance", a->tolerance,
                   "lockstep: max |bit speed HIL - eval| allowed [rad/s] (default 0.05)");
+  sub->add_flag("--trace-only", a->trace_only,
+                "lockstep: fail unless the bit-speed trace is within --tolerance (no KPI fallback)");
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
   sub->add_flag("!--no-compare", a->compare, "skip the in-process eval comparison");
   sub->add_option("--timeout", a->timeout, "per run [s]");
   sub->add_option("--wrap-daemon", a->wrap_daemon,
                   "run stickslipd under this command, e.g. \"valgrind --error-exitcode=99\" (lockstep only: no deadlines)");
+  sub->footer(
+      "Examples:\n"
+      "  stickslip hil config/scenarios/cure.toml --controller nmpc,softspeed --out out/hil\n"
+      "  stickslip hil config/scenarios/step-7-10.toml --controller nmpc --trace-only "
+      "--tolerance 0.01\n"
+      "  stickslip hil config/scenarios/step-10-15.toml --realtime --controller nmpc");
   sub->callback([a] { run(*a); });
 }
 

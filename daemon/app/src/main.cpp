@@ -156,6 +156,10 @@ daemon::SolverFault parse_fault(const std::string& spec, double& at) {
                    "expected hang|nan|slow|fail|infeasible|roundoff|diverge[@T], got '" + spec + "'");
 }
 
+// A lockstep tick's deadline and, in lockstep, the MPCs' solve budget [s]: generous, so that no
+// solve is cut short and the run is deterministic.
+constexpr double kLockstepSolveSeconds = 5.0;
+
 int run(const Args& a) {
   daemon::DaemonConfig cfg = daemon::load_daemon_config(a.config);
   if (!a.interface_name.empty()) cfg.interface_name = a.interface_name;
@@ -188,6 +192,12 @@ int run(const Args& a) {
   worker_rt.cpu = -1;
   worker_rt.fifo_priority = cfg.rt.fifo_priority > 1 ? cfg.rt.fifo_priority - 1 : 0;
   runtime::RealtimeReport rr = runtime::apply_realtime(worker_rt);
+  // Lockstep is there to compare the bus path with `stickslip eval` sample by sample, and its
+  // ticks have no deadline (5 s below). The MPCs' own wall-clock budget (max_time) would still
+  // cut a solve short whenever the VM runs slowly (a 12-16 run inside user-mode linux: the 7->10
+  // step's first solve took 7 ms against 4, the HIL trace lagged eval's by a tick, up to
+  // 0.19 rad/s), so in lockstep it is lifted to that deadline too; max_eval bounds every solve.
+  if (a.lockstep) cfg.settings.nmpc.max_time = cfg.settings.linear_mpc.max_time = kLockstepSolveSeconds;
   daemon::ControllerSet ctl(cfg, model, art);
   double fault_at = 0;
   const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
@@ -220,7 +230,7 @@ int run(const Args& a) {
   std::fprintf(stderr,
                "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s\n",
                model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
-               rig::controller_name(cfg.controller), lockstep ? "lockstep" : "real time",
+               rig::controller_name(cfg.controller), lockstep ? "lockstep (solves not cut short)" : "real time",
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "");
   tw.start();
@@ -256,7 +266,7 @@ int run(const Args& a) {
         continue;
       }
       const int64_t now = k * period;
-      core.tick(now, runtime::now_ns() + 5 * runtime::kNsPerSec, 0);
+      core.tick(now, runtime::now_ns() + static_cast<int64_t>(kLockstepSolveSeconds * 1e9), 0);
       notifier.healthy_tick(runtime::now_ns());
       ++k;
       if (a.duration > 0 && static_cast<double>(now) / 1e9 >= a.duration) break;
