@@ -4,10 +4,13 @@
 // lateness; plant_sim's own lateness too. `--max-misses N` makes it a pass/fail check.
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -98,6 +101,43 @@ void put(JsonWriter& js, const char* k, const Dist& d) {
       .field("max_us", d.max).end_object();
 }
 
+// The last complete row of a telemetry file being written: its tick and miss count (-1 when
+// there is none yet). Reads only the file's last few kilobytes.
+struct TelemetryTail {
+  long tick = -1, misses = -1;
+};
+TelemetryTail telemetry_tail(const fs::path& file) {
+  TelemetryTail r;
+  std::ifstream in(file, std::ios::binary);
+  std::string header;
+  if (!in || !std::getline(in, header)) return r;
+  int c_tick = -1, c_miss = -1, k = 0;
+  std::istringstream hs(header);
+  for (std::string name; std::getline(hs, name, ','); ++k) {
+    if (name == "tick") c_tick = k;
+    if (name == "misses") c_miss = k;
+  }
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  // From the header's newline at the earliest, so that a first row is found too.
+  const std::streamoff from = std::max<std::streamoff>(static_cast<std::streamoff>(header.size()), size - 4096);
+  if (from >= size) return r;
+  std::string buf(static_cast<std::size_t>(size - from), '\0');
+  in.seekg(from);
+  in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+  const std::size_t end = buf.rfind('\n');
+  if (end == std::string::npos || end == 0) return r;
+  const std::size_t start = buf.rfind('\n', end - 1);
+  if (start == std::string::npos) return r;
+  std::istringstream row(buf.substr(start + 1, end - start - 1));
+  k = 0;
+  for (std::string v; std::getline(row, v, ','); ++k) {
+    if (k == c_tick) r.tick = std::strtol(v.c_str(), nullptr, 10);
+    if (k == c_miss) r.misses = std::strtol(v.c_str(), nullptr, 10);
+  }
+  return r;
+}
+
 void run(const Args& a) {
   if (!(a.duration > 0)) throw InputError("--duration", "must be > 0");
   if (a.skip_if_loaded && !inside_vcan()) {
@@ -160,7 +200,20 @@ void run(const Args& a) {
   const pid_t p = spawn({find_program("plant_sim", a.bin_dir), "--config", a.plant_config,
                          "--scenario", scen.string(), "--csv", truth.string()},
                         (out / "plant_sim.log").string());
-  int drc = wait_for(d, a.duration + 60);
+  // Progress while it runs (an hour-long soak is otherwise silent): elapsed time, ticks and the
+  // misses so far, from the telemetry file's last complete row.
+  const double every = std::clamp(a.duration / 10.0, 10.0, 60.0);
+  const auto started = std::chrono::steady_clock::now();
+  int drc = -1;
+  for (double waited = 0; drc == -1 && waited < a.duration + 60; waited += every) {
+    drc = wait_for(d, std::min(every, a.duration + 60 - waited));
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (drc == -1 && el < a.duration) {
+      const TelemetryTail tt = telemetry_tail(tele);
+      std::fprintf(stderr, "soak: %.0f of %.0f s, %ld ticks, %ld deadline misses so far\n", el,
+                   a.duration, tt.tick + 1, tt.misses);
+    }
+  }
   if (drc == -1) drc = terminate(d, 3.0);
   const int prc = terminate(p, 3.0);
   terminate(dump, 2.0);
