@@ -6,6 +6,11 @@ target_compile_definitions(stickslip_test_main PUBLIC STICKSLIP_TEST_DATA="${CMA
 # Counting operator new for "allocates nothing" tests (see support/alloc_guard.hpp).
 add_library(stickslip_alloc_guard STATIC support/alloc_guard.cpp)
 target_include_directories(stickslip_alloc_guard PUBLIC support)
+# C allocations (CVODE and NLopt are C) are counted by the heap hook, where it is built.
+target_link_libraries(stickslip_alloc_guard PUBLIC stickslip_common stickslip_heap_hook)
+if(STICKSLIP_HEAP_HOOK)
+  target_compile_definitions(stickslip_alloc_guard PRIVATE STICKSLIP_HEAP_HOOK=1)
+endif()
 
 # Instrumented builds run several times slower: wall-clock solve budgets in the lockstep tests are
 # scaled by this factor so they test the algorithm, not the instrumentation's speed.

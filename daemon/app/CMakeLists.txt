@@ -6,7 +6,7 @@ target_link_libraries(stickslipd_core PUBLIC stickslip_runtime stickslip_control
   stickslip_proto stickslip_rig stickslip_common)
 
 add_executable(stickslipd src/main.cpp)
-target_link_libraries(stickslipd PRIVATE stickslipd_core CLI11::CLI11)
+target_link_libraries(stickslipd PRIVATE stickslipd_core stickslip_heap_hook CLI11::CLI11)
 set_target_properties(stickslipd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS stickslipd RUNTIME DESTINATION bin)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/stickslipd.service ${PROJECT_SOURCE_DIR}/systemd/plant_sim.service

@@ -1,8 +1,14 @@
-// step() allocates nothing (counting operator new, tests/support/alloc_guard.hpp). NLopt's SLSQP
-// mallocs inside nlopt_optimize; everything of ours around it is checked separately.
+// step() allocates nothing (counting operator new and, with the heap hook, C allocations that
+// reach the system heap: tests/support/alloc_guard.hpp). NLopt's SLSQP mallocs inside
+// nlopt_optimize; the NMPC's solve arena serves those (common/solve_arena.hpp).
 #include <catch2/catch.hpp>
 
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+
 #include "alloc_guard.hpp"
+#include "stickslip/common/solve_arena.hpp"
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/estimator.hpp"
@@ -77,20 +83,117 @@ TEST_CASE("estimator and NMPC objective allocate nothing with du, e_bit, g_torqu
   }
 }
 
-TEST_CASE("NMPC step: only NLopt allocates", "[alloc]") {
+TEST_CASE("NMPC step allocates nothing: NLopt's work arrays come from its arena", "[alloc]") {
+  if (!heap::hooked()) {
+    WARN("no heap hook in this build (sanitizers interpose malloc): nothing to check");
+    return;
+  }
+  const auto m = control::test::small_model();
+  for (int moves : {1, 3, 5, 30}) {
+    NmpcConfig cfg;
+    cfg.blocks.assign(static_cast<std::size_t>(moves), 0.3);
+    Nmpc n(m, EstimatorConfig{}, cfg, 0.02, Limits{});
+    n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
+    n.step(Measurement{7.0, 1700.0}, 0.0);
+    const auto served0 = n.arena().served();
+    AllocGuard g;
+    int evals = 0;
+    for (int i = 1; i <= 20; ++i) {
+      const Command c = n.step(Measurement{7.0 + 0.01 * i, 1700.0 + 20.0 * i}, 0.02 * i);
+      evals += n.last_solve().evaluations;
+      CHECK(c.setpoint > 0);
+    }
+    const auto count = g.count();
+    INFO(moves << " moves: system-heap allocations in 20 steps " << count << ", " << evals
+               << " evaluations; arena served " << n.arena().served() - served0
+               << ", high water " << n.arena().high_water() << " of " << n.arena().capacity()
+               << " bytes, fallbacks " << n.arena().fallbacks());
+    CHECK(count == 0);
+    CHECK(n.arena().served() - served0 >= 20);  // NLopt did allocate: the arena took it
+    CHECK(n.arena().fallbacks() == 0);
+    CHECK(n.arena().live() == 0);  // every request was freed by the end of its solve
+  }
+}
+
+TEST_CASE("the same solve outside the arena allocates from the system heap", "[alloc]") {
+  // What the test above would see without the NMPC's scope: NLopt mallocs in every solve.
+  if (!heap::hooked()) {
+    WARN("no heap hook in this build: nothing to check");
+    return;
+  }
   const auto m = control::test::small_model();
   NmpcConfig cfg;
   cfg.blocks = {0.3, 0.3, 0.3};
   Nmpc n(m, EstimatorConfig{}, cfg, 0.02, Limits{});
   n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
   n.step(Measurement{7.0, 1700.0}, 0.0);
-  // NLopt's SLSQP allocates its work arrays per nlopt_optimize call (a handful of mallocs, not
-  // per evaluation). Bound it: the count must not grow with the number of evaluations.
+  SolveArena small(64);  // too small for SLSQP's workspace: its requests fall back
   AllocGuard g;
-  const Command c = n.step(Measurement{7.0, 1700.0}, 0.02);
-  const auto per_solve = g.count();
-  INFO("allocations in one NMPC step (all inside nlopt_optimize): " << per_solve
-       << ", evaluations " << n.last_solve().evaluations);
-  CHECK(per_solve <= 16);
-  CHECK(c.setpoint > 0);
+  {
+    ArenaScope outer(small);  // the NMPC's own scope nests inside and takes precedence ...
+    n.step(Measurement{7.0, 1700.0}, 0.02);
+  }
+  CHECK(g.count() == 0);  // ... so nothing reached the system heap
+  CHECK(small.served() == 0);
+  // and a bare malloc in a too-small arena's scope does reach it, counted
+  void* volatile p = nullptr;  // volatile: the compiler may not elide the malloc/free pair
+  {
+    ArenaScope s(small);
+    p = std::malloc(4096);
+  }
+  const auto fell_back = small.fallbacks();
+  const auto count = g.count();
+  std::free(p);
+  CHECK(fell_back == 1);
+  CHECK(count == 1);
+}
+
+TEST_CASE("solve arena: alignment, calloc, realloc, rewind, free from another scope", "[alloc]") {
+  if (!heap::hooked()) {
+    WARN("no heap hook in this build: nothing to check");
+    return;
+  }
+  SolveArena a(4096);
+  void* volatile p = nullptr;
+  void* volatile q = nullptr;
+  void* volatile r = nullptr;
+  void* volatile al = nullptr;
+  AllocGuard g;
+  {
+    ArenaScope s(a);
+    p = std::malloc(100);
+    q = std::calloc(10, 8);
+    al = std::aligned_alloc(64, 128);
+  }
+  CHECK(g.count() == 0);
+  CHECK(a.served() == 3);
+  CHECK(a.owns(p));
+  CHECK(a.owns(q));
+  CHECK(a.owns(al));
+  CHECK(reinterpret_cast<std::uintptr_t>(p) % 16 == 0);
+  CHECK(reinterpret_cast<std::uintptr_t>(al) % 64 == 0);
+  bool zero = true;
+  for (int i = 0; i < 80; ++i) zero = zero && static_cast<unsigned char*>(q)[i] == 0;
+  CHECK(zero);
+  std::memset(p, 0x5a, 100);
+  {
+    ArenaScope s(a);
+    r = std::realloc(p, 300);  // grows into a new arena block with the old bytes
+  }
+  CHECK(a.owns(r));
+  CHECK(static_cast<unsigned char*>(r)[99] == 0x5a);
+  CHECK(a.live() == 3);  // q, al, r
+  std::free(q);          // outside any scope: still recognised as arena memory
+  std::free(al);
+  std::free(r);
+  CHECK(a.live() == 0);
+  CHECK(g.count() == 0);
+  const std::size_t hw = a.high_water();
+  {
+    ArenaScope s(a);  // nothing live: the block rewinds
+    p = std::malloc(100);
+    std::free(p);
+  }
+  CHECK(a.high_water() == hw);
+  CHECK(a.fallbacks() == 0);
 }

@@ -1,53 +1,54 @@
 #include "alloc_guard.hpp"
 
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define STICKSLIP_INTERPOSE_MALLOC 1
+#include "stickslip/common/solve_arena.hpp"
+
+// Counted: every operator new, and (with the heap hook, common/src/heap_hook.cpp) every C
+// allocation that reaches the system heap. operator new takes glibc's heap directly, never a
+// solve arena, so C++ allocations inside an arena scope are still caught; only C requests an
+// arena serves (NLopt's work arrays) are not heap allocations. Without the hook (sanitizer
+// builds, whose runtimes interpose malloc) only operator new is counted.
+#ifdef STICKSLIP_HEAP_HOOK
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+}
+namespace {
+void* raw_malloc(std::size_t n) { return __libc_malloc(n); }
+void* raw_aligned(std::size_t a, std::size_t n) { return __libc_memalign(a, n); }
+}  // namespace
 #else
-#define STICKSLIP_INTERPOSE_MALLOC 0
+namespace {
+void* raw_malloc(std::size_t n) { return std::malloc(n); }
+void* raw_aligned(std::size_t a, std::size_t n) { return std::aligned_alloc(a, n); }
+}  // namespace
 #endif
 
 namespace {
-thread_local std::size_t g_count = 0;
+thread_local std::size_t g_count = 0;   // operator new calls while armed
+thread_local std::uint64_t g_base = 0;  // the hook's count when the guard armed
 thread_local int g_armed = 0;
 void* counted(std::size_t n) {
-  if (!STICKSLIP_INTERPOSE_MALLOC && g_armed > 0) ++g_count;  // else malloc counts it
-  void* p = std::malloc(n ? n : 1);
+  if (g_armed > 0) ++g_count;
+  void* p = raw_malloc(n ? n : 1);
   if (!p) throw std::bad_alloc();
   return p;
 }
 void* counted_aligned(std::size_t n, std::align_val_t a) {
   if (g_armed > 0) ++g_count;
-  void* p = std::aligned_alloc(static_cast<std::size_t>(a),
-                               (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1));
+  const auto al = static_cast<std::size_t>(a);
+  void* p = raw_aligned(al, (n + al - 1) & ~(al - 1));
   if (!p) throw std::bad_alloc();
   return p;
 }
+std::size_t current_count() {
+  return g_count +
+         static_cast<std::size_t>(stickslip::heap::system_allocations_on_this_thread() - g_base);
+}
 }  // namespace
-
-// C allocations too (CVODE, NLopt are C): glibc's malloc is interposed by defining it here.
-// Sanitizers interpose malloc themselves, so there only operator new is counted.
-#if STICKSLIP_INTERPOSE_MALLOC
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  if (g_armed > 0) ++g_count;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  if (g_armed > 0) ++g_count;
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  if (g_armed > 0) ++g_count;
-  return __libc_realloc(p, n);
-}
-}
-#endif
 
 void* operator new(std::size_t n) { return counted(n); }
 void* operator new[](std::size_t n) { return counted(n); }
@@ -79,9 +80,10 @@ void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 namespace stickslip::test {
 AllocGuard::AllocGuard() {
   g_count = 0;
+  g_base = stickslip::heap::system_allocations_on_this_thread();
   ++g_armed;
 }
 AllocGuard::~AllocGuard() { --g_armed; }
-std::size_t AllocGuard::count() const { return g_count; }
-std::size_t allocations_on_this_thread() { return g_count; }
+std::size_t AllocGuard::count() const { return current_count(); }
+std::size_t allocations_on_this_thread() { return current_count(); }
 }  // namespace stickslip::test

@@ -14,6 +14,7 @@
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/common/solve_arena.hpp"
 #include "stickslip/daemon/config.hpp"
 #include "stickslip/daemon/controllers.hpp"
 #include "stickslip/daemon/core.hpp"
@@ -228,11 +229,12 @@ int run(const Args& a) {
   runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
 
   std::fprintf(stderr,
-               "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s\n",
+               "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s%s\n",
                model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
                rig::controller_name(cfg.controller), lockstep ? "lockstep (solves not cut short)" : "real time",
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
-               rr.pinned ? ", pinned" : "");
+               rr.pinned ? ", pinned" : "",
+               heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");
   tw.start();
   notifier.start();
 
@@ -289,6 +291,15 @@ int run(const Args& a) {
   // (e.g. ENETDOWN while the interface is down).
   std::fprintf(stderr, "stickslipd: socket %s\n", proto::describe(sock.stats()).c_str());
   if (bus_log) report_bus_log(*bus_log);
+  // NLopt's per-solve work arrays: served from the MPCs' arenas, or (arena too small, or malloc
+  // replaced by a tool such as valgrind) from the system heap.
+  const heap::Totals ht = heap::totals();
+  if (ht.arenas > 0)
+    std::fprintf(stderr,
+                 "stickslipd: solver heap: %llu requests served by %d arenas, %llu fell back to "
+                 "the system heap\n",
+                 static_cast<unsigned long long>(ht.served), ht.arenas,
+                 static_cast<unsigned long long>(ht.fallbacks));
   if (late.count() > 0)
     std::fprintf(stderr, "stickslipd: lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",
                  static_cast<double>(late.percentile(50)) / 1e3,

@@ -47,6 +47,18 @@ void slew_cb(unsigned mc, double* result, unsigned n, const double* x, double* g
   }
 }
 
+// Bytes for the solve arena: NLopt 2.7.1's SLSQP workspace for n variables and m inequality
+// constraints (its len_w and len_jw, in doubles and ints), twice over, plus 16 KiB for the
+// handful of small buffers nlopt_optimize allocates beside it. The tests check the high-water
+// mark against this for 1 to 30 moves with no fallback to the system heap.
+std::size_t arena_bytes(int n, int m) {
+  const std::size_t n1 = static_cast<std::size_t>(n) + 1, mm = static_cast<std::size_t>(m);
+  const std::size_t mineq = mm + 2 * n1;
+  const std::size_t w = (3 * n1 + mm) * (n1 + 1) + (n1 + 1) * (mineq + 2) + 2 * mineq +
+                        (n1 + mineq) * n1 + n1 * (n1 + 1) / 2 + 2 * mm + 10 * n1 + mm * n1 + 64;
+  return 2 * (w * sizeof(double) + mineq * sizeof(int)) + 16384;
+}
+
 }  // namespace
 
 struct NmpcSlew {
@@ -133,6 +145,7 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   nlopt_set_ftol_rel(opt_, cfg.ftol_rel);
   nlopt_set_xtol_rel(opt_, cfg.xtol_rel);
   nlopt_set_stopval(opt_, cfg.stop_cost);
+  arena_ = std::make_unique<SolveArena>(arena_bytes(m_, 2 * m_));
 }
 
 Nmpc::~Nmpc() {
@@ -261,7 +274,11 @@ Command Nmpc::step(const Measurement& meas, double) {
                        std::chrono::duration<double>(cfg_.max_time));
   plan_ = warm_;
   double f = 0;
-  const nlopt_result res = nlopt_optimize(opt_, plan_.data(), &f);
+  nlopt_result res;
+  {
+    ArenaScope heap(*arena_);  // NLopt's work arrays come from the arena, not the system heap
+    res = nlopt_optimize(opt_, plan_.data(), &f);
+  }
   stats_.result = static_cast<int>(res);
   if (res == NLOPT_MAXEVAL_REACHED || res == NLOPT_MAXTIME_REACHED) c.flags |= kSolverNotConverged;
   if (res == NLOPT_MAXTIME_REACHED || res == NLOPT_FORCED_STOP) c.flags |= kTimeBudget;

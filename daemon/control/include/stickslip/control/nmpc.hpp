@@ -33,9 +33,11 @@
 // returned x is checked against every constraint (ftol/xtol can stop at an infeasible iterate,
 // nlopt#368) and if it fails, the best feasible point evaluated is used instead, flagged;
 // ROUNDOFF_LIMITED results are used when feasible. Nothing is clipped silently.
-// Allocation: everything of ours is preallocated; NLopt's SLSQP mallocs its own workspace in
-// every nlopt_optimize call (unavoidable without patching NLopt); the daemon runs the solve on a
-// worker thread behind a deadline watchdog.
+// Allocation: everything of ours is preallocated. NLopt's SLSQP mallocs its own workspace in
+// every nlopt_optimize call; the solve runs inside a scope of the NMPC's own SolveArena
+// (common/solve_arena.hpp), so with the heap hook linked (stickslipd, stickslip, the tests)
+// those requests are served from memory taken at construction and the step allocates nothing.
+// The daemon still runs the solve on a worker thread behind a deadline watchdog.
 #include <Eigen/Dense>
 #include <chrono>
 #include <memory>
@@ -45,6 +47,7 @@
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/predictor.hpp"
 #include "stickslip/control/shooting.hpp"
+#include "stickslip/common/solve_arena.hpp"
 
 struct nlopt_opt_s;
 
@@ -126,6 +129,8 @@ class Nmpc final : public Controller {
   const NmpcConfig& config() const { return cfg_; }
   const char* kernel_shape() const noexcept { return cost_->shape(); }
   int moves() const { return m_; }
+  // Where NLopt's per-solve mallocs go: served() counts them, fallbacks() those that did not fit.
+  const SolveArena& arena() const { return *arena_; }
 
   // Cost and gradient at p (m values) from the current estimate; public for tests and bench.
   double evaluate(const double* p, double* grad);
@@ -151,6 +156,7 @@ class Nmpc final : public Controller {
   std::unique_ptr<ShootingCost> cost_;
   nlopt_opt_s* opt_ = nullptr;
   std::unique_ptr<NmpcSlew> slew_;
+  std::unique_ptr<SolveArena> arena_;
   Eigen::VectorXd plan_, warm_, best_, lb_, ub_;
   double best_cost_ = 0, u_prev_ = 0, u_prev_prev_ = 0;
   double torque_mean_ = 0;        // low-passed measured surface torque (tau_torque)

@@ -1,0 +1,135 @@
+// The solve arena and its registry (solve_arena.hpp). The heap hook is in heap_hook.cpp.
+#include "stickslip/common/solve_arena.hpp"
+
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+namespace stickslip {
+
+namespace {
+constexpr std::size_t kHeader = 16;  // keeps malloc's 16-byte alignment and the request size
+constexpr int kMaxArenas = 64;
+
+// The live arenas, for free() from any thread. Registration happens at construction (not on
+// the real-time path); free() scans the slots in use, a handful. A slot keeps the block's range
+// beside the arena, so the scan reads no arena object: one is only touched when p is its own.
+struct Slot {
+  std::atomic<std::uintptr_t> begin{0}, end{0};
+  std::atomic<SolveArena*> arena{nullptr};
+};
+Slot g_slots[kMaxArenas];
+std::atomic<int> g_used{0};  // slots ever used
+
+thread_local SolveArena* t_current = nullptr;
+}  // namespace
+
+// Weak: heap_hook.cpp, when linked, overrides both.
+__attribute__((weak)) bool heap::detail::hook_linked() noexcept { return false; }
+__attribute__((weak)) std::uint64_t heap::detail::hook_system_allocations() noexcept { return 0; }
+
+SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 15) & ~std::size_t{15}) {
+  // Taken from the system heap outside any scope (std::malloc goes through the hook, which
+  // sends it to libc since no arena is open here, or is open but not this one's).
+  SolveArena* prev = t_current;
+  t_current = nullptr;
+  base_ = static_cast<unsigned char*>(std::aligned_alloc(64, size_ ? size_ : 64));
+  t_current = prev;
+  if (!base_) throw std::bad_alloc();
+  std::memset(base_, 0, size_);  // touch the pages now, not inside a solve
+  for (int i = 0; i < kMaxArenas; ++i) {
+    Slot& sl = g_slots[i];
+    SolveArena* expected = nullptr;
+    if (sl.arena.compare_exchange_strong(expected, this)) {
+      sl.begin.store(reinterpret_cast<std::uintptr_t>(base_), std::memory_order_release);
+      sl.end.store(reinterpret_cast<std::uintptr_t>(base_) + size_, std::memory_order_release);
+      int u = g_used.load();
+      while (u < i + 1 && !g_used.compare_exchange_weak(u, i + 1)) {
+      }
+      return;
+    }
+  }
+  std::free(base_);
+  throw std::bad_alloc();  // more than kMaxArenas live: one per NMPC is the design
+}
+
+SolveArena::~SolveArena() {
+  for (Slot& sl : g_slots) {
+    if (sl.arena.load() != this) continue;
+    sl.end.store(0, std::memory_order_release);
+    sl.begin.store(0, std::memory_order_release);
+    sl.arena.store(nullptr, std::memory_order_release);
+    break;
+  }
+  std::free(base_);
+}
+
+void* SolveArena::take(std::size_t n, std::size_t align) noexcept {
+  if (align < kHeader) align = kHeader;
+  const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(base_);
+  std::uintptr_t p = (b + used_ + kHeader + align - 1) & ~(std::uintptr_t{align} - 1);
+  const std::size_t end = static_cast<std::size_t>(p - b) + n;
+  if (n > size_ || end > size_) {
+    fallbacks_.fetch_add(1, std::memory_order_relaxed);
+    return nullptr;
+  }
+  std::memcpy(reinterpret_cast<void*>(p - kHeader), &n, sizeof n);
+  used_ = end;
+  if (used_ > high_) high_ = used_;
+  live_.fetch_add(1, std::memory_order_relaxed);
+  served_.fetch_add(1, std::memory_order_relaxed);
+  return reinterpret_cast<void*>(p);
+}
+
+void SolveArena::release(void*) noexcept {
+  // Rewound when the outermost scope closes (a release after that, from another thread, only
+  // brings live_ to 0 for the next scope's rewind).
+  live_.fetch_sub(1, std::memory_order_acq_rel);
+}
+
+std::size_t SolveArena::size_of(const void* p) noexcept {
+  std::size_t n;
+  std::memcpy(&n, static_cast<const unsigned char*>(p) - kHeader, sizeof n);
+  return n;
+}
+
+ArenaScope::ArenaScope(SolveArena& a) noexcept : a_(a), prev_(t_current) {
+  if (a_.depth_++ == 0 && a_.live_.load(std::memory_order_acquire) == 0) a_.used_ = 0;
+  t_current = &a_;
+}
+
+ArenaScope::~ArenaScope() {
+  t_current = prev_;
+  if (--a_.depth_ == 0 && a_.live_.load(std::memory_order_acquire) == 0) a_.used_ = 0;
+}
+
+namespace heap {
+SolveArena* current() noexcept { return t_current; }
+SolveArena* owner(const void* p) noexcept {
+  const auto q = reinterpret_cast<std::uintptr_t>(p);
+  const int n = g_used.load(std::memory_order_acquire);
+  for (int i = 0; i < n; ++i) {
+    const Slot& sl = g_slots[i];
+    if (q >= sl.begin.load(std::memory_order_acquire) && q < sl.end.load(std::memory_order_acquire))
+      return sl.arena.load(std::memory_order_acquire);
+  }
+  return nullptr;
+}
+Totals totals() noexcept {
+  Totals t;
+  const int n = g_used.load(std::memory_order_acquire);
+  for (int i = 0; i < n; ++i)
+    if (const SolveArena* a = g_slots[i].arena.load(std::memory_order_acquire)) {
+      t.served += a->served();
+      t.fallbacks += a->fallbacks();
+      ++t.arenas;
+    }
+  return t;
+}
+bool hooked() noexcept { return detail::hook_linked(); }
+std::uint64_t system_allocations_on_this_thread() noexcept {
+  return detail::hook_system_allocations();
+}
+}  // namespace heap
+
+}  // namespace stickslip
