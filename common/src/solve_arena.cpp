@@ -28,12 +28,12 @@ thread_local SolveArena* t_current = nullptr;
 __attribute__((weak)) bool heap::detail::hook_linked() noexcept { return false; }
 __attribute__((weak)) std::uint64_t heap::detail::hook_system_allocations() noexcept { return 0; }
 
-SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 15) & ~std::size_t{15}) {
+SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 63) & ~std::size_t{63}) {
   // Taken from the system heap outside any scope (std::malloc goes through the hook, which
   // sends it to libc since no arena is open here, or is open but not this one's).
   SolveArena* prev = t_current;
   t_current = nullptr;
-  base_ = static_cast<unsigned char*>(std::aligned_alloc(64, size_ ? size_ : 64));
+  base_ = static_cast<unsigned char*>(std::aligned_alloc(64, size_ ? size_ : 64));  // size_: a multiple of 64
   t_current = prev;
   if (!base_) throw std::bad_alloc();
   std::memset(base_, 0, size_);  // touch the pages now, not inside a solve
