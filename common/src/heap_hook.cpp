@@ -78,6 +78,7 @@ void* realloc(void* p, std::size_t n) {
 }
 
 void* aligned_alloc(std::size_t align, std::size_t n) {
+  if (align == 0 || (align & (align - 1)) != 0) return system_memalign(align, n);  // glibc decides
   if (void* p = from_arena(n, align)) return p;
   return system_memalign(align, n);
 }

@@ -42,7 +42,7 @@ SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 63) & ~std::size_t{63
     SolveArena* expected = nullptr;
     if (sl.arena.compare_exchange_strong(expected, this)) {
       sl.begin.store(reinterpret_cast<std::uintptr_t>(base_), std::memory_order_release);
-      sl.end.store(reinterpret_cast<std::uintptr_t>(base_) + size_, std::memory_order_release);
+      sl.end.store(reinterpret_cast<std::uintptr_t>(base_) + size_, std::memory_order_release);  // after begin
       int u = g_used.load();
       while (u < i + 1 && !g_used.compare_exchange_weak(u, i + 1)) {
       }
@@ -56,8 +56,9 @@ SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 63) & ~std::size_t{63
 SolveArena::~SolveArena() {
   for (Slot& sl : g_slots) {
     if (sl.arena.load() != this) continue;
+    // Only end is cleared (begin stays until the slot is reused): a reader that still sees
+    // the old end then also sees the old begin, so no half-updated range can match.
     sl.end.store(0, std::memory_order_release);
-    sl.begin.store(0, std::memory_order_release);
     sl.arena.store(nullptr, std::memory_order_release);
     break;
   }
@@ -66,10 +67,15 @@ SolveArena::~SolveArena() {
 
 void* SolveArena::take(std::size_t n, std::size_t align) noexcept {
   if (align < kHeader) align = kHeader;
+  // (align is a power of two: the hook checks. Sizes are bounded before any sum: no overflow.)
+  if (n > size_ || align > size_) {
+    fallbacks_.fetch_add(1, std::memory_order_relaxed);
+    return nullptr;
+  }
   const std::uintptr_t b = reinterpret_cast<std::uintptr_t>(base_);
-  std::uintptr_t p = (b + used_ + kHeader + align - 1) & ~(std::uintptr_t{align} - 1);
+  const std::uintptr_t p = (b + used_ + kHeader + align - 1) & ~(std::uintptr_t{align} - 1);
   const std::size_t end = static_cast<std::size_t>(p - b) + n;
-  if (n > size_ || end > size_) {
+  if (end > size_) {
     fallbacks_.fetch_add(1, std::memory_order_relaxed);
     return nullptr;
   }
@@ -110,7 +116,9 @@ SolveArena* owner(const void* p) noexcept {
   const int n = g_used.load(std::memory_order_acquire);
   for (int i = 0; i < n; ++i) {
     const Slot& sl = g_slots[i];
-    if (q >= sl.begin.load(std::memory_order_acquire) && q < sl.end.load(std::memory_order_acquire))
+    // end first: registration stores begin before end, so a new end implies the new begin.
+    const std::uintptr_t end = sl.end.load(std::memory_order_acquire);
+    if (q < end && q >= sl.begin.load(std::memory_order_acquire))
       return sl.arena.load(std::memory_order_acquire);
   }
   return nullptr;
