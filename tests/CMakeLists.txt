@@ -9,7 +9,8 @@ target_include_directories(stickslip_alloc_guard PUBLIC support)
 # C allocations (CVODE and NLopt are C) are counted by the heap hook, where it is built.
 target_link_libraries(stickslip_alloc_guard PUBLIC stickslip_common stickslip_heap_hook)
 if(STICKSLIP_HEAP_HOOK)
-  target_compile_definitions(stickslip_alloc_guard PRIVATE STICKSLIP_HEAP_HOOK=1)
+  # PUBLIC: a test that needs the hook fails, not skips, where it was meant to be linked.
+  target_compile_definitions(stickslip_alloc_guard PUBLIC STICKSLIP_HEAP_HOOK=1)
 endif()
 
 # Instrumented builds run several times slower: wall-clock solve budgets in the lockstep tests are

@@ -45,10 +45,7 @@ void* malloc(std::size_t n) {
 
 void free(void* p) {
   if (!p) return;
-  if (stickslip::SolveArena* a = stickslip::heap::owner(p)) {
-    a->release(p);
-    return;
-  }
+  if (stickslip::heap::release(p)) return;
   __libc_free(p);
 }
 
@@ -64,13 +61,13 @@ void* calloc(std::size_t k, std::size_t n) {
 
 void* realloc(void* p, std::size_t n) {
   if (!p) return malloc(n);
-  if (stickslip::SolveArena* a = stickslip::heap::owner(p)) {
+  if (stickslip::heap::owned(p)) {
     const std::size_t old = stickslip::SolveArena::size_of(p);
     if (n <= old) return p;
     void* q = malloc(n);
     if (!q) return nullptr;
     std::memcpy(q, p, old);
-    a->release(p);
+    stickslip::heap::release(p);
     return q;
   }
   ++t_system;

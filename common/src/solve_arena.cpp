@@ -11,12 +11,17 @@ namespace {
 constexpr std::size_t kHeader = 16;  // keeps malloc's 16-byte alignment and the request size
 constexpr int kMaxArenas = 64;
 
-// The live arenas, for free() from any thread. Registration happens at construction (not on
-// the real-time path); free() scans the slots in use, a handful. A slot keeps the block's range
-// beside the arena, so the scan reads no arena object: one is only touched when p is its own.
+// The arenas' blocks, for free() from any thread. Registration happens at construction (not on
+// the real-time path); free() scans the slots in use, a handful. A slot holds the block's range
+// and its live count itself, so free() touches no arena object, and an arena destroyed with
+// blocks still live leaves its slot retired, its block leaked and still recognised: a late
+// free() of such a block is a count-down, never a glibc free of memory glibc did not hand out.
+enum SlotState : int { kFree = 0, kInUse = 1, kRetired = 2 };
 struct Slot {
   std::atomic<std::uintptr_t> begin{0}, end{0};
-  std::atomic<SolveArena*> arena{nullptr};
+  std::atomic<std::size_t> live{0};
+  std::atomic<int> state{kFree};
+  std::atomic<SolveArena*> arena{nullptr};  // for totals(); null once destroyed
 };
 Slot g_slots[kMaxArenas];
 std::atomic<int> g_used{0};  // slots ever used
@@ -39,8 +44,11 @@ SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 63) & ~std::size_t{63
   std::memset(base_, 0, size_);  // touch the pages now, not inside a solve
   for (int i = 0; i < kMaxArenas; ++i) {
     Slot& sl = g_slots[i];
-    SolveArena* expected = nullptr;
-    if (sl.arena.compare_exchange_strong(expected, this)) {
+    int expected = kFree;
+    if (sl.state.compare_exchange_strong(expected, kInUse)) {
+      slot_ = &sl;
+      sl.live.store(0, std::memory_order_relaxed);
+      sl.arena.store(this, std::memory_order_release);
       sl.begin.store(reinterpret_cast<std::uintptr_t>(base_), std::memory_order_release);
       sl.end.store(reinterpret_cast<std::uintptr_t>(base_) + size_, std::memory_order_release);  // after begin
       int u = g_used.load();
@@ -54,14 +62,16 @@ SolveArena::SolveArena(std::size_t bytes) : size_((bytes + 63) & ~std::size_t{63
 }
 
 SolveArena::~SolveArena() {
-  for (Slot& sl : g_slots) {
-    if (sl.arena.load() != this) continue;
-    // Only end is cleared (begin stays until the slot is reused): a reader that still sees
-    // the old end then also sees the old begin, so no half-updated range can match.
-    sl.end.store(0, std::memory_order_release);
-    sl.arena.store(nullptr, std::memory_order_release);
-    break;
+  Slot& sl = *static_cast<Slot*>(slot_);
+  sl.arena.store(nullptr, std::memory_order_release);
+  if (sl.live.load(std::memory_order_acquire) != 0) {
+    sl.state.store(kRetired, std::memory_order_release);  // block and range kept for good
+    return;
   }
+  // Only end is cleared (begin stays until the slot is reused): a reader that still sees
+  // the old end then also sees the old begin (and re-checks end, see slot_of()).
+  sl.end.store(0, std::memory_order_release);
+  sl.state.store(kFree, std::memory_order_release);
   std::free(base_);
 }
 
@@ -82,15 +92,13 @@ void* SolveArena::take(std::size_t n, std::size_t align) noexcept {
   std::memcpy(reinterpret_cast<void*>(p - kHeader), &n, sizeof n);
   used_ = end;
   if (used_ > high_) high_ = used_;
-  live_.fetch_add(1, std::memory_order_relaxed);
+  static_cast<Slot*>(slot_)->live.fetch_add(1, std::memory_order_relaxed);
   served_.fetch_add(1, std::memory_order_relaxed);
   return reinterpret_cast<void*>(p);
 }
 
-void SolveArena::release(void*) noexcept {
-  // Rewound when the outermost scope closes (a release after that, from another thread, only
-  // brings live_ to 0 for the next scope's rewind).
-  live_.fetch_sub(1, std::memory_order_acq_rel);
+std::size_t SolveArena::live() const noexcept {
+  return static_cast<const Slot*>(slot_)->live.load(std::memory_order_acquire);
 }
 
 std::size_t SolveArena::size_of(const void* p) noexcept {
@@ -99,29 +107,49 @@ std::size_t SolveArena::size_of(const void* p) noexcept {
   return n;
 }
 
+// The block rewinds when the outermost scope opens or closes with nothing live. (A block that
+// stays live, e.g. a buffer some library allocated lazily inside a scope, stops the rewinds:
+// later requests then fall back to the system heap, counted in fallbacks().)
 ArenaScope::ArenaScope(SolveArena& a) noexcept : a_(a), prev_(t_current) {
-  if (a_.depth_++ == 0 && a_.live_.load(std::memory_order_acquire) == 0) a_.used_ = 0;
+  if (a_.depth_++ == 0 && a_.live() == 0) a_.used_ = 0;
   t_current = &a_;
 }
 
 ArenaScope::~ArenaScope() {
   t_current = prev_;
-  if (--a_.depth_ == 0 && a_.live_.load(std::memory_order_acquire) == 0) a_.used_ = 0;
+  if (--a_.depth_ == 0 && a_.live() == 0) a_.used_ = 0;
 }
 
 namespace heap {
 SolveArena* current() noexcept { return t_current; }
-SolveArena* owner(const void* p) noexcept {
+namespace {
+// The slot whose block holds p. end is read first (registration stores begin before end, so a
+// new end implies the new begin) and again after begin: a slot freed and reused between the
+// two reads changes end, and the pair is read again.
+Slot* slot_of(const void* p) noexcept {
   const auto q = reinterpret_cast<std::uintptr_t>(p);
   const int n = g_used.load(std::memory_order_acquire);
   for (int i = 0; i < n; ++i) {
-    const Slot& sl = g_slots[i];
-    // end first: registration stores begin before end, so a new end implies the new begin.
-    const std::uintptr_t end = sl.end.load(std::memory_order_acquire);
-    if (q < end && q >= sl.begin.load(std::memory_order_acquire))
-      return sl.arena.load(std::memory_order_acquire);
+    Slot& sl = g_slots[i];
+    for (;;) {
+      const std::uintptr_t end = sl.end.load(std::memory_order_acquire);
+      if (q >= end) break;
+      const std::uintptr_t begin = sl.begin.load(std::memory_order_acquire);
+      if (sl.end.load(std::memory_order_acquire) != end) continue;
+      if (q >= begin) return &sl;
+      break;
+    }
   }
   return nullptr;
+}
+}  // namespace
+
+bool owned(const void* p) noexcept { return slot_of(p) != nullptr; }
+bool release(void* p) noexcept {
+  Slot* sl = slot_of(p);
+  if (!sl) return false;
+  sl->live.fetch_sub(1, std::memory_order_acq_rel);
+  return true;
 }
 Totals totals() noexcept {
   Totals t;

@@ -18,6 +18,20 @@ using namespace stickslip;
 using namespace stickslip::control;
 using stickslip::test::AllocGuard;
 
+namespace {
+// The arena tests need the heap hook. Where CMake built it (STICKSLIP_HEAP_HOOK) its absence
+// from the link is a failure; in sanitizer builds, which leave it out, they have nothing to check.
+bool hook_present() {
+#ifdef STICKSLIP_HEAP_HOOK
+  REQUIRE(heap::hooked());
+  return true;
+#else
+  WARN("no heap hook in this build (sanitizers interpose malloc): nothing to check");
+  return false;
+#endif
+}
+}  // namespace
+
 TEST_CASE("baseline steps allocate nothing", "[alloc]") {
   Limits lim;
   StiffPi a(0.02, lim);
@@ -84,10 +98,7 @@ TEST_CASE("estimator and NMPC objective allocate nothing with du, e_bit, g_torqu
 }
 
 TEST_CASE("NMPC step allocates nothing: NLopt's work arrays come from its arena", "[alloc]") {
-  if (!heap::hooked()) {
-    WARN("no heap hook in this build (sanitizers interpose malloc): nothing to check");
-    return;
-  }
+  if (!hook_present()) return;
   const auto m = control::test::small_model();
   for (int moves : {1, 3, 5, 30}) {
     NmpcConfig cfg;
@@ -117,10 +128,7 @@ TEST_CASE("NMPC step allocates nothing: NLopt's work arrays come from its arena"
 
 TEST_CASE("the same solve outside the arena allocates from the system heap", "[alloc]") {
   // What the test above would see without the NMPC's scope: NLopt mallocs in every solve.
-  if (!heap::hooked()) {
-    WARN("no heap hook in this build: nothing to check");
-    return;
-  }
+  if (!hook_present()) return;
   const auto m = control::test::small_model();
   NmpcConfig cfg;
   cfg.blocks = {0.3, 0.3, 0.3};
@@ -149,10 +157,7 @@ TEST_CASE("the same solve outside the arena allocates from the system heap", "[a
 }
 
 TEST_CASE("solve arena: alignment, calloc, realloc, rewind, free from another scope", "[alloc]") {
-  if (!heap::hooked()) {
-    WARN("no heap hook in this build: nothing to check");
-    return;
-  }
+  if (!hook_present()) return;
   SolveArena a(4096);
   void* volatile p = nullptr;
   void* volatile q = nullptr;
@@ -196,4 +201,25 @@ TEST_CASE("solve arena: alignment, calloc, realloc, rewind, free from another sc
   }
   CHECK(a.high_water() == hw);
   CHECK(a.fallbacks() == 0);
+}
+
+TEST_CASE("solve arena destroyed with a live block keeps it: a late free is harmless", "[alloc]") {
+  if (!hook_present()) return;
+  void* volatile p = nullptr;
+  {
+    SolveArena a(1024);
+    {
+      ArenaScope s(a);
+      p = std::malloc(64);  // e.g. a buffer some library allocates lazily and keeps
+    }
+    CHECK(a.owns(p));
+    CHECK(a.live() == 1);
+  }  // destroyed while p is live: its block is leaked, its range stays registered
+  CHECK(heap::owned(p));
+  std::memset(p, 1, 64);  // still valid memory
+  std::free(p);           // a count-down, not a glibc free of a pointer glibc never made
+  CHECK(heap::owned(p));
+  void* q = std::malloc(64);  // the heap still works
+  CHECK_FALSE(heap::owned(q));
+  std::free(q);
 }

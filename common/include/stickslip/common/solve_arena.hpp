@@ -13,7 +13,9 @@
 // Allocation is a bump pointer with a 16-byte header; free() only counts down, and the block
 // rewinds when the last scope closes with nothing live. A request that does not fit goes to the
 // system heap and is counted (fallbacks()): behaviour stays correct, the count says the arena
-// is too small. Memory from an arena may be freed from any thread, after its scope, by free().
+// is too small. Memory from an arena may be freed from any thread, after its scope, by free();
+// an arena destroyed while some of its memory is live keeps (leaks) its block so that such a
+// late free() stays harmless.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -31,12 +33,11 @@ class SolveArena {
   std::uint64_t served() const noexcept { return served_.load(std::memory_order_relaxed); }
   std::uint64_t fallbacks() const noexcept { return fallbacks_.load(std::memory_order_relaxed); }
   std::size_t high_water() const noexcept { return high_; }
-  std::size_t live() const noexcept { return live_.load(std::memory_order_relaxed); }
+  std::size_t live() const noexcept;  // requests served and not yet freed
 
   // For the heap hook. take(): nullptr (and a fallback counted) when it does not fit.
   void* take(std::size_t n, std::size_t align) noexcept;
   bool owns(const void* p) const noexcept { return p >= base_ && p < base_ + size_; }
-  void release(void* p) noexcept;
   static std::size_t size_of(const void* p) noexcept;  // the request size behind p
 
  private:
@@ -44,7 +45,7 @@ class SolveArena {
   unsigned char* base_ = nullptr;
   std::size_t size_ = 0, used_ = 0, high_ = 0;
   int depth_ = 0;
-  std::atomic<std::size_t> live_{0};
+  void* slot_ = nullptr;  // its registry slot (solve_arena.cpp), which also counts live blocks
   std::atomic<std::uint64_t> served_{0}, fallbacks_{0};
 };
 
@@ -64,8 +65,10 @@ class ArenaScope {
 namespace heap {
 // The arena open on this thread, or nullptr.
 SolveArena* current() noexcept;
-// The live arena that owns p, or nullptr (any thread's; a short scan of the registered ones).
-SolveArena* owner(const void* p) noexcept;
+// Whether p lies in an arena's block (any thread's, live or retired; a short scan of the
+// registry), and free()'s part: count p's block down; false if p is not arena memory.
+bool owned(const void* p) noexcept;
+bool release(void* p) noexcept;
 // Summed over the live arenas (what a daemon reports at exit).
 struct Totals {
   std::uint64_t served = 0, fallbacks = 0;
