@@ -58,7 +58,8 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   # Lockstep HIL: SoftSpeed and NMPC through the 7 -> 10 step; fails on a setpoint outside the
   # limits or a bit-speed trace further than the tolerance (0.05 rad/s) from the in-process
   # eval, with no KPI fallback: in lockstep no solve is cut short, so the two differ only by the
-  # bus's quantisation (0.0015 / 0.0026 rad/s measured, 12-16).
+  # bus's quantisation (0.0015 / 0.0026 rad/s measured, 12-16). It also fails if one of the
+  # daemon's solver allocations fell back to the system heap, or its NMPC's arenas served none.
   add_test(NAME daemon_hil_lockstep
     COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/step-7-10.toml
             --controller softspeed,nmpc --trace-only --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml

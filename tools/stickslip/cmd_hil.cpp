@@ -211,6 +211,40 @@ BusLogSummary summarize_bus_log(const fs::path& p) {
   return s;
 }
 
+SolverHeap read_solver_heap(const fs::path& daemon_log) {
+  SolverHeap h;
+  std::ifstream in(daemon_log);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find("solver heap hooked") != std::string::npos) h.hooked = true;
+    if (line.find("solver heap: system (no hook)") != std::string::npos) h.unhooked = true;
+    unsigned long long served = 0, fallbacks = 0;
+    int arenas = 0;
+    const auto at = line.find("solver heap: ");
+    if (at != std::string::npos &&
+        std::sscanf(line.c_str() + at, "solver heap: %llu requests served by %d arenas, %llu fell back",
+                    &served, &arenas, &fallbacks) == 3) {
+      h.reported = true;
+      h.served = served;
+      h.arenas = arenas;
+      h.fallbacks = fallbacks;
+    }
+  }
+  return h;
+}
+
+std::string solver_heap_problem(const SolverHeap& h, bool mpc, bool wrapped) {
+  if (h.fallbacks > 0)
+    return "solver heap: " + std::to_string(h.fallbacks) + " of " +
+           std::to_string(h.served + h.fallbacks) +
+           " solver allocations fell back to the system heap (an MPC's arena is too small)";
+  if (mpc && h.hooked && !wrapped && (!h.reported || h.served == 0))
+    return h.reported ? "solver heap: hooked, but the arenas served no request (a solve ran "
+                        "outside its ArenaScope?)"
+                      : "solver heap: hooked, but stickslipd reported no arena at exit";
+  return {};
+}
+
 }  // namespace stickslip::cli::harness
 
 namespace stickslip::cli {
@@ -316,6 +350,7 @@ struct RunOut {
   std::optional<control::Kpis> eval_kpi;
   uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0, own_log_frames = 0;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
+  SolverHeap heap;
 };
 
 RunOut run_one(const Args& a, const fs::path& scenario_file, const std::string& controller_in,
@@ -474,6 +509,14 @@ void run(const Args& a) {
             r.own_log_frames += bc.frames;
           }
           write_trace(out / "traces" / (fs::path(sf).stem().string() + "_" + c + ".csv"), tr);
+          // The control path's allocation: NLopt's work arrays must come from the arenas.
+          r.heap = read_solver_heap(dir / "stickslipd.log");
+          const std::string hp = solver_heap_problem(r.heap, c == "nmpc" || c == "linear-mpc",
+                                                     !a.wrap_daemon.empty());
+          if (r.ok && !hp.empty()) {
+            r.ok = false;
+            r.why = hp + " (see " + (dir / "stickslipd.log").string() + ")";
+          }
         } catch (const std::exception& e) {
           r.ok = false;
           r.why = e.what();
@@ -560,7 +603,10 @@ void run(const Args& a) {
           .field("max_bit_speed_diff_vs_eval", r.max_diff)
           .field("rms_bit_speed_diff_vs_eval", r.rms_diff)
           .field("within_tolerance", r.within)
-          .field("kpis_within_tolerance", r.kpi_within);
+          .field("kpis_within_tolerance", r.kpi_within)
+          .field("solver_heap_hooked", r.heap.hooked)
+          .field("solver_heap_served", static_cast<long>(r.heap.served))
+          .field("solver_heap_fallbacks", static_cast<long>(r.heap.fallbacks));
       if (r.eval_kpi)
         js.field("eval_settle_s", r.eval_kpi->settle).field("eval_ssi", r.eval_kpi->ssi)
             .field("eval_sse_percent", r.eval_kpi->sse_percent);

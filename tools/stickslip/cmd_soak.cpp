@@ -264,6 +264,11 @@ void run(const Args& a) {
   std::printf("  engaged ticks w/o setpoint %zu; ticks woken after their deadline %zu\n", gaps, woke_late);
   std::printf("  frames on the bus          %llu, lost (alive-counter gaps) %llu\n",
               static_cast<unsigned long long>(frames), static_cast<unsigned long long>(lost));
+  const SolverHeap heap = read_solver_heap(out / "stickslipd.log");
+  if (heap.reported)
+    std::printf("  solver heap                %llu requests served by the arenas, %llu fell back to the system heap\n",
+                static_cast<unsigned long long>(heap.served),
+                static_cast<unsigned long long>(heap.fallbacks));
   print_dist("stickslipd loop lateness", late);
   std::printf("%s", histogram(t.col("lateness_us")).c_str());
   print_dist("solve time (in time)", sol);
@@ -279,7 +284,9 @@ void run(const Args& a) {
       .field("fallback_ticks", static_cast<long>(fallback)).field("deadline_misses", n_miss)
       .field("engaged_ticks_without_setpoint", static_cast<long>(gaps))
       .field("ticks_woken_after_deadline", static_cast<long>(woke_late))
-      .field("frames", static_cast<long>(frames)).field("lost_frames", static_cast<long>(lost));
+      .field("frames", static_cast<long>(frames)).field("lost_frames", static_cast<long>(lost))
+      .field("solver_heap_served", static_cast<long>(heap.served))
+      .field("solver_heap_fallbacks", static_cast<long>(heap.fallbacks));
   put(js, "lateness", late);
   put(js, "solve_time", sol);
   put(js, "status_to_setpoint", lt);
@@ -292,6 +299,9 @@ void run(const Args& a) {
   if (active == 0) throw std::runtime_error("soak: the controller never became ACTIVE");
   if (gaps > 0)
     throw std::runtime_error("soak: " + std::to_string(gaps) + " engaged ticks sent no setpoint");
+  const std::string hp =
+      solver_heap_problem(heap, a.controller == "nmpc" || a.controller == "linear-mpc", false);
+  if (!hp.empty()) throw std::runtime_error("soak: " + hp);
   if (a.max_misses >= 0 && n_miss > a.max_misses) {
     // plant_sim does no solving: when its own loop runs hundreds of ms late the VM stalled, and
     // the daemon's misses measure the VM, not the daemon. Skip then, saying so.

@@ -22,6 +22,20 @@ struct Csv {
 struct BusLogSummary {
   std::map<unsigned, uint64_t> frames, gaps;
 };
+// What stickslipd's log says about the MPCs' solver heap (common/solve_arena.hpp): its start-up
+// line ("solver heap hooked" or "solver heap: system (no hook)") and its exit line ("solver
+// heap: N requests served by K arenas, M fell back to the system heap").
+struct SolverHeap {
+  bool hooked = false, unhooked = false, reported = false;
+  uint64_t served = 0, fallbacks = 0;
+  int arenas = 0;
+};
+SolverHeap read_solver_heap(const fs::path& daemon_log);
+// Empty, or why the run's solver heap fails: a request fell back to the system heap (an arena
+// too small: the control path allocated); or a hooked daemon ran an MPC, unwrapped, and the
+// arenas served nothing (the solve ran outside its scope). Under a wrapper such as valgrind,
+// whose malloc replaces the hook, only the fallbacks are checked.
+std::string solver_heap_problem(const SolverHeap& h, bool mpc, bool wrapped);
 bool inside_vcan();
 int reexec_in_vcan(double timeout_s);
 std::string find_program(const std::string& name, const std::string& bin_dir);
