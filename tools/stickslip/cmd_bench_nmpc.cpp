@@ -82,7 +82,25 @@ struct GridResult {
   std::vector<double> evals;                        // all solves
   std::vector<ScenarioTimes> scenarios;
   long misses = 0, flagged = 0, ticks = 0;
+  // Thread-CPU time and evaluations per solve, all solves: the tail's time per evaluation
+  // separates the machine's speed from the solver's work (evaluations), so a p99 can be
+  // compared across machines and days.
+  std::vector<double> fit_ev, fit_cpu;
+  double tail_evals = 0, tail_per_eval_s = 0;
+  std::size_t tail_n = 0;
 };
+
+// The median thread-CPU time per evaluation over the solves with at least the p99 number of
+// evaluations (the tail): p99 time is about that times the p99 evaluations.
+void tail_cost(GridResult& g) {
+  if (g.fit_ev.empty()) return;
+  g.tail_evals = pct(g.fit_ev, 0.99);
+  std::vector<double> per;
+  for (std::size_t i = 0; i < g.fit_ev.size(); ++i)
+    if (g.fit_ev[i] >= g.tail_evals && g.fit_ev[i] > 0) per.push_back(g.fit_cpu[i] / g.fit_ev[i]);
+  g.tail_n = per.size();
+  g.tail_per_eval_s = pct(per, 0.5);
+}
 
 GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOptions& so,
                       const model::Artifact& art, control::ControllerSettings cs, int mv) {
@@ -119,6 +137,11 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
                       g.evals.end());
       sc.settle.push_back(r.kpi.settle);
       cpu.insert(cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
+      if (r.step_cpu_seconds.size() == g.evals.size() - ev0) {  // one count per step()
+        g.fit_ev.insert(g.fit_ev.end(), g.evals.begin() + static_cast<std::ptrdiff_t>(ev0),
+                        g.evals.end());
+        g.fit_cpu.insert(g.fit_cpu.end(), r.step_cpu_seconds.begin(), r.step_cpu_seconds.end());
+      }
       g.ticks += static_cast<long>(r.step_seconds.size());
       g.flagged += r.kpi.flagged;
     }
@@ -129,6 +152,7 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
     g.c99.push_back(pct(cpu, 0.99));
     g.cmx.push_back(cpu.empty() ? 0 : *std::max_element(cpu.begin(), cpu.end()));
   }
+  tail_cost(g);
   return g;
 }
 
@@ -148,6 +172,9 @@ void print(const GridResult& g) {
               g.name.c_str(), g.kernel.c_str(), 1e3 * median(g.p50), p99, mx, 1e3 * median(g.c50),
               1e3 * median(g.c99), 1e3 * hi(g.cmx), pct(g.evals, 0.5), pct(g.evals, 0.99),
               g.evals.empty() ? 0.0 : hi(g.evals), g.misses, flagged);
+  if (g.tail_n > 0)
+    std::printf("    %-22s %.1f us thread CPU per evaluation (median over the %zu solves of %.0f or more evaluations)\n",
+                "tail cost", 1e6 * g.tail_per_eval_s, g.tail_n, g.tail_evals);
   // Per scenario, all repeats pooled: wall p50 / p99 / max and evaluations, and whether the
   // NMPC settled (cure: bit speed within +-5 % for good), per repeat.
   for (const ScenarioTimes& sc : g.scenarios) {
@@ -179,6 +206,7 @@ void to_json(JsonWriter& j, const GridResult& g) {
       .field("cpu_max_s", hi(g.cmx))
       .field("evaluations_p50", pct(g.evals, 0.5))
       .field("evaluations_p99", pct(g.evals, 0.99))
+      .field("tail_cpu_per_evaluation_s", g.tail_per_eval_s)
       .field("deadline_misses", g.misses)
       .field("ticks", g.ticks)
       .field("flagged_percent",
