@@ -3,6 +3,8 @@
 // misses, SLSQP evaluations per solve, and the fixed-size cost kernel against the dynamic one in
 // the same run (a ratio survives a noisy machine better than an absolute time).
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -88,6 +90,9 @@ struct GridResult {
   std::vector<double> fit_ev, fit_cpu;
   double tail_evals = 0, tail_per_eval_s = 0;
   std::size_t tail_n = 0;
+  // The same NMPC's cost with gradient called alone, hot (kernel_cost): the baseline in the
+  // same run that the tail cost is compared with.
+  double kernel_s = 0;
 };
 
 // The median thread-CPU time per evaluation over the solves with at least the p99 number of
@@ -102,6 +107,31 @@ void tail_cost(GridResult& g) {
   g.tail_per_eval_s = pct(per, 0.5);
 }
 
+// One evaluation with gradient of the NMPC's cost, called in a loop at two alternating plans
+// (so none is the repeat of the point just evaluated, which costs the backward sweep alone),
+// from its estimate at rest at 7 rad/s: the fastest of 40 batches of 200 calls, per call.
+double kernel_cost(control::Controller& c) {
+  auto* nm = dynamic_cast<control::Nmpc*>(&c);
+  if (!nm) return 0;
+  control::Measurement m;
+  m.top_drive_speed = 7.0;
+  nm->reset(m, 7.0, 7.0);
+  const int n = nm->moves();
+  std::vector<double> p0(static_cast<std::size_t>(n), 7.0), p1(p0), g(p0);
+  for (double& v : p1) v += 0.5;
+  double best = INFINITY, sink = 0;
+  for (int b = 0; b < 40; ++b) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 100; ++i) {
+      sink += nm->evaluate(p0.data(), g.data());
+      sink += nm->evaluate(p1.data(), g.data());
+    }
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::min(best, dt / 200.0);
+  }
+  return std::isfinite(sink) ? best : 0;
+}
+
 GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOptions& so,
                       const model::Artifact& art, control::ControllerSettings cs, int mv) {
   GridResult g;
@@ -114,6 +144,14 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
                                                  control::step_scenario(7, 10, a.slew),
                                                  control::step_scenario(10, 15, a.slew)};
   for (const auto& spec : specs) g.scenarios.push_back(ScenarioTimes{spec.name, {}, {}, {}});
+  {
+    control::InternalModels im{&art.nonlinear, &art.linear};
+    control::Limits l;
+    l.slew = a.slew;
+    l.omega_max = cs.omega_max;
+    auto c = control::make_controller("nmpc", cs, pm, im, l);
+    g.kernel_s = kernel_cost(*c);
+  }
   for (int rep = 0; rep < a.repeat; ++rep) {
     std::vector<double> times, cpu;
     for (std::size_t k = 0; k < specs.size(); ++k) {
@@ -173,8 +211,9 @@ void print(const GridResult& g) {
               1e3 * median(g.c99), 1e3 * hi(g.cmx), pct(g.evals, 0.5), pct(g.evals, 0.99),
               g.evals.empty() ? 0.0 : hi(g.evals), g.misses, flagged);
   if (g.tail_n > 0)
-    std::printf("    %-22s %.1f us thread CPU per evaluation (median over the %zu solves of %.0f or more evaluations)\n",
-                "tail cost", 1e6 * g.tail_per_eval_s, g.tail_n, g.tail_evals);
+    std::printf("    %-22s %.1f us thread CPU per evaluation (median over the %zu solves of %.0f or more "
+                "evaluations); the cost with gradient alone, hot: %.1f us\n",
+                "tail cost", 1e6 * g.tail_per_eval_s, g.tail_n, g.tail_evals, 1e6 * g.kernel_s);
   // Per scenario, all repeats pooled: wall p50 / p99 / max and evaluations, and whether the
   // NMPC settled (cure: bit speed within +-5 % for good), per repeat.
   for (const ScenarioTimes& sc : g.scenarios) {
@@ -207,6 +246,7 @@ void to_json(JsonWriter& j, const GridResult& g) {
       .field("evaluations_p50", pct(g.evals, 0.5))
       .field("evaluations_p99", pct(g.evals, 0.99))
       .field("tail_cpu_per_evaluation_s", g.tail_per_eval_s)
+      .field("kernel_evaluation_s", g.kernel_s)
       .field("deadline_misses", g.misses)
       .field("ticks", g.ticks)
       .field("flagged_percent",
