@@ -374,8 +374,10 @@ TEST_CASE("a shooting problem that does not fit is refused", "[nmpc][shooting]")
 
 TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][alloc]") {
   const auto m = synthetic(4);  // fixed kernels (4x3, 4xn) and the dynamic one
-  for (int moves : {3, 8}) {
-    const ShootingProblem pb = problem(moves, 0.4, m);
+  for (const auto& [moves, integ] : {std::pair{3, Integrator::kRk4}, {8, Integrator::kRk4},
+                                      {3, Integrator::kRosenbrock}, {8, Integrator::kRosenbrock}}) {
+    ShootingProblem pb = problem(moves, 0.4, m);
+    pb.integrator = integ;
     for (KernelChoice kc : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
       auto k = make_shooting_cost(m, pb, kc);
       Eigen::VectorXd x0 = m.x_op;
@@ -384,7 +386,8 @@ TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][all
       st.target = 9.0;
       st.u_prev = 7.0;
       double p[8] = {7.5, 8.0, 8.5, 8.5, 8.0, 7.5, 7.0, 7.0}, g[8];
-      INFO("moves " << moves << " kernel " << k->shape());
+      INFO("moves " << moves << " kernel " << k->shape() << " rosenbrock "
+                    << (integ == Integrator::kRosenbrock));
       std::size_t allocs = 0;
       {
         AllocGuard guard;
@@ -399,4 +402,119 @@ TEST_CASE("shooting kernels allocate nothing in evaluate", "[nmpc][shooting][all
       CHECK(allocs == 0);
     }
   }
+}
+
+// The linearly implicit (Rosenbrock) prediction, Integrator::kRosenbrock.
+
+TEST_CASE("the friction law's curvature is the derivative of its slope", "[nmpc][shooting]") {
+  auto law = control::test::residualized_small_model().channels[0].law;
+  for (double w1 : {static_cast<double>(INFINITY), 30.0}) {
+    law.omega1 = w1;
+    for (double w : {-3.0, -0.2, 0.0, 0.05, 0.4, 1.0, 7.0, 25.0}) {
+      const double e = 1e-5 * std::max(1.0, std::abs(w));
+      const double fd = (law.slope(w + e) - law.slope(w - e)) / (2 * e);
+      INFO("w " << w << " omega1 " << w1);
+      CHECK(law.curvature(w) == Approx(fd).epsilon(1e-6).margin(1e-6 * law.scale()));
+    }
+  }
+}
+
+TEST_CASE("Rosenbrock kernels: fixed equal dynamic, gradient exact", "[nmpc][shooting]") {
+  // dy 0.3 and a 20x stronger friction forcing: the channel's speed runs through the law's
+  // Stribeck peak, where its slope and curvature are large, and the friction drives the state
+  // (the gradient's curvature term matters there).
+  for (const auto& [r, dy] : {std::pair{2, 7.0}, {4, 7.0}, {6, 7.0}, {2, 0.3}, {4, 0.3}}) {
+    auto m = synthetic(r);
+    m.channels[0].dy = dy;
+    if (dy < 1) m.channels[0].E *= 20.0;
+    for (int moves : {1, 3, 8}) {
+      for (double hold : {0.0, 0.4}) {
+        ShootingProblem pb = problem(moves, hold, m);
+        pb.integrator = Integrator::kRosenbrock;
+        auto fixed = make_shooting_cost(m, pb);
+        auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
+        Eigen::VectorXd x0 = m.x_op;
+        x0(0) += 0.3;
+        x0(r - 1) -= 0.5;
+        ShootingStart st;
+        st.x0 = &x0;
+        st.disturbance = 40;
+        st.bias = 0.2;
+        st.target = 9.0;
+        st.u_prev = 7.0;
+        st.torque_ref = 1800.0;
+        std::vector<double> p(static_cast<std::size_t>(moves)), gf(p.size()), gd(p.size());
+        for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
+        const double Jf = fixed->evaluate(p.data(), gf.data(), st);
+        const double Jd = dyn->evaluate(p.data(), gd.data(), st);
+        INFO("order " << r << " dy " << dy << " moves " << moves << " hold " << hold);
+        REQUIRE(std::isfinite(Jd));
+        CHECK(Jf == Approx(Jd).epsilon(1e-12));
+        for (std::size_t j = 0; j < p.size(); ++j)
+          CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
+        // A different prediction from RK4's (else this tests nothing new)...
+        ShootingProblem pr = pb;
+        pr.integrator = Integrator::kRk4;
+        const double Jrk = make_shooting_cost(m, pr)->evaluate(p.data(), nullptr, st);
+        CHECK(Jf != Jrk);
+        // ... whose adjoint gradient is its own exact one: central differences.
+        double gn = 0;
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          auto q = p;
+          q[j] += 1e-5;
+          const double fp = fixed->evaluate(q.data(), nullptr, st);
+          q[j] -= 2e-5;
+          const double fm = fixed->evaluate(q.data(), nullptr, st);
+          CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+          gn += gf[j] * gf[j];
+        }
+        CHECK(gn > 1e-6);
+      }
+    }
+  }
+}
+
+TEST_CASE("the Rosenbrock prediction converges to RK4's at second order", "[nmpc][shooting]") {
+  // The same steps for both, so the cost's sum over the step ends is the same quadrature and
+  // the difference is the integrators' (RK4's own error is O(h^4)). Smooth terms only (no
+  // hinge), a prediction that crosses the friction law's steep part.
+  const auto m = synthetic(4);
+  ShootingProblem base = problem(3, 0.4, m);
+  base.rho_band = 0;
+  base.rho_torque = 0;
+  Eigen::VectorXd x0 = m.x_op;
+  x0(0) += 0.3;
+  ShootingStart st;
+  st.x0 = &x0;
+  st.disturbance = 40;
+  st.target = 9.0;
+  st.u_prev = 7.0;
+  st.torque_ref = 1800.0;
+  const std::vector<double> p{9.0, 5.0, 8.0};
+  auto diff = [&](int f) {
+    ShootingProblem pb = base;
+    for (std::size_t k = 0; k < pb.steps.size(); ++k) {
+      pb.steps[k] *= f;
+      pb.h[k] /= f;
+    }
+    pb.integrator = Integrator::kRosenbrock;
+    const double Jros = make_shooting_cost(m, pb)->evaluate(p.data(), nullptr, st);
+    pb.integrator = Integrator::kRk4;
+    const double Jrk = make_shooting_cost(m, pb)->evaluate(p.data(), nullptr, st);
+    return std::abs(Jros - Jrk);
+  };
+  const double d1 = diff(1), d2 = diff(2), d4 = diff(4);
+  INFO("|J_ros - J_rk4| at h, h/2, h/4: " << d1 << " " << d2 << " " << d4);
+  REQUIRE(d1 > 0);
+  CHECK(d1 / d2 == Approx(4).epsilon(0.3));
+  CHECK(d2 / d4 == Approx(4).epsilon(0.3));
+}
+
+TEST_CASE("Rosenbrock with more than one friction channel is refused", "[nmpc][shooting]") {
+  auto m = synthetic(4);
+  m.channels.push_back(m.channels[0]);
+  ShootingProblem pb = problem(3, 0, m);
+  pb.integrator = Integrator::kRosenbrock;
+  CHECK_THROWS_WITH(make_shooting_cost(m, pb), Catch::Contains("nmpc.integrator") &&
+                                                   Catch::Contains("one friction channel"));
 }

@@ -6,7 +6,9 @@
 
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
+#include "stickslip/common/config_reader.hpp"
 #include "stickslip/control/estimator.hpp"
+#include "stickslip/control/factory.hpp"
 #include "stickslip/control/nmpc.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
 
@@ -369,4 +371,17 @@ TEST_CASE("NMPC gradient is exact with du, e_bit and g_torque", "[nmpc]") {
       CHECK(g[j] == Approx(gd).epsilon(1e-5).margin(1e-8));
     }
   }
+}
+
+TEST_CASE("[nmpc] integrator: rk4 by default, rosenbrock on request, anything else named",
+          "[nmpc][config]") {
+  using stickslip::ConfigDoc;
+  const auto rk4 = load_controller_settings(ConfigDoc::parse("[nmpc]\nq = 1.0\n", "c.toml").root());
+  CHECK(rk4.nmpc.integrator == Integrator::kRk4);
+  const auto ros = load_controller_settings(
+      ConfigDoc::parse("[nmpc]\nintegrator = \"rosenbrock\"\n", "c.toml").root());
+  CHECK(ros.nmpc.integrator == Integrator::kRosenbrock);
+  CHECK_THROWS_WITH(
+      load_controller_settings(ConfigDoc::parse("[nmpc]\nintegrator = \"euler\"\n", "c.toml").root()),
+      Catch::Contains("integrator") && Catch::Contains("euler") && Catch::Contains("rosenbrock"));
 }

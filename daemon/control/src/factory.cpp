@@ -35,6 +35,15 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   }
   c.hold = t.nonnegative_or("hold", c.hold);
   c.h_max = t.positive_or("h_max", c.h_max);
+  if (t.has("integrator")) {
+    const std::string i = t.string("integrator");
+    if (i == "rk4")
+      c.integrator = Integrator::kRk4;
+    else if (i == "rosenbrock")
+      c.integrator = Integrator::kRosenbrock;
+    else
+      t.fail("integrator", "is \"" + i + "\"; expected \"rk4\" or \"rosenbrock\"");
+  }
   c.q = t.positive_or("q", c.q);
   c.r_du = t.nonnegative_or("r_du", c.r_du);
   c.band = t.positive_or("band", c.band);

@@ -99,6 +99,7 @@ Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConf
   const double h_bound = std::min(cfg.h_max, 1.0 / std::max(1e-9, spectral_radius(model_)));
   ShootingProblem pb;
   pb.blocks = cfg.blocks;
+  pb.integrator = cfg.integrator;
   pb.q = cfg.q;
   pb.r_du = cfg.r_du;
   pb.band = cfg.band;

@@ -69,6 +69,11 @@ class Kernel final : public ShootingCost {
     Eigen::Matrix<double, NT, NT> VT;  // strictly lower by stage
     Eigen::Matrix<double, NT, 3> Vu;
     VecT v1, vd;
+    // The Rosenbrock step (Integrator::kRosenbrock): W = (I - h/2 A)^-1 times each forcing, and
+    // kappa = cy W E of the one friction channel.
+    Mat WA;
+    Vec WB, w0, wa, wd;
+    double kappa = 0;
   };
 
  public:
@@ -85,12 +90,22 @@ class Kernel final : public ShootingCost {
     d_torque_ = m.d_torque;
     for (const auto& c : m.channels) ch_.push_back(Channel{c.cy, c.du, c.dy, c.g_torque, c.law});
     cache_.resize(ch_.size());
+    ros_ = pb.integrator == Integrator::kRosenbrock;
+    if (ros_ && nch_ > 1)
+      throw InputError("nmpc.integrator", "rosenbrock takes at most one friction channel");
     for (double h : pb.h) maps_.push_back(build(m, h));
     for (int k : pb.steps) total_steps_ += k;
     x_.setZero(r_);
     xn_.setZero(r_);
     lam_.setZero(r_);
     lx_.setZero(r_);
+    lz_.setZero(r_);
+    if (ros_) {
+      ros_s_.setZero(total_steps_);
+      ros_c_.setZero(total_steps_);
+      ros_y_.setZero(total_steps_);
+      ros_d_.setZero(total_steps_);
+    }
     vb_.setZero(nt_);
     T_.setZero(nt_);
     muT_.setZero(nt_);
@@ -161,7 +176,10 @@ class Kernel final : public ShootingCost {
       for (int i = 0; i < k; ++i, ++n) {
         Input u[3];
         inputs(s, i, p, st, u);
-        step(map, st.disturbance, u, n);
+        if (ros_)
+          ros_step(map, h, st.disturbance, u, n);
+        else
+          step(map, st.disturbance, u, n);
         const Input& ue = u[2];  // the input at the step's end, where x_ now is
         const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
         double coef = pb_.q * e;
@@ -302,6 +320,18 @@ class Kernel final : public ShootingCost {
     s.Vu = V.middleCols(cu, 3);
     s.v1 = V.col(c1);
     s.vd = V.col(cd);
+    const Eigen::MatrixXd W =
+        (Eigen::MatrixXd::Identity(r, r) - (0.5 * h) * m.A).partialPivLu().inverse();
+    s.WA = W * m.A;
+    s.WB = W * m.B;
+    s.w0 = W * m.f0;
+    s.wd = W * ed;
+    if (nc >= 1) {
+      s.wa = W * m.channels[0].E;
+      s.kappa = m.channels[0].cy.dot(s.wa);
+    } else {
+      s.wa.setZero(r);
+    }
     return s;
   }
 
@@ -337,6 +367,65 @@ class Kernel final : public ShootingCost {
     x_ = xn_;
   }
 
+  // One linearly implicit midpoint step (Integrator::kRosenbrock):
+  //   v = cy x + du u0 + dy, (T, s) = law(v), T~ = T + s du (u_mid - u0)
+  //   z = W (A x + B u_mid + f0 + E T~ + E0 d)        (f at t + h/2, friction linearised)
+  //   x+ = x + h (z + q W E),  q = (h/2) s (cy z) / (1 - (h/2) s kappa)
+  // the second line and the q term being (I - h/2 (A + s E cy))^-1 f by Sherman-Morrison. The
+  // law at the step's start is the one at the last step's end, where the cost read the outputs
+  // (cached): one law per step. Keeps s, the law's curvature, cy z and the denominator for the
+  // step's adjoint.
+  void ros_step(const SegmentMap& mp, double h, double d, const Input u[3], int n) {
+    const double u0 = u[0].u, um = u[1].u;
+    lz_.noalias() = mp.WA * x_;
+    lz_ += mp.WB * um + mp.w0 + d * mp.wd;
+    if (nch_ == 1) {
+      const Channel& c = ch_[0];
+      const double v = speed(c, x_, u0);
+      const Cached& f = friction(0, v);
+      const double sl = f.slope;
+      lz_ += (f.T + sl * c.du * (um - u0)) * mp.wa;
+      const double y = c.cy.dot(lz_);
+      const double D = 1.0 - 0.5 * h * sl * mp.kappa;
+      const double q = 0.5 * h * sl * y / D;
+      ros_s_(n) = sl;
+      ros_c_(n) = c.law.curvature(v);
+      ros_y_(n) = y;
+      ros_d_(n) = D;
+      x_ += h * lz_ + (h * q) * mp.wa;
+    } else {
+      x_ += h * lz_;
+    }
+  }
+
+  // The adjoint of ros_step: lam_ = dJ/dx+ in, dJ/dx out; the inputs' parts into g_.
+  void ros_adjoint(const SegmentMap& mp, double h, const Input u[3], int n) {
+    lx_ = lam_;
+    double g0 = 0, gm = 0;
+    if (nch_ == 1) {
+      const Channel& c = ch_[0];
+      const double sl = ros_s_(n), y = ros_y_(n), D = ros_d_(n);
+      const double alpha = h * lam_.dot(mp.wa);
+      lz_ = h * lam_;
+      lz_.noalias() += (alpha * 0.5 * h * sl / D) * c.cy.transpose();  // through y = cy z
+      double lam_s = alpha * 0.5 * h * y / (D * D);                     // through q's s and D
+      const double lam_t = mp.wa.dot(lz_);                              // dz/dT~ = W E
+      lam_s += lam_t * c.du * (u[1].u - u[0].u);
+      gm += lam_t * sl * c.du;
+      g0 -= lam_t * sl * c.du;
+      const double lam_v = lam_t * sl + lam_s * ros_c_(n);
+      lx_.noalias() += lam_v * c.cy.transpose();
+      g0 += lam_v * c.du;
+    } else {
+      lz_ = h * lam_;
+    }
+    lx_.noalias() += mp.WA.transpose() * lz_;
+    gm += mp.WB.dot(lz_);
+    add_input(g_, u[0], g0);
+    add_input(g_, u[1], gm);
+    lam_ = lx_;
+  }
+
   // The gradient by the adjoint of the steps, last to first: lam_ is dJ/dx at a step's end.
   // Through one step, x+ depends on x, the stage inputs and the stage torques; each torque on
   // its stage speed (slope), and that on x, the inputs and the earlier stages' torques. So the
@@ -355,6 +444,10 @@ class Kernel final : public ShootingCost {
         inputs(s, i, p, st, u);
         lam_ += gx_.col(n);
         add_input(g_, u[2], gu_(n));
+        if (ros_) {
+          ros_adjoint(mp, pb_.h[static_cast<std::size_t>(s)], u, n);
+          continue;
+        }
         lx_.noalias() = mp.Phi.transpose() * lam_;
         Eigen::Vector3d mu = mp.NU.transpose() * lam_;
         if constexpr (C != 0) {
@@ -381,7 +474,9 @@ class Kernel final : public ShootingCost {
   std::vector<Channel> ch_;
   std::vector<Cached> cache_;
   std::vector<SegmentMap> maps_;
-  Vec x_, xn_, lam_, lx_;
+  Vec x_, xn_, lam_, lx_, lz_;
+  bool ros_ = false;
+  Eigen::RowVectorXd ros_s_, ros_c_, ros_y_, ros_d_;  // per step (ros_step)
   VecT vb_, T_, muT_;
   int total_steps_ = 0;
   Eigen::Matrix<double, NT, Eigen::Dynamic> slope_;  // friction slope per (stage, channel), step

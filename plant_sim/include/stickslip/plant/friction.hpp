@@ -32,6 +32,16 @@ struct FrictionLaw {
            D * dquad;
   }
 
+  // d2T/dw2, analytic (the NMPC's linearly implicit prediction is exact in its gradient only
+  // with the slope's own derivative).
+  double curvature(double w) const {
+    const double w0 = omega0, w0sq = w0 * w0, s2 = w * w + w0sq;
+    const double dd = std::isinf(omega1) ? 0.0 : 2.0 / omega1;
+    return scale() * (-3.0 * w0sq * w / (s2 * s2 * std::sqrt(s2)) -
+                      2.0 * p * w0 * w * (3.0 * w0sq - w * w) / (s2 * s2 * s2)) -
+           D * dd;
+  }
+
   // torque(w) and slope(w) together (the NMPC's inner loop, where this is the critical path of
   // every RK4 stage): 1/sqrt(s2) as sqrt(s2) * (1/s2), the root and the division in parallel.
   void torque_and_slope(double w, double& t, double& s) const {

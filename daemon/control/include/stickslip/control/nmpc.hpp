@@ -60,7 +60,8 @@ namespace stickslip::control {
 struct NmpcConfig {
   std::vector<double> blocks{1.5, 1.5, 1.5};  // move-block lengths [s]
   double hold = 0.0;          // prediction past the last move, input held [s]
-  double h_max = 0.05;        // RK4 step bound [s]
+  double h_max = 0.05;        // prediction step bound [s]
+  Integrator integrator = Integrator::kRk4;  // how the prediction steps (shooting.hpp)
   double q = 1.0;             // weight on (w_bit - r)^2
   double r_du = 0.0;          // weight on (p_j - p_{j-1})^2
   double band = 0.2;          // soft band on bit speed, fraction of r

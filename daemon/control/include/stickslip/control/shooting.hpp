@@ -22,8 +22,16 @@
 
 namespace stickslip::control {
 
+// How the prediction steps the reduced model (shooting.cpp).
+//  kRk4: classic RK4, four friction laws per step in a serial chain.
+//  kRosenbrock: the linearly implicit midpoint rule, x+ = x + h (I - h/2 J)^-1 f(x, t + h/2),
+//    J the Jacobian with the friction slope at the step's start (a rank-one update of A, applied
+//    by Sherman-Morrison): one friction law per step, second order, A-stable in A.
+enum class Integrator { kRk4, kRosenbrock };
+
 // The constant part of the cost, fixed when the controller is built.
 struct ShootingProblem {
+  Integrator integrator = Integrator::kRk4;
   std::vector<double> blocks;  // move-block lengths [s]
   std::vector<int> steps;      // RK4 steps per block, then the hold segment if any
   std::vector<double> h;       // step size per segment [s]
