@@ -518,3 +518,52 @@ TEST_CASE("Rosenbrock with more than one friction channel is refused", "[nmpc][s
   CHECK_THROWS_WITH(make_shooting_cost(m, pb), Catch::Contains("nmpc.integrator") &&
                                                    Catch::Contains("one friction channel"));
 }
+
+TEST_CASE("Rosenbrock without a friction channel (the linear MPC's model) is the trapezoidal rule",
+          "[nmpc][shooting]") {
+  auto m = synthetic(4);
+  m.channels.clear();
+  ShootingProblem base = problem(3, 0.4, m);
+  base.rho_band = 0;
+  base.rho_torque = 0;
+  Eigen::VectorXd x0 = m.x_op;
+  x0(0) += 0.3;
+  ShootingStart st;
+  st.x0 = &x0;
+  st.disturbance = 40;
+  st.target = 9.0;
+  st.u_prev = 7.0;
+  st.torque_ref = 1800.0;
+  std::vector<double> p{9.0, 5.0, 8.0}, gf(3), gd(3);
+  ShootingProblem pb = base;
+  pb.integrator = Integrator::kRosenbrock;
+  auto fixed = make_shooting_cost(m, pb);
+  auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
+  const double Jf = fixed->evaluate(p.data(), gf.data(), st);
+  CHECK(Jf == Approx(dyn->evaluate(p.data(), gd.data(), st)).epsilon(1e-12));
+  for (std::size_t j = 0; j < p.size(); ++j) {
+    CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
+    auto q = p;
+    q[j] += 1e-5;
+    const double fp = fixed->evaluate(q.data(), nullptr, st);
+    q[j] -= 2e-5;
+    const double fm = fixed->evaluate(q.data(), nullptr, st);
+    CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+  }
+  auto diff = [&](int f) {
+    ShootingProblem q = base;
+    for (std::size_t k = 0; k < q.steps.size(); ++k) {
+      q.steps[k] *= f;
+      q.h[k] /= f;
+    }
+    q.integrator = Integrator::kRosenbrock;
+    const double a = make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st);
+    q.integrator = Integrator::kRk4;
+    return std::abs(a - make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st));
+  };
+  const double d1 = diff(1), d2 = diff(2), d4 = diff(4);
+  INFO("|J_ros - J_rk4| at h, h/2, h/4: " << d1 << " " << d2 << " " << d4);
+  REQUIRE(d1 > 0);
+  CHECK(d1 / d2 == Approx(4).epsilon(0.3));
+  CHECK(d2 / d4 == Approx(4).epsilon(0.3));
+}
