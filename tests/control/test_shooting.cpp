@@ -73,6 +73,73 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
   return pb;
 }
 
+// The start every kernel comparison uses: off the operating point, with a disturbance, a bias
+// and a torque reference away from the prediction.
+ShootingStart test_start(const Eigen::VectorXd& x0) {
+  ShootingStart st;
+  st.x0 = &x0;
+  st.disturbance = 40;
+  st.bias = 0.2;
+  st.target = 9.0;
+  st.u_prev = 7.0;
+  st.torque_ref = 1800.0;
+  return st;
+}
+
+// The fixed-size kernel for pb against the dynamic one (cost and gradient), the cost without a
+// gradient against the cost with it, and the gradient against central differences (both
+// kernels come from one template: a logic error would be shared). Returns the cost.
+double check_kernel_pair(const model::ReducedModel& m, const ShootingProblem& pb,
+                         const std::vector<double>& p, const ShootingStart& st) {
+  auto fixed = make_shooting_cost(m, pb);
+  auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
+  std::vector<double> gf(p.size()), gd(p.size());
+  const double Jf = fixed->evaluate(p.data(), gf.data(), st);
+  const double Jd = dyn->evaluate(p.data(), gd.data(), st);
+  REQUIRE(std::isfinite(Jd));
+  CHECK(Jf == Approx(Jd).epsilon(1e-12));
+  for (std::size_t j = 0; j < p.size(); ++j) CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
+  CHECK(fixed->evaluate(p.data(), nullptr, st) == Approx(Jf).epsilon(1e-14));
+  double gn = 0;
+  for (std::size_t j = 0; j < p.size(); ++j) {
+    auto q = p;
+    q[j] += 1e-5;
+    const double fp = fixed->evaluate(q.data(), nullptr, st);
+    q[j] -= 2e-5;
+    const double fm = fixed->evaluate(q.data(), nullptr, st);
+    CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
+    gn += gf[j] * gf[j];
+  }
+  CHECK(gn > 1e-6);  // not trivially zero (else equality proves little)
+  return Jf;
+}
+
+// |J_rosenbrock - J_rk4| with every segment's steps multiplied by f: the same steps for both,
+// so the cost's sum over the step ends is the same quadrature and the difference is the
+// integrators' (RK4's own error is O(h^4)).
+double integrator_gap(const model::ReducedModel& m, const ShootingProblem& base,
+                      const std::vector<double>& p, const ShootingStart& st, int f) {
+  ShootingProblem q = base;
+  for (std::size_t k = 0; k < q.steps.size(); ++k) {
+    q.steps[k] *= f;
+    q.h[k] /= f;
+  }
+  q.integrator = Integrator::kRosenbrock;
+  const double a = make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st);
+  q.integrator = Integrator::kRk4;
+  return std::abs(a - make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st));
+}
+
+void check_second_order(const model::ReducedModel& m, const ShootingProblem& base,
+                        const std::vector<double>& p, const ShootingStart& st) {
+  const double d1 = integrator_gap(m, base, p, st, 1), d2 = integrator_gap(m, base, p, st, 2),
+               d4 = integrator_gap(m, base, p, st, 4);
+  INFO("|J_ros - J_rk4| at h, h/2, h/4: " << d1 << " " << d2 << " " << d4);
+  REQUIRE(d1 > 0);
+  CHECK(d1 / d2 == Approx(4).epsilon(0.3));
+  CHECK(d2 / d4 == Approx(4).epsilon(0.3));
+}
+
 }  // namespace
 
 TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]") {
@@ -91,37 +158,10 @@ TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]
         Eigen::VectorXd x0 = m.x_op;
         x0(0) += 0.3;
         x0(r - 1) -= 0.5;
-        ShootingStart st;
-        st.x0 = &x0;
-        st.disturbance = 40;
-        st.bias = 0.2;
-        st.target = 9.0;
-        st.u_prev = 7.0;
-        st.torque_ref = 1800.0;
-        std::vector<double> p(static_cast<std::size_t>(moves)), gf(p.size()), gd(p.size());
+        std::vector<double> p(static_cast<std::size_t>(moves));
         for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
-        const double Jf = fixed->evaluate(p.data(), gf.data(), st);
-        const double Jd = dyn->evaluate(p.data(), gd.data(), st);
         INFO("order " << r << " moves " << moves << " hold " << hold);
-        REQUIRE(std::isfinite(Jd));
-        CHECK(Jf == Approx(Jd).epsilon(1e-12));
-        for (std::size_t j = 0; j < p.size(); ++j) CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
-        // The cost without a gradient is the same number.
-        CHECK(fixed->evaluate(p.data(), nullptr, st) == Approx(Jf).epsilon(1e-14));
-        // Both come from one template: a logic error would be shared, so check the gradient
-        // against central differences too.
-        for (std::size_t j = 0; j < p.size(); ++j) {
-          auto q = p;
-          q[j] += 1e-5;
-          const double fp = fixed->evaluate(q.data(), nullptr, st);
-          q[j] -= 2e-5;
-          const double fm = fixed->evaluate(q.data(), nullptr, st);
-          CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
-        }
-        // The gradient is not trivially zero (else equality proves little).
-        double gn = 0;
-        for (double g : gd) gn += g * g;
-        CHECK(gn > 1e-6);
+        check_kernel_pair(m, pb, p, test_start(x0));
       }
     }
   }
@@ -431,83 +471,32 @@ TEST_CASE("Rosenbrock kernels: fixed equal dynamic, gradient exact", "[nmpc][sho
       for (double hold : {0.0, 0.4}) {
         ShootingProblem pb = problem(moves, hold, m);
         pb.integrator = Integrator::kRosenbrock;
-        auto fixed = make_shooting_cost(m, pb);
-        auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
         Eigen::VectorXd x0 = m.x_op;
         x0(0) += 0.3;
         x0(r - 1) -= 0.5;
-        ShootingStart st;
-        st.x0 = &x0;
-        st.disturbance = 40;
-        st.bias = 0.2;
-        st.target = 9.0;
-        st.u_prev = 7.0;
-        st.torque_ref = 1800.0;
-        std::vector<double> p(static_cast<std::size_t>(moves)), gf(p.size()), gd(p.size());
+        const ShootingStart st = test_start(x0);
+        std::vector<double> p(static_cast<std::size_t>(moves));
         for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
-        const double Jf = fixed->evaluate(p.data(), gf.data(), st);
-        const double Jd = dyn->evaluate(p.data(), gd.data(), st);
         INFO("order " << r << " dy " << dy << " moves " << moves << " hold " << hold);
-        REQUIRE(std::isfinite(Jd));
-        CHECK(Jf == Approx(Jd).epsilon(1e-12));
-        for (std::size_t j = 0; j < p.size(); ++j)
-          CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
-        // A different prediction from RK4's (else this tests nothing new)...
+        const double J = check_kernel_pair(m, pb, p, st);
+        // A different prediction from RK4's (else this tests nothing new).
         ShootingProblem pr = pb;
         pr.integrator = Integrator::kRk4;
-        const double Jrk = make_shooting_cost(m, pr)->evaluate(p.data(), nullptr, st);
-        CHECK(Jf != Jrk);
-        // ... whose adjoint gradient is its own exact one: central differences.
-        double gn = 0;
-        for (std::size_t j = 0; j < p.size(); ++j) {
-          auto q = p;
-          q[j] += 1e-5;
-          const double fp = fixed->evaluate(q.data(), nullptr, st);
-          q[j] -= 2e-5;
-          const double fm = fixed->evaluate(q.data(), nullptr, st);
-          CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
-          gn += gf[j] * gf[j];
-        }
-        CHECK(gn > 1e-6);
+        CHECK(J != make_shooting_cost(m, pr)->evaluate(p.data(), nullptr, st));
       }
     }
   }
 }
 
 TEST_CASE("the Rosenbrock prediction converges to RK4's at second order", "[nmpc][shooting]") {
-  // The same steps for both, so the cost's sum over the step ends is the same quadrature and
-  // the difference is the integrators' (RK4's own error is O(h^4)). Smooth terms only (no
-  // hinge), a prediction that crosses the friction law's steep part.
+  // Smooth terms only (no hinge).
   const auto m = synthetic(4);
   ShootingProblem base = problem(3, 0.4, m);
   base.rho_band = 0;
   base.rho_torque = 0;
   Eigen::VectorXd x0 = m.x_op;
   x0(0) += 0.3;
-  ShootingStart st;
-  st.x0 = &x0;
-  st.disturbance = 40;
-  st.target = 9.0;
-  st.u_prev = 7.0;
-  st.torque_ref = 1800.0;
-  const std::vector<double> p{9.0, 5.0, 8.0};
-  auto diff = [&](int f) {
-    ShootingProblem pb = base;
-    for (std::size_t k = 0; k < pb.steps.size(); ++k) {
-      pb.steps[k] *= f;
-      pb.h[k] /= f;
-    }
-    pb.integrator = Integrator::kRosenbrock;
-    const double Jros = make_shooting_cost(m, pb)->evaluate(p.data(), nullptr, st);
-    pb.integrator = Integrator::kRk4;
-    const double Jrk = make_shooting_cost(m, pb)->evaluate(p.data(), nullptr, st);
-    return std::abs(Jros - Jrk);
-  };
-  const double d1 = diff(1), d2 = diff(2), d4 = diff(4);
-  INFO("|J_ros - J_rk4| at h, h/2, h/4: " << d1 << " " << d2 << " " << d4);
-  REQUIRE(d1 > 0);
-  CHECK(d1 / d2 == Approx(4).epsilon(0.3));
-  CHECK(d2 / d4 == Approx(4).epsilon(0.3));
+  check_second_order(m, base, {9.0, 5.0, 8.0}, test_start(x0));
 }
 
 TEST_CASE("Rosenbrock with more than one friction channel is refused", "[nmpc][shooting]") {
@@ -528,42 +517,10 @@ TEST_CASE("Rosenbrock without a friction channel (the linear MPC's model) is the
   base.rho_torque = 0;
   Eigen::VectorXd x0 = m.x_op;
   x0(0) += 0.3;
-  ShootingStart st;
-  st.x0 = &x0;
-  st.disturbance = 40;
-  st.target = 9.0;
-  st.u_prev = 7.0;
-  st.torque_ref = 1800.0;
-  std::vector<double> p{9.0, 5.0, 8.0}, gf(3), gd(3);
+  const ShootingStart st = test_start(x0);
+  const std::vector<double> p{9.0, 5.0, 8.0};
   ShootingProblem pb = base;
   pb.integrator = Integrator::kRosenbrock;
-  auto fixed = make_shooting_cost(m, pb);
-  auto dyn = make_shooting_cost(m, pb, KernelChoice::kDynamic);
-  const double Jf = fixed->evaluate(p.data(), gf.data(), st);
-  CHECK(Jf == Approx(dyn->evaluate(p.data(), gd.data(), st)).epsilon(1e-12));
-  for (std::size_t j = 0; j < p.size(); ++j) {
-    CHECK(gf[j] == Approx(gd[j]).epsilon(1e-10).margin(1e-14));
-    auto q = p;
-    q[j] += 1e-5;
-    const double fp = fixed->evaluate(q.data(), nullptr, st);
-    q[j] -= 2e-5;
-    const double fm = fixed->evaluate(q.data(), nullptr, st);
-    CHECK(gf[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
-  }
-  auto diff = [&](int f) {
-    ShootingProblem q = base;
-    for (std::size_t k = 0; k < q.steps.size(); ++k) {
-      q.steps[k] *= f;
-      q.h[k] /= f;
-    }
-    q.integrator = Integrator::kRosenbrock;
-    const double a = make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st);
-    q.integrator = Integrator::kRk4;
-    return std::abs(a - make_shooting_cost(m, q)->evaluate(p.data(), nullptr, st));
-  };
-  const double d1 = diff(1), d2 = diff(2), d4 = diff(4);
-  INFO("|J_ros - J_rk4| at h, h/2, h/4: " << d1 << " " << d2 << " " << d4);
-  REQUIRE(d1 > 0);
-  CHECK(d1 / d2 == Approx(4).epsilon(0.3));
-  CHECK(d2 / d4 == Approx(4).epsilon(0.3));
+  check_kernel_pair(m, pb, p, st);
+  check_second_order(m, base, p, st);
 }
