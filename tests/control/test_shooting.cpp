@@ -263,13 +263,7 @@ TEST_CASE("the shooting kernels' affine RK4 is the stage-by-stage RK4", "[nmpc][
         auto cost = make_shooting_cost(m, pb, choice);
         Eigen::VectorXd x0 = m.x_op;
         x0(0) += 0.3;
-        ShootingStart st;
-        st.x0 = &x0;
-        st.disturbance = 40;
-        st.bias = 0.2;
-        st.target = 9.0;
-        st.u_prev = 7.0;
-        st.torque_ref = 1800.0;
+        const ShootingStart st = test_start(x0);
         std::vector<double> p(static_cast<std::size_t>(moves)), g(p.size());
         for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.7 * ((j * 5) % 3);
         INFO("order " << m.order() << " channels " << m.channels.size() << " moves " << moves
