@@ -665,8 +665,8 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
       {"diverge", "estimator covariance blow-up", true},
   };
   constexpr double kAt = 2.0, kDur = 5.0, kCheck = 2.0;
-  for (const Kind& k : kinds) {
-    Procs pr(a, dir / k.name);
+  auto run_kind = [&](const Kind& k, const fs::path& run_dir) {
+    Procs pr(a, run_dir);
     fs::create_directories(pr.dir);
     const fs::path sc = pr.dir / "scenario.toml";
     write_file_atomic(sc, steady_scenario("nmpc", kDur));
@@ -738,6 +738,28 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     fail_if(r, missing > 0, std::to_string(missing) + " engaged ticks without a setpoint");
     fail_if(r, disengaged > 0 && !(stalls > 0),
             std::to_string(disengaged) + " ticks disengaged without a plant status timeout");
+    // The fault must meet the NMPC driving: engaged late (a 12-17 CI run: plant_sim's first
+    // frames 0.5-1 s late), the first engaged solve is already faulty and "detection" would time
+    // the engagement instead.
+    std::string before_src;
+    for (std::size_t i = 0; i < t.size() && t[i] < kAt - 1e-9; ++i) before_src = src[i];
+    if (mode_before(t, mode, kAt) != "ACTIVE" || before_src != "solver") {
+      // The cause goes first: what failed after it follows from it.
+      const std::string rest = r.why;
+      r.why.clear();
+      precondition_if(r, true, "not ACTIVE on the solver when the fault began (engaged at " +
+                                   (std::isfinite(engaged) ? std::to_string(engaged).substr(0, 5) + " s)" : "no time)"));
+      if (!rest.empty()) r.why += "; then " + rest;
+    }
+    return r;
+  };
+  for (const Kind& k : kinds) {
+    Result r = run_kind(k, dir / k.name);
+    if (r.precondition_failed) {
+      std::fprintf(stderr, "faults: solver %s: %s; running it again (%s-retry)\n", k.name, r.why.c_str(), k.name);
+      r = run_kind(k, dir / (std::string(k.name) + "-retry"));
+      r.reaction += " (second run: the first met stickslipd outside ACTIVE)";
+    }
     results.push_back(r);
   }
 }
