@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "command.hpp"
+#include "machine.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
@@ -279,6 +280,8 @@ void run(const Args& a) {
   std::printf("NMPC step time (EKF update + SLSQP solve) on %s, reduced order %d, period %.0f ms, "
               "slew %g rad/s^2; scenarios cure, step 7-10, step 10-15; %d repeats\n",
               pm.name.c_str(), art.nonlinear.order(), 1e3 * base.period, a.slew, a.repeat);
+  const Machine mach = describe_machine();
+  std::printf("  on %s\n", to_string(mach).c_str());
   std::printf("  %-24s %-7s %7s %-21s %-21s | %7s %7s %7s | %4s %4s %4s %6s %8s\n", "grid",
               "kernel", "p50_ms", "p99_ms (range)", "max_ms (range)", "cpu_p50", "cpu_p99",
               "cpu_max", "ev50", "ev99", "evmx", "misses", "flagged%");
@@ -286,6 +289,7 @@ void run(const Args& a) {
   j.begin_object().field("config", a.config).field("artifact", a.artifact);
   j.field("order", art.nonlinear.order()).field("period_s", base.period);
   j.field("repeats", static_cast<long>(a.repeat));
+  j.field("cpu", mach.cpu).field("cpus", mach.cpus).field("cpu_mhz", mach.mhz);
   j.key("grids").begin_array();
   for (int mv : a.moves) {
     const GridResult g = bench_grid(a, pm, so, art, base, mv);

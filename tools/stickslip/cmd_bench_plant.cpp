@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "command.hpp"
+#include "machine.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/plant/config.hpp"
@@ -74,9 +75,12 @@ void run(const Args& a) {
   std::printf("real-time factor of %s (%d states ideal, %d with PI drive), 10 ms steps, "
               "%.0f s simulated, %d runs each, one thread\n",
               ideal.name.c_str(), ideal.states(), pi.states(), a.duration, a.repeat);
+  const Machine mach = describe_machine();
+  std::printf("  on %s\n", to_string(mach).c_str());
   std::printf("  %-34s %9s %9s %9s %9s\n", "case", "median", "min", "p90", "max");
   JsonWriter j;
   j.begin_object().field("config", a.config).field("repeat", a.repeat);
+  j.field("cpu", mach.cpu).field("cpus", mach.cpus).field("cpu_mhz", mach.mhz);
   j.key("cases").begin_array();
   for (const Case& c : cases) {
     std::vector<double> rtf;

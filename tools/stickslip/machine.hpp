@@ -1,0 +1,17 @@
+#pragma once
+// What a benchmark ran on. Timings here differ by 2-3x between the CPUs this project's
+// machines have had (docs/controllers.md, "Solve time"), so every bench report names its CPU.
+#include <string>
+
+namespace stickslip::cli {
+
+struct Machine {
+  std::string cpu;   // /proc/cpuinfo "model name", with family and model ("?" if unknown)
+  long cpus = 0;     // online logical CPUs
+  double mhz = 0;    // nominal clock the kernel reports for CPU 0 (0 if unknown)
+};
+
+Machine describe_machine();
+std::string to_string(const Machine& m);  // "AMD EPYC (family 26, model 2), 2 CPUs, 2096 MHz"
+
+}  // namespace stickslip::cli
