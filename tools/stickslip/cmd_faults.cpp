@@ -738,9 +738,9 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     fail_if(r, missing > 0, std::to_string(missing) + " engaged ticks without a setpoint");
     fail_if(r, disengaged > 0 && !(stalls > 0),
             std::to_string(disengaged) + " ticks disengaged without a plant status timeout");
-    // The fault must meet the NMPC driving: engaged late (a 12-17 CI run: plant_sim's first
-    // frames 0.5-1 s late), the first engaged solve is already faulty and "detection" would time
-    // the engagement instead.
+    // The fault must meet the NMPC driving. Engaged late (a 12-17 CI run: at 2.96 and 2.46 s,
+    // against ~0.6 s here), the first engaged solve is already faulty, and "detection" would
+    // time the engagement instead.
     std::string before_src;
     for (std::size_t i = 0; i < t.size() && t[i] < kAt - 1e-9; ++i) before_src = src[i];
     if (mode_before(t, mode, kAt) != "ACTIVE" || before_src != "solver") {
