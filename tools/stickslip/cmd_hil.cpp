@@ -29,6 +29,7 @@
 #include "stickslip/proto/bus_log_check.hpp"
 #include "command.hpp"
 #include "harness.hpp"
+#include "machine.hpp"
 #include "plot.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
@@ -74,15 +75,17 @@ bool inside_vcan() {
 // or exits 77 (skipped) when vcan-run says this build cannot run on the vcan available.
 int reexec_in_vcan(double timeout_s) {
   std::vector<std::string> argv = self_argv();
-  std::string cmd = "STICKSLIP_IN_VCAN=1 ";
+  auto quote = [](const std::string& s) {  // one shell word
+    std::string q = "'";
+    for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+  };
+  // The host's CPU goes in too: inside user-mode linux /proc/cpuinfo describes the VM's.
+  std::string cmd = "STICKSLIP_IN_VCAN=1 " + std::string(kHostMachineEnv) + "=" + quote(describe_host()) + " ";
   cmd += std::string(STICKSLIP_SOURCE_DIR) + "/tools/vcan-run --timeout " +
          std::to_string(static_cast<long>(timeout_s)) + " --";
   argv[0] = fs::read_symlink("/proc/self/exe").string();
-  for (const auto& a : argv) {
-    cmd += " '";
-    for (char ch : a) cmd += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-    cmd += "'";
-  }
+  for (const auto& a : argv) cmd += " " + quote(a);
   const int r = std::system(cmd.c_str());
   const int rc = WIFEXITED(r) ? WEXITSTATUS(r) : 1;
   if (rc == 77) std::exit(77);  // vcan-run said why: no vcan this build can run on (skipped)
@@ -443,6 +446,8 @@ void run(const Args& a) {
   fs::create_directories(out / "traces");
   JsonWriter js;
   js.begin_object().field("mode", a.realtime ? "realtime" : "lockstep");
+  js.field("host", describe_host());
+  std::printf("hil: host %s\n", describe_host().c_str());
   js.field("daemon_config", a.daemon_config).field("plant_config", a.plant_config);
   js.field("tolerance_rad_s", a.tolerance);
   js.key("runs").begin_array();

@@ -19,6 +19,7 @@
 
 #include "command.hpp"
 #include "harness.hpp"
+#include "machine.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
@@ -259,6 +260,7 @@ void run(const Args& a) {
 
   std::printf("soak: %.0f s real time, controller %s at %.1f rad/s, %zu ticks (%zu ACTIVE, %zu fallback)\n",
               a.duration, a.controller.c_str(), a.speed, t.rows(), active, fallback);
+  std::printf("  host                       %s\n", describe_host().c_str());
   std::printf("  deadline misses            %ld (solver answers not in by due + %.0f ms: shifted plan sent)\n",
               n_miss, budget_ms);
   std::printf("  engaged ticks w/o setpoint %zu; ticks woken after their deadline %zu\n", gaps, woke_late);
@@ -280,6 +282,7 @@ void run(const Args& a) {
 
   JsonWriter js;
   js.begin_object().field("duration_s", a.duration).field("controller", a.controller)
+      .field("host", describe_host())
       .field("ticks", static_cast<long>(t.rows())).field("active_ticks", static_cast<long>(active))
       .field("fallback_ticks", static_cast<long>(fallback)).field("deadline_misses", n_miss)
       .field("engaged_ticks_without_setpoint", static_cast<long>(gaps))

@@ -60,4 +60,9 @@ std::string to_string(const Machine& m) {
   return s;
 }
 
+std::string describe_host() {
+  if (const char* h = std::getenv(kHostMachineEnv); h != nullptr && *h != '\0') return h;
+  return to_string(describe_machine());
+}
+
 }  // namespace stickslip::cli
