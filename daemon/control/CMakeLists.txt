@@ -6,4 +6,11 @@ target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant s
                       PRIVATE NLopt::nlopt)
 # The NMPC's inner loop (tens of RK4 sweeps per solve): -O3 unrolls and vectorises the
 # fixed-size kernels; measured with `stickslip bench nmpc`.
-set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# The fuzz build (clang, ASan+UBSan+coverage) needs neither -O3 nor full debug info here, and with
+# both this one file took 174 s to compile, against 87 s at -O2 with line tables (enough for the
+# sanitizers' file:line), 12-17.
+if(STICKSLIP_FUZZ)
+  set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-gline-tables-only")
+else()
+  set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+endif()
