@@ -9,7 +9,7 @@ target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant s
 # The fuzz build (clang, ASan+UBSan+coverage) needs neither -O3 nor full debug info here, and with
 # both this one file took 174 s to compile, against 87 s at -O2 with line tables (enough for the
 # sanitizers' file:line), 12-17.
-if(STICKSLIP_FUZZ)
+if(STICKSLIP_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")  # a g++ fuzz configure builds no fuzzers
   set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-gline-tables-only")
 else()
   set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -738,17 +738,28 @@ void solver_faults(const Args& a, const fs::path& dir, std::vector<Result>& resu
     fail_if(r, missing > 0, std::to_string(missing) + " engaged ticks without a setpoint");
     fail_if(r, disengaged > 0 && !(stalls > 0),
             std::to_string(disengaged) + " ticks disengaged without a plant status timeout");
-    // The fault must meet the NMPC driving. Engaged late (a 12-17 CI run: at 2.96 and 2.46 s,
-    // against ~0.6 s here), the first engaged solve is already faulty, and "detection" would
-    // time the engagement instead.
-    std::string before_src;
-    for (std::size_t i = 0; i < t.size() && t[i] < kAt - 1e-9; ++i) before_src = src[i];
-    if (mode_before(t, mode, kAt) != "ACTIVE" || before_src != "solver") {
-      // The cause goes first: what failed after it follows from it.
+    // The fault must meet the NMPC driving: ACTIVE on the last tick before it, and the solver's
+    // own answer applied on some tick of the 0.5 s before it (a single deadline miss there is
+    // fine). Engaged late (a 12-17 CI run: at 2.96 and 2.46 s, against ~0.6 s here), the first
+    // engaged solve is already faulty, and "detection" would time the engagement instead.
+    bool driven = false;
+    std::string last_mode = "none", last_src = "none";
+    for (std::size_t i = 0; i < t.size() && t[i] < kAt - 1e-9; ++i) {
+      driven = driven || (t[i] >= kAt - 0.5 && mode[i] == "ACTIVE" && src[i] == "solver");
+      last_mode = mode[i];
+      last_src = src[i];
+    }
+    if (!driven || last_mode != "ACTIVE") {
+      char on[32] = "never engaged", cause[192];
+      if (std::isfinite(engaged)) std::snprintf(on, sizeof on, "engaged at %.2f s", engaged);
+      std::snprintf(cause, sizeof cause, "not driven by the NMPC in the 0.5 s before the fault (%s; last tick %s, %s)",
+                    on, last_mode.c_str(), last_src.c_str());
+      // A broken guarantee is a failure whatever the state was: no retry hides it.
+      const bool guarantee_broken = missing > 0 || (disengaged > 0 && !(stalls > 0));
       const std::string rest = r.why;
       r.why.clear();
-      precondition_if(r, true, "not ACTIVE on the solver when the fault began (engaged at " +
-                                   (std::isfinite(engaged) ? std::to_string(engaged).substr(0, 5) + " s)" : "no time)"));
+      if (guarantee_broken) fail_if(r, true, cause);
+      else precondition_if(r, true, cause);  // the cause first: what failed after it follows from it
       if (!rest.empty()) r.why += "; then " + rest;
     }
     return r;

@@ -1,5 +1,6 @@
 #include "machine.hpp"
 
+#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -42,8 +43,13 @@ Machine describe_machine() {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string name = field(text, "model name"), fam = field(text, "cpu family"),
                     model = field(text, "model"), mhz = field(text, "cpu MHz");
-  m.cpu = name.empty() ? "?" : name;
-  if (!fam.empty()) m.cpu += " (family " + fam + ", model " + model + ")";
+  m.cpu = name;
+  if (m.cpu.empty()) {  // not x86 (arm64 has "CPU part", POWER "cpu"): the architecture at least
+    utsname u{};
+    const std::string other = field(text, "cpu");
+    m.cpu = other.empty() ? (uname(&u) == 0 ? std::string(u.machine) : std::string("?")) : other;
+  }
+  if (!fam.empty()) m.cpu += " (family " + fam + (model.empty() ? "" : ", model " + model) + ")";
   if (!mhz.empty()) m.mhz = std::strtod(mhz.c_str(), nullptr);
   m.cpus = sysconf(_SC_NPROCESSORS_ONLN);
   return m;

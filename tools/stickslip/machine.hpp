@@ -8,7 +8,7 @@ namespace stickslip::cli {
 struct Machine {
   std::string cpu;   // /proc/cpuinfo "model name", with family and model ("?" if unknown)
   long cpus = 0;     // online logical CPUs
-  double mhz = 0;    // nominal clock the kernel reports for CPU 0 (0 if unknown)
+  double mhz = 0;    // CPU 0's clock as /proc/cpuinfo reports it at the time (0 if unknown)
 };
 
 Machine describe_machine();
