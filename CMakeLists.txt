@@ -33,6 +33,7 @@ enable_testing()
 include(Catch)
 
 add_subdirectory(common)
+add_subdirectory(rt)
 add_subdirectory(plant_sim)
 add_subdirectory(proto)
 add_subdirectory(daemon)

@@ -16,6 +16,7 @@ add_custom_target(stickslip_proto_codegen DEPENDS ${PROTO_GEN_HEADER})
 add_library(stickslip_proto STATIC
   ${PROTO_GEN_HEADER}
   src/codec_support.cpp
+  src/controller_names.cpp
   src/e2e.cpp
   src/receiver.cpp
   src/can_socket.cpp
@@ -26,7 +27,7 @@ add_library(stickslip_proto STATIC
   src/bus_log_check.cpp)
 add_dependencies(stickslip_proto stickslip_proto_codegen)
 target_include_directories(stickslip_proto PUBLIC include ${PROTO_GEN_DIR})
-target_link_libraries(stickslip_proto PUBLIC stickslip_common)
+target_link_libraries(stickslip_proto PUBLIC stickslip_common stickslip_rt)
 
 # docs/protocol.md carries the frame table generated from the DBC; fail when it is stale.
 add_test(NAME proto_doc_table

@@ -288,12 +288,33 @@ def status_bits(sig):
     return [(int(b), n) for b, n in re.findall(r'bit(\d+)=([A-Z0-9_]+)', sig.comment)]
 
 
+def config_name(n):
+    """A value's name in config files and on command lines: lower case, '-' for '_'."""
+    return n.lower().replace("_", "-")
+
+
+def gen_config_names(w, name, table):
+    values = sorted(table)
+    w(f"// {name}'s values in value order, and their names in config files (lower case, '-').")
+    w(f"inline constexpr std::array<{name}, {len(values)}> k{name}Values{{")
+    w("    " + ", ".join(f"{name}::{camel_enum(table[v])}" for v in values) + "};")
+    w(f"inline const char* config_name({name} v) noexcept {{")
+    w("  switch (v) {")
+    for v in values:
+        w(f'    case {name}::{camel_enum(table[v])}: return "{config_name(table[v])}";')
+    w("  }\n  return \"?\";\n}")
+    w(f"inline bool from_config_name(std::string_view s, {name}& out) noexcept {{")
+    w(f"  for (const {name} v : k{name}Values)")
+    w("    if (s == config_name(v)) {\n      out = v;\n      return true;\n    }")
+    w("  return false;\n}\n")
+
+
 def gen_header(dbc, src):
     o = []
     w = o.append
     w(f"// Generated from {src} by proto/gen_codec.py at build time. Do not edit.")
     w("#pragma once")
-    w("#include <array>\n#include <cstdint>\n#include <cstdio>\n#include <string>\n")
+    w("#include <array>\n#include <cstdint>\n#include <cstdio>\n#include <string>\n#include <string_view>\n")
     w('#include "stickslip/proto/codec_support.hpp"\n')
     w("namespace stickslip::proto {\n")
     w(f"inline constexpr uint32_t kTimeoutCycles = {TIMEOUT_CYCLES};\n")
@@ -306,7 +327,8 @@ def gen_header(dbc, src):
         w("  switch (v) {")
         for v in sorted(table):
             w(f'    case {name}::{camel_enum(table[v])}: return "{table[v]}";')
-        w("  }\n  return \"?\";\n}\n")
+        w("  }\n  return \"?\";\n}")
+        gen_config_names(w, name, table)
     for m in dbc.messages:
         w(f"// {m.comment}")
         w(f"struct {m.name} {{")

@@ -7,7 +7,7 @@ target_compile_definitions(stickslip_test_main PUBLIC STICKSLIP_TEST_DATA="${CMA
 add_library(stickslip_alloc_guard STATIC support/alloc_guard.cpp)
 target_include_directories(stickslip_alloc_guard PUBLIC support)
 # C allocations (CVODE and NLopt are C) are counted by the heap hook, where it is built.
-target_link_libraries(stickslip_alloc_guard PUBLIC stickslip_common stickslip_heap_hook)
+target_link_libraries(stickslip_alloc_guard PUBLIC stickslip_rt stickslip_heap_hook)
 if(STICKSLIP_HEAP_HOOK)
   # PUBLIC: a test that needs the hook fails, not skips, where it was meant to be linked.
   target_compile_definitions(stickslip_alloc_guard PUBLIC STICKSLIP_HEAP_HOOK=1)

@@ -3,7 +3,7 @@
 add_library(stickslipd_core STATIC src/config.cpp src/core.cpp src/controllers.cpp src/telemetry.cpp)
 target_include_directories(stickslipd_core PUBLIC include)
 target_link_libraries(stickslipd_core PUBLIC stickslip_runtime stickslip_control stickslip_model
-  stickslip_proto stickslip_rig stickslip_common)
+  stickslip_proto stickslip_common)
 
 add_executable(stickslipd src/main.cpp)
 target_link_libraries(stickslipd PRIVATE stickslipd_core stickslip_heap_hook CLI11::CLI11)

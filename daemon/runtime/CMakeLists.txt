@@ -1,10 +1,5 @@
-# Real-time infrastructure of stickslipd (and plant_sim): fixed-rate loop, SPSC queues to the
-# logging thread, the solver deadline worker, fallback policy, mode state machine, sd_notify.
-find_package(Threads REQUIRED)
-add_library(stickslip_runtime STATIC
-  src/state_machine.cpp
-  src/notify.cpp
-  src/realtime.cpp
-  src/histogram.cpp)
+# stickslipd's supervisor pieces: the solver deadline worker, fallback policy, mode state machine,
+# phase lock (on the real-time runtime in rt/).
+add_library(stickslip_runtime STATIC src/state_machine.cpp)
 target_include_directories(stickslip_runtime PUBLIC include)
-target_link_libraries(stickslip_runtime PUBLIC Threads::Threads PkgConfig::SYSTEMD)
+target_link_libraries(stickslip_runtime PUBLIC stickslip_rt)

@@ -14,15 +14,12 @@
 #include <ctime>
 
 #include "stickslip/proto/candump_log.hpp"
+#include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::proto {
 
 namespace {
-uint64_t realtime_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000u + static_cast<uint64_t>(ts.tv_nsec);
-}
+uint64_t realtime_ns() noexcept { return static_cast<uint64_t>(runtime::realtime_ns()); }
 }  // namespace
 
 void classify_error_frame(const can_frame& f, BusStats& s, bool& bus_off) noexcept {

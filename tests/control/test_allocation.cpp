@@ -1,6 +1,6 @@
 // step() allocates nothing (counting operator new and, with the heap hook, C allocations that
 // reach the system heap: tests/support/alloc_guard.hpp). NLopt's SLSQP mallocs inside
-// nlopt_optimize; the NMPC's solve arena serves those (common/solve_arena.hpp).
+// nlopt_optimize; the NMPC's solve arena serves those (rt/include/stickslip/runtime/solve_arena.hpp).
 #include <catch2/catch.hpp>
 
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "alloc_guard.hpp"
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/estimator.hpp"

@@ -12,7 +12,7 @@ add_test(NAME daemon_runtime COMMAND test_runtime)
 set_tests_properties(daemon_runtime PROPERTIES TIMEOUT 60 LABELS daemon)
 
 add_executable(test_notify test_notify.cpp)
-target_link_libraries(test_notify PRIVATE stickslip_runtime stickslip_test_main)
+target_link_libraries(test_notify PRIVATE stickslip_rt stickslip_test_main)
 add_test(NAME daemon_notify COMMAND test_notify)
 set_tests_properties(daemon_notify PROPERTIES TIMEOUT 60 LABELS daemon)
 

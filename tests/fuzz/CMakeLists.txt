@@ -33,7 +33,7 @@ if(STICKSLIP_FUZZ)
   set(FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   # Coverage feedback and sanitizers inside the code under test, not only in the harness.
-  foreach(lib stickslip_common stickslip_proto stickslip_plant stickslip_model stickslip_runtime
+  foreach(lib stickslip_common stickslip_rt stickslip_proto stickslip_plant_model stickslip_plant stickslip_model stickslip_runtime
           stickslip_control stickslip_rig stickslipd_core)
     if(TARGET ${lib})
       get_target_property(_type ${lib} TYPE)

@@ -10,6 +10,7 @@
 
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/receiver.hpp"
+#include "stickslip/runtime/clock.hpp"
 #include "vcan_helpers.hpp"
 
 using namespace stickslip::proto;
@@ -70,9 +71,8 @@ TEST_CASE("controller and rig exchange frames through kernel id filters; round-t
   CHECK(cs.unknown_ids == 0);
   CHECK(cs.rx_ok == 300);
   // Kernel receive timestamps are wall-clock and recent.
-  timespec now;
-  clock_gettime(CLOCK_REALTIME, &now);
-  CHECK(rx.timestamp_ns > (static_cast<uint64_t>(now.tv_sec) - 10) * 1000000000u);
+  const int64_t now = runtime::realtime_ns();
+  CHECK(static_cast<int64_t>(rx.timestamp_ns) > now - 10 * runtime::kNsPerSec);
   std::sort(rtt_us.begin(), rtt_us.end());
   std::printf("vcan round trip (send, receive, decode, reply, receive) over %zu: median %.1f us, "
               "p99 %.1f us, max %.1f us\n",

@@ -4,9 +4,9 @@
 #include <cstdlib>
 #include <new>
 
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 
-// Counted: every operator new, and (with the heap hook, common/src/heap_hook.cpp) every C
+// Counted: every operator new, and (with the heap hook, rt/src/heap_hook.cpp) every C
 // allocation that reaches the system heap. operator new takes glibc's heap directly, never a
 // solve arena, so C++ allocations inside an arena scope are still caught; only C requests an
 // arena serves (NLopt's work arrays) are not heap allocations. Without the hook (sanitizer

@@ -22,7 +22,7 @@ struct Csv {
 struct BusLogSummary {
   std::map<unsigned, uint64_t> frames, gaps;
 };
-// What stickslipd's log says about the MPCs' solver heap (common/solve_arena.hpp): its start-up
+// What stickslipd's log says about the MPCs' solver heap (rt/include/stickslip/runtime/solve_arena.hpp): its start-up
 // line ("solver heap hooked" or "solver heap: system (no hook)") and its exit line ("solver
 // heap: N requests served by K arenas, M fell back to the system heap").
 struct SolverHeap {

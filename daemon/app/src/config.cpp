@@ -5,7 +5,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/model/artifact.hpp"
-#include "stickslip/rig/scenario.hpp"
+#include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::daemon {
 namespace fs = std::filesystem;
@@ -65,8 +65,8 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     l->reject_unknown();
   }
   if (auto k = root.table("controller")) {
-    const std::string name = k->choice("default", rig::controller_names(), "nmpc");
-    c.controller = rig::controller_kind(name);
+    const std::string name = k->choice("default", proto::controller_names(), "nmpc");
+    c.controller = proto::controller_kind(name);
     c.target = k->number_in_or("target", 0.0, 50.0, c.target);
     c.max_bit_variance = k->number_in_or("max_bit_variance", 1e-6, 1e6, c.max_bit_variance);
     k->reject_unknown();

@@ -14,7 +14,7 @@
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 #include "stickslip/daemon/config.hpp"
 #include "stickslip/daemon/controllers.hpp"
 #include "stickslip/daemon/core.hpp"
@@ -24,7 +24,7 @@
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/rig_messages.hpp"
-#include "stickslip/rig/scenario.hpp"
+#include "stickslip/proto/controller_names.hpp"
 #include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/fixed_rate.hpp"
 #include "stickslip/runtime/histogram.hpp"
@@ -231,7 +231,7 @@ int run(const Args& a) {
   std::fprintf(stderr,
                "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s%s\n",
                model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
-               rig::controller_name(cfg.controller), lockstep ? "lockstep (solves not cut short)" : "real time",
+               proto::controller_name(cfg.controller), lockstep ? "lockstep (solves not cut short)" : "real time",
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "",
                heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");

@@ -4,7 +4,7 @@
 #include <ctime>
 
 #include "stickslip/common/error.hpp"
-#include "stickslip/rig/scenario.hpp"
+#include "stickslip/proto/controller_names.hpp"
 #include "stickslip/runtime/state_machine.hpp"
 
 namespace stickslip::daemon {
@@ -53,7 +53,7 @@ void TelemetryWriter::drain() {
                  r.torque, r.bit_estimate, r.target, r.setpoint,
                  static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
                  runtime::to_string(static_cast<runtime::Mode>(r.mode)),
-                 rig::controller_name(r.controller),
+                 proto::controller_name(r.controller),
                  runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
                  monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
                                   : std::nan(""),

@@ -21,8 +21,10 @@
 #include "stickslip/plant/config.hpp"
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
+#include "stickslip/proto/controller_names.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/rig.hpp"
+#include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/fixed_rate.hpp"
 #include "stickslip/runtime/histogram.hpp"
 #include "stickslip/runtime/periodic_thread.hpp"
@@ -68,11 +70,7 @@ class TruthLog {
     std::fputs("t,setpoint,command,top_drive_speed,motor_torque,surface_torque,bit_speed,"
                "bit_torque,status_word,lateness_us,unix_time\n", f_);
     // unix_time: the step's due time on CLOCK_REALTIME, to line up with candump and stickslipd.
-    timespec rt{}, mt{};
-    clock_gettime(CLOCK_REALTIME, &rt);
-    clock_gettime(CLOCK_MONOTONIC, &mt);
-    unix_offset_s_ = static_cast<double>(rt.tv_sec - mt.tv_sec) +
-                     1e-9 * static_cast<double>(rt.tv_nsec - mt.tv_nsec);
+    unix_offset_s_ = runtime::realtime_offset_s();
     q_ = std::make_unique<runtime::SpscQueue<Row, 8192>>();
     th_.start([this] { drain(); }, std::chrono::milliseconds(50));
   }
@@ -142,7 +140,7 @@ int run(const Args& a) {
   }
   if (a.duration > 0) sc.duration = a.duration;
   if (!a.controller.empty()) {
-    const int k = rig::controller_kind(a.controller);
+    const int k = proto::controller_kind(a.controller);
     if (k < 0) throw InputError("--controller", "unknown controller '" + a.controller + "'");
     for (auto& e : sc.events)
       if (e.controller) e.controller = k;

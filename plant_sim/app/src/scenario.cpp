@@ -4,6 +4,7 @@
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::rig {
 
@@ -27,21 +28,6 @@ const char* to_string(Fault f) noexcept {
   return "?";
 }
 
-const std::vector<std::string>& controller_names() {
-  static const std::vector<std::string> n{"nmpc", "softspeed", "impedance", "linear-mpc",
-                                          "stiff-pi"};
-  return n;
-}
-int controller_kind(const std::string& name) {
-  const auto& n = controller_names();
-  const auto it = std::find(n.begin(), n.end(), name);
-  return it == n.end() ? -1 : static_cast<int>(it - n.begin());
-}
-const char* controller_name(int kind) noexcept {
-  static const char* n[] = {"nmpc", "softspeed", "impedance", "linear-mpc", "stiff-pi"};
-  return kind >= 0 && kind < 5 ? n[kind] : "?";
-}
-
 Scenario parse_scenario(const ConfigTable& root) {
   Scenario s;
   s.name = root.string_or("name", "scenario");
@@ -58,8 +44,8 @@ Scenario parse_scenario(const ConfigTable& root) {
     last_t = ev.t;
     if (e.has("enable")) ev.enable = e.boolean_or("enable", false);
     if (e.has("controller")) {
-      const std::string c = e.choice("controller", controller_names(), "nmpc");
-      ev.controller = controller_kind(c);
+      const std::string c = e.choice("controller", proto::controller_names(), "nmpc");
+      ev.controller = proto::controller_kind(c);
     }
     if (e.has("target")) ev.target = e.number_in("target", 0.0, 50.0);
     if (e.has("top_drive")) ev.top_drive = e.number_in("top_drive", 0.0, 50.0);

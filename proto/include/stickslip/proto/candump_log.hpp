@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "stickslip/runtime/periodic_thread.hpp"
+
 namespace stickslip::proto {
 
 // Single producer (log) and single consumer (drain) may run on different threads.
@@ -55,8 +57,7 @@ class LogFlusher {
  private:
   CandumpLogWriter& writer_;
   int fd_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  runtime::PeriodicThread thread_;  // last member: stopped (final drain) before fd_ closes
 };
 
 struct LogRecord {

@@ -35,7 +35,7 @@
 // ROUNDOFF_LIMITED results are used when feasible. Nothing is clipped silently.
 // Allocation: everything of ours is preallocated. NLopt's SLSQP mallocs its own workspace in
 // every nlopt_optimize call; the solve runs inside a scope of the NMPC's own SolveArena
-// (common/solve_arena.hpp), so with the heap hook linked (stickslipd, stickslip, the tests)
+// (rt/include/stickslip/runtime/solve_arena.hpp), so with the heap hook linked (stickslipd, stickslip, the tests)
 // those requests are served from memory taken at construction and the step allocates nothing.
 // The daemon still runs the solve on a worker thread behind a deadline watchdog.
 #include <Eigen/Dense>
@@ -47,7 +47,7 @@
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/predictor.hpp"
 #include "stickslip/control/shooting.hpp"
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 
 struct nlopt_opt_s;
 

@@ -69,11 +69,6 @@ struct Scenario {
   std::vector<Event> events;
 };
 
-// Controller names as in config and on the command line <-> ControllerKind values.
-int controller_kind(const std::string& name);  // -1 if unknown
-const char* controller_name(int kind) noexcept;
-const std::vector<std::string>& controller_names();
-
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const ConfigTable& root);
 

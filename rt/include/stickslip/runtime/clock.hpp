@@ -1,5 +1,6 @@
 #pragma once
-// CLOCK_MONOTONIC in integer nanoseconds, and absolute sleeps on it. Real-time safe: no
+// CLOCK_MONOTONIC in integer nanoseconds, and absolute sleeps on it; CLOCK_REALTIME, the clock of
+// the kernel's receive timestamps (SO_TIMESTAMP) and of candump logs, and its offset. Real-time safe: no
 // allocation; clock_gettime is a vDSO call (no syscall) on x86-64 and arm64.
 #include <time.h>
 
@@ -15,6 +16,22 @@ inline int64_t now_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<int64_t>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+inline int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+// CLOCK_REALTIME - CLOCK_MONOTONIC [s], sampled once by a log that stamps its monotonic times
+// with unix time (to line up with candump and the other processes).
+inline double realtime_offset_s() noexcept {
+  timespec rt{}, mt{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mt);
+  return static_cast<double>(rt.tv_sec - mt.tv_sec) +
+         1e-9 * static_cast<double>(rt.tv_nsec - mt.tv_nsec);
 }
 
 inline timespec to_timespec(int64_t ns) noexcept {

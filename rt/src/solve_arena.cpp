@@ -1,5 +1,5 @@
 // The solve arena and its registry (solve_arena.hpp). The heap hook is in heap_hook.cpp.
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 
 #include <cstdlib>
 #include <cstring>

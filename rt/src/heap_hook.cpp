@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 
 extern "C" {
 void* __libc_malloc(std::size_t);
