@@ -1,5 +1,7 @@
 #include "stickslip/proto/bus_log.hpp"
 
+#include <cstdio>
+
 namespace stickslip::proto {
 
 BusLog::BusLog(CanSocket& sock, const std::string& path, std::size_t ring_bytes)
@@ -8,5 +10,12 @@ BusLog::BusLog(CanSocket& sock, const std::string& path, std::size_t ring_bytes)
 }
 
 BusLog::~BusLog() { sock_.set_log(nullptr); }  // flusher_ then writes the rest, before writer_ goes
+
+std::string BusLog::summary() const {
+  char line[64];
+  std::snprintf(line, sizeof line, ": %llu frames, %llu dropped (ring full)",
+                static_cast<unsigned long long>(logged()), static_cast<unsigned long long>(dropped()));
+  return "bus log " + path_ + line;
+}
 
 }  // namespace stickslip::proto

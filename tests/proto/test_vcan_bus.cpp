@@ -71,8 +71,8 @@ TEST_CASE("controller and rig exchange frames through kernel id filters; round-t
   CHECK(cs.unknown_ids == 0);
   CHECK(cs.rx_ok == 300);
   // Kernel receive timestamps are wall-clock and recent.
-  const int64_t now = runtime::realtime_ns();
-  CHECK(static_cast<int64_t>(rx.timestamp_ns) > now - 10 * runtime::kNsPerSec);
+  const int64_t now = stickslip::runtime::realtime_ns();
+  CHECK(static_cast<int64_t>(rx.timestamp_ns) > now - 10 * stickslip::runtime::kNsPerSec);
   std::sort(rtt_us.begin(), rtt_us.end());
   std::printf("vcan round trip (send, receive, decode, reply, receive) over %zu: median %.1f us, "
               "p99 %.1f us, max %.1f us\n",

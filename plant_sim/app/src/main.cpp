@@ -39,12 +39,6 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-void report_bus_log(const proto::BusLog& l) {
-  std::fprintf(stderr, "%s: bus log %s: %llu frames, %llu dropped (ring full)\n", "plant_sim",
-               l.path().c_str(), static_cast<unsigned long long>(l.logged()),
-               static_cast<unsigned long long>(l.dropped()));
-}
-
 struct Args {
   std::string config, well, scenario, interface_name, csv, log_dir, controller;
   std::string bus_log;  // --bus-log: candump-format log of this process's frames
@@ -266,7 +260,7 @@ int run(const Args& a) {
                static_cast<unsigned long long>(sock.stats().tx_frames),
                static_cast<unsigned long long>(sock.stats().tx_dropped),
                log.dropped() ? " (telemetry rows dropped)" : "");
-  if (bus_log) report_bus_log(*bus_log);
+  if (bus_log) std::fprintf(stderr, "plant_sim: %s\n", bus_log->summary().c_str());
   if (!lockstep && late.count() > 0)
     std::fprintf(stderr, "plant_sim: lateness p50 %.0f us, p99 %.0f us, max %.0f us over %llu ticks\n",
                  static_cast<double>(late.percentile(50)) / 1e3,

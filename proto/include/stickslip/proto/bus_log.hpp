@@ -24,6 +24,8 @@ class BusLog {
   const std::string& path() const noexcept { return path_; }
   uint64_t logged() const noexcept { return writer_.logged(); }
   uint64_t dropped() const noexcept { return writer_.dropped(); }  // ring full: flusher behind
+  // "bus log FILE: N frames, M dropped (ring full)": the line each daemon prints at exit.
+  std::string summary() const;
 
  private:
   CanSocket& sock_;
