@@ -1,4 +1,5 @@
-# Controllers and estimators: baselines, EKF, NMPC/linear MPC (NLopt SLSQP), scenario runner.
+# Controllers and estimators: baselines, EKF, NMPC/linear MPC (NLopt SLSQP). The offline closed
+# loop that runs them on the full-order plant is tools/eval.
 file(GLOB CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(stickslip_control STATIC ${CONTROL_SOURCES})
 target_include_directories(stickslip_control PUBLIC include)

@@ -7,7 +7,7 @@ add_test(NAME control_unit COMMAND test_control_unit)
 set_tests_properties(control_unit PROPERTIES TIMEOUT 60 LABELS control)
 
 add_executable(test_control_scenarios test_scenarios.cpp)
-target_link_libraries(test_control_scenarios PRIVATE stickslip_control stickslip_reduction
+target_link_libraries(test_control_scenarios PRIVATE stickslip_eval stickslip_reduction
                       stickslip_test_main)
 target_compile_definitions(test_control_scenarios PRIVATE
   CONTROL_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -13,13 +13,14 @@
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/predictor.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
-#include "stickslip/control/scenario.hpp"
+#include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/reduction/commission.hpp"
 
 using namespace stickslip;
 using namespace stickslip::control;
+using namespace stickslip::eval;
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/control/factory.hpp"
-#include "stickslip/control/scenario.hpp"
+#include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
 
@@ -141,9 +141,9 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
   std::snprintf(name, sizeof name, "%zu moves (%s)", cs.nmpc.blocks.size(),
                 mv > 0 ? "uniform" : "controllers.toml");
   g.name = name;
-  const std::vector<control::ScenarioSpec> specs{control::cure_scenario(a.slew),
-                                                 control::step_scenario(7, 10, a.slew),
-                                                 control::step_scenario(10, 15, a.slew)};
+  const std::vector<eval::ScenarioSpec> specs{eval::cure_scenario(a.slew),
+                                                 eval::step_scenario(7, 10, a.slew),
+                                                 eval::step_scenario(10, 15, a.slew)};
   for (const auto& spec : specs) g.scenarios.push_back(ScenarioTimes{spec.name, {}, {}, {}});
   {
     control::InternalModels im{&art.nonlinear, &art.linear};
@@ -156,7 +156,7 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
   for (int rep = 0; rep < a.repeat; ++rep) {
     std::vector<double> times, cpu;
     for (std::size_t k = 0; k < specs.size(); ++k) {
-      const control::ScenarioSpec& spec = specs[k];
+      const eval::ScenarioSpec& spec = specs[k];
       ScenarioTimes& sc = g.scenarios[k];
       const std::size_t ev0 = g.evals.size();
       control::InternalModels im{&art.nonlinear, &art.linear};
@@ -166,7 +166,7 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
         if (c->nmpc()) g.kernel = c->nmpc()->kernel_shape();
         return c;
       };
-      const auto r = control::run_scenario(pm, so, spec, factory, cs.omega_max);
+      const auto r = eval::run_scenario(pm, so, spec, factory, cs.omega_max);
       for (double s : r.step_seconds) {
         times.push_back(s);
         if (s > cs.period) ++g.misses;

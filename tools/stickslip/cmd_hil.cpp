@@ -36,7 +36,7 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/control/factory.hpp"
-#include "stickslip/control/scenario.hpp"
+#include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
 
@@ -267,10 +267,10 @@ struct Args {
 };
 
 // What the KPI code needs from a scenario file (plant_sim validates the file in full).
-control::ScenarioSpec spec_from_file(const fs::path& file, double slew, std::string& controller) {
+eval::ScenarioSpec spec_from_file(const fs::path& file, double slew, std::string& controller) {
   const ConfigDoc doc = ConfigDoc::load(file);
   const ConfigTable root = doc.root();
-  control::ScenarioSpec s;
+  eval::ScenarioSpec s;
   s.name = root.string_or("name", file.stem().string());
   s.t_end = root.number("duration");
   s.start_at_rest = root.string_or("start", "steady") == "rest";
@@ -300,8 +300,8 @@ control::ScenarioSpec spec_from_file(const fs::path& file, double slew, std::str
 
 // Trace at the control period from the HIL run: truth (plant_sim, per plant step) sampled at
 // each controller tick, with the controller's setpoint and estimate (stickslipd telemetry).
-control::Trace hil_trace(const Csv& truth, const Csv& tele, double period, double target0) {
-  control::Trace tr;
+eval::Trace hil_trace(const Csv& truth, const Csv& tele, double period, double target0) {
+  eval::Trace tr;
   const auto& tt = truth.col("t");
   const auto& bit = truth.col("bit_speed");
   const auto& td = truth.col("top_drive_speed");
@@ -330,7 +330,7 @@ control::Trace hil_trace(const Csv& truth, const Csv& tele, double period, doubl
   return tr;
 }
 
-void write_trace(const fs::path& p, const control::Trace& tr) {
+void write_trace(const fs::path& p, const eval::Trace& tr) {
   std::ostringstream o;
   o << "t,bit_speed,bit_speed_est,bit_speed_sd,setpoint,top_drive_speed,surface_torque,target\n";
   for (std::size_t i = 0; i < tr.t.size(); ++i) {
@@ -345,12 +345,12 @@ void write_trace(const fs::path& p, const control::Trace& tr) {
 
 struct RunOut {
   std::string scenario, controller;
-  control::Kpis kpi;
+  eval::Kpis kpi;
   bool ok = true;
   std::string why;
   double max_diff = -1, rms_diff = -1;  // vs in-process eval (lockstep)
   bool within = true, kpi_within = true;
-  std::optional<control::Kpis> eval_kpi;
+  std::optional<eval::Kpis> eval_kpi;
   uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0, own_log_frames = 0;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
   SolverHeap heap;
@@ -462,7 +462,7 @@ void run(const Args& a) {
   for (const auto& sf : a.scenarios) {
     std::vector<std::string> ctls = a.controllers;
     std::string scen_ctl;
-    control::ScenarioSpec spec = spec_from_file(sf, pm.drive.slew_limit, scen_ctl);
+    eval::ScenarioSpec spec = spec_from_file(sf, pm.drive.slew_limit, scen_ctl);
     if (ctls.empty()) ctls.push_back(scen_ctl.empty() ? "nmpc" : scen_ctl);
     for (const auto& c : ctls) {
       const fs::path dir = out / "runs" / (fs::path(sf).stem().string() + "_" + c);
@@ -470,13 +470,13 @@ void run(const Args& a) {
       RunOut r = run_one(a, sf, c, dir);
       r.scenario = spec.name;
       r.controller = c;
-      control::Trace tr;
+      eval::Trace tr;
       if (r.ok) {
         try {
           const Csv truth = read_csv(dir / "truth.csv");
           const Csv tele = read_csv(dir / "telemetry.csv");
           tr = hil_trace(truth, tele, cs.period, spec.r0);
-          r.kpi = control::compute_kpis(spec, tr);
+          r.kpi = eval::compute_kpis(spec, tr);
           // Setpoint invariant over the run (sent setpoints only).
           const auto& sp = tele.col("setpoint");
           const auto& sent = tele.col("sent");
@@ -531,7 +531,7 @@ void run(const Args& a) {
         auto factory = [&](const control::Limits& lim) {
           return control::make_controller(c, cs, pm, im, lim);
         };
-        const control::RunResult ev = control::run_scenario(pm, so, spec, factory, cs.omega_max);
+        const eval::RunResult ev = eval::run_scenario(pm, so, spec, factory, cs.omega_max);
         r.eval_kpi = ev.kpi;
         write_trace(out / "traces" / (fs::path(sf).stem().string() + "_" + c + "_eval.csv"), ev.trace);
         double mx = 0, ss = 0;
@@ -549,7 +549,7 @@ void run(const Args& a) {
         // where the bus's quantisation grows along the run (a stick-slip cycle amplifies any
         // difference), the KPIs: settle within 0.25 s (or both never), SSI within 0.05,
         // steady-state error within 1 percentage point.
-        const control::Kpis& e = ev.kpi;
+        const eval::Kpis& e = ev.kpi;
         const bool settle_ok = (e.settle < 0 && r.kpi.settle < 0) ||
                                (e.settle >= 0 && r.kpi.settle >= 0 && std::abs(e.settle - r.kpi.settle) <= 0.25);
         r.kpi_within = settle_ok && std::abs(e.ssi - r.kpi.ssi) <= 0.05 &&

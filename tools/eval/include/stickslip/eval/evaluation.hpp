@@ -1,0 +1,24 @@
+#pragma once
+// `stickslip eval`: every controller on the full-order plant through the chosen scenario sets;
+// prints one table (and the phases summary), writes CSV traces, summary.csv/json.
+#include <string>
+#include <vector>
+
+#include "stickslip/eval/scenario_sets.hpp"
+
+namespace stickslip::eval {
+
+struct EvalOptions {
+  std::string config;       // the well
+  std::string controllers;  // controller settings (TOML)
+  std::string artifact;     // commissioning artifact (file or directory); empty: MPCs skipped
+  std::string out;          // directory for traces/ and summary.csv/json; empty: none
+  std::string json;         // file for the JSON summary; empty: none
+  std::vector<std::string> only;  // controllers to run; empty: all, in controller_order()
+  SetOptions scenarios;
+};
+
+// Throws InputError / ConfigError on bad input (before any run).
+void evaluate(const EvalOptions& o);
+
+}  // namespace stickslip::eval

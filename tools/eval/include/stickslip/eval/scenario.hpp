@@ -1,0 +1,33 @@
+#pragma once
+// A closed-loop scenario on the full-order plant: start, switch-on, target steps, disturbances;
+// and the standard scenarios of issue 4.
+#include <string>
+
+namespace stickslip::eval {
+
+struct ScenarioSpec {
+  std::string name;
+  bool start_at_rest = true;  // true: from rest, open loop at r0 until t_on; false: steady at r0
+  double t_on = 10.0;         // controller switch-on [s]
+  double r0 = 7.0, r1 = 7.0;  // target before / after t_step [rad/s]
+  double t_step = -1;         // < 0: no step
+  double t_end = 40.0;
+  double slew = 10.0;         // plant slew limit and every controller's [rad/s^2]
+  double friction_scale = 1;  // plant bit friction (mu) relative to the controllers' model
+  double wob_step = 0;        // relative weight-on-bit step (0.3: +30 %) at t_wob
+  double t_wob = 0;
+  double noise_rel = 0;       // torque noise std relative to its mean
+  unsigned seed = 1;
+  double dt_plant = 0.01;
+  // The time KPIs count from: the step if any, else the WOB step if any, else switch-on.
+  double t_ref() const { return t_step >= 0 ? t_step : (wob_step != 0 ? t_wob : t_on); }
+  double target_end() const { return t_step >= 0 ? r1 : r0; }
+};
+
+// The standard scenario set of issue 4 at one slew limit.
+ScenarioSpec cure_scenario(double slew);
+// The cure, switched on towards another speed r1 (a target change in stick-slip).
+ScenarioSpec cure_to_scenario(double r1, double slew);
+ScenarioSpec step_scenario(double r0, double r1, double slew);
+
+}  // namespace stickslip::eval

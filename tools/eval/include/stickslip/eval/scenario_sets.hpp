@@ -1,0 +1,31 @@
+#pragma once
+// The scenario sets of `stickslip eval`: main (cure and two steps per slew limit), sweep (the
+// cure over slew limits), phases (the cure at ten switch-on times), robust (friction, noise,
+// WOB, switch-on towards another speed).
+#include <string>
+#include <vector>
+
+#include "stickslip/eval/scenario.hpp"
+
+namespace stickslip::eval {
+
+struct ScenarioJob {
+  std::string set;
+  ScenarioSpec spec;
+};
+
+struct SetOptions {
+  std::vector<std::string> sets{"main"};  // main sweep robust phases all
+  std::vector<double> slews{10, 1};       // slew limits of the main set [rad/s^2]
+  std::vector<double> sweep{0.5, 1, 2, 3, 5, 10, 20};  // slew limits of the sweep [rad/s^2]
+  double t_end = 40;                      // minimum simulated time per run [s]
+};
+
+constexpr int kPhases = 10;
+constexpr double kPhaseStep = 0.18;  // s: ten switch-on times over one stick-slip period
+constexpr double kFirstPhase = 10.0;  // s: the first switch-on time
+
+// The scenarios of the chosen sets, in table order.
+std::vector<ScenarioJob> scenario_jobs(const SetOptions& o);
+
+}  // namespace stickslip::eval
