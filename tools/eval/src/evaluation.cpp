@@ -152,13 +152,9 @@ void Summary::json_run(const ScenarioJob& job, const std::string& name, const Kp
       .field("set", job.set)
       .field("scenario", job.spec.name)
       .field("slew", job.spec.slew)
-      .field("controller", name)
-      .field("settle_s", k.settle)
-      .field("sse_percent", k.sse_percent)
-      .field("ssi", k.ssi)
-      .field("overshoot_percent", k.overshoot_percent)
-      .field("violations", k.violations)
-      .field("flagged_fraction_percent", flag_frac)
+      .field("controller", name);
+  write_kpi_fields(js_, k);
+  js_.field("flagged_fraction_percent", flag_frac)
       .field("est_rms", k.est_rms)
       .field("step_p50_s", k.step_p50)
       .field("step_p99_s", k.step_p99)

@@ -29,4 +29,12 @@ std::string format_settle(double s) {
   return b;
 }
 
+void write_kpi_fields(JsonWriter& js, const Kpis& k) {
+  js.field("settle_s", k.settle)
+      .field("sse_percent", k.sse_percent)
+      .field("ssi", k.ssi)
+      .field("overshoot_percent", k.overshoot_percent)
+      .field("violations", k.violations);
+}
+
 }  // namespace stickslip::eval

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 
+#include "stickslip/common/json_writer.hpp"
 #include "stickslip/eval/kpis.hpp"
 
 namespace stickslip::eval {
@@ -13,5 +14,9 @@ void write_trace_csv(const std::filesystem::path& p, const Trace& tr);
 
 // A settle time as printed in tables: "never" for a run that never settles, else seconds (%.2f).
 std::string format_settle(double seconds);
+
+// The KPI fields every run summary has, in this order: settle_s, sse_percent, ssi,
+// overshoot_percent, violations (into the object js is writing).
+void write_kpi_fields(JsonWriter& js, const Kpis& k);
 
 }  // namespace stickslip::eval
