@@ -3,7 +3,7 @@
 file(GLOB CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(stickslip_control STATIC ${CONTROL_SOURCES})
 target_include_directories(stickslip_control PUBLIC include)
-target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant stickslip_rt stickslip_common
+target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant_model stickslip_rt stickslip_common
                       PRIVATE NLopt::nlopt)
 # The NMPC's inner loop (tens of RK4 sweeps per solve): -O3 unrolls and vectorises the
 # fixed-size kernels; measured with `stickslip bench nmpc`.
