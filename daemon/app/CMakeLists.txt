@@ -1,12 +1,26 @@
-# stickslipd: the controller daemon. The tick (core), config and controller set are a library
-# so tests drive the tick with frames in memory.
+# stickslipd: the controller daemon.
+
+# The supervisor of the tick: mode state machine, fallback policy and setpoint guard, the solver's
+# deadline worker, the phase lock to the plant's frames.
+add_library(stickslipd_supervisor STATIC src/supervisor/state_machine.cpp)
+target_include_directories(stickslipd_supervisor PUBLIC include)
+target_link_libraries(stickslipd_supervisor PUBLIC stickslip_runtime)
+
+# The tick (core), config, controller set and telemetry are a library so tests drive the tick
+# with frames in memory.
 add_library(stickslipd_core STATIC src/config.cpp src/core.cpp src/controllers.cpp src/telemetry.cpp)
 target_include_directories(stickslipd_core PUBLIC include)
-target_link_libraries(stickslipd_core PUBLIC stickslip_runtime stickslip_control stickslip_model
-  stickslip_proto stickslip_rig stickslip_common)
+target_link_libraries(stickslipd_core PUBLIC stickslipd_supervisor stickslip_runtime
+  stickslip_control stickslip_model stickslip_proto stickslip_rig stickslip_common)
+
+# Solver faults injected for tests (--inject-solver): a wrapper around the production solver,
+# linked only by stickslipd and the tests.
+add_library(stickslipd_fault_injection STATIC src/fault_injection.cpp)
+target_link_libraries(stickslipd_fault_injection PUBLIC stickslipd_core)
 
 add_executable(stickslipd src/main.cpp)
-target_link_libraries(stickslipd PRIVATE stickslipd_core stickslip_heap_hook CLI11::CLI11)
+target_link_libraries(stickslipd PRIVATE stickslipd_core stickslipd_fault_injection
+  stickslip_heap_hook CLI11::CLI11)
 set_target_properties(stickslipd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS stickslipd RUNTIME DESTINATION bin)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/stickslipd.service ${PROJECT_SOURCE_DIR}/systemd/plant_sim.service

@@ -1,8 +1,7 @@
 # Real-time infrastructure of stickslipd (and plant_sim): fixed-rate loop, SPSC queues to the
-# logging thread, the solver deadline worker, fallback policy, mode state machine, sd_notify.
+# logging thread, sd_notify. (stickslipd's supervisor on top of it: daemon/app.)
 find_package(Threads REQUIRED)
 add_library(stickslip_runtime STATIC
-  src/state_machine.cpp
   src/notify.cpp
   src/realtime.cpp
   src/histogram.cpp)

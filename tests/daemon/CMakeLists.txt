@@ -3,13 +3,20 @@ add_library(stickslip_tick_probe STATIC tick_probe.cpp)
 target_include_directories(stickslip_tick_probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(test_runtime test_runtime.cpp)
-# The probe replaces operator new: link it as an object so the replacement is always taken.
-target_link_libraries(test_runtime PRIVATE stickslip_runtime stickslip_test_main
-  $<TARGET_OBJECTS:stickslip_tick_probe>)
-add_dependencies(test_runtime stickslip_tick_probe)
-target_include_directories(test_runtime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_runtime PRIVATE stickslip_runtime stickslip_test_main)
 add_test(NAME daemon_runtime COMMAND test_runtime)
 set_tests_properties(daemon_runtime PROPERTIES TIMEOUT 60 LABELS daemon)
+
+if(TARGET stickslipd_supervisor)
+  add_executable(test_supervisor test_supervisor.cpp)
+  # The probe replaces operator new: link it as an object so the replacement is always taken.
+  target_link_libraries(test_supervisor PRIVATE stickslipd_supervisor stickslip_test_main
+    $<TARGET_OBJECTS:stickslip_tick_probe>)
+  add_dependencies(test_supervisor stickslip_tick_probe)
+  target_include_directories(test_supervisor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME daemon_supervisor COMMAND test_supervisor)
+  set_tests_properties(daemon_supervisor PROPERTIES TIMEOUT 60 LABELS daemon)
+endif()
 
 add_executable(test_notify test_notify.cpp)
 target_link_libraries(test_notify PRIVATE stickslip_runtime stickslip_test_main)

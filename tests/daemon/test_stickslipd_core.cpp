@@ -19,8 +19,7 @@
 #include "tick_probe.hpp"
 
 using namespace stickslip;
-using daemon::Core;
-using runtime::Mode;
+using daemon::supervisor::Mode;
 
 namespace {
 
@@ -56,12 +55,14 @@ class MemBus final : public daemon::Bus {
   proto::ControllerStatus last_status{};
 };
 
-struct FakeSolver final : runtime::Solver<daemon::SolveJob, daemon::SolveAnswer> {
+struct FakeSolver final {
+  using Job = daemon::SolveJob;
+  using Answer = daemon::SolveAnswer;
   std::atomic<int> mode{0};  // 0 ok, 1 hang, 2 garbage
   std::atomic<bool> release{false};
   std::mt19937_64 rng{3};
   void solve(const daemon::SolveJob& j, daemon::SolveAnswer& a,
-             const runtime::SolveContext&) noexcept override {
+             const daemon::supervisor::SolveContext&) noexcept {
     a = daemon::SolveAnswer{};
     if (mode == 1)
       while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -71,11 +72,16 @@ struct FakeSolver final : runtime::Solver<daemon::SolveJob, daemon::SolveAnswer>
       const double bad[] = {std::nan(""), 1e300, -1e300, std::numeric_limits<double>::infinity(),
                             -5.0, 1e6};
       for (auto& u : a.plan.u) u = bad[rng() % 6];
-      a.plan.status = static_cast<int32_t>(rng() % 3) - 1;
+      const daemon::supervisor::PlanStatus statuses[] = {daemon::supervisor::PlanStatus::Failed,
+                                                          daemon::supervisor::PlanStatus::Ok,
+                                                          daemon::supervisor::PlanStatus::Ok};
+      a.plan.status = statuses[rng() % 3];
       if (rng() % 2) a.plan.u[0] = std::uniform_real_distribution<double>(-100, 100)(rng);
     }
   }
 };
+
+using Core = daemon::Core<FakeSolver>;
 
 struct Rig {
   daemon::DaemonConfig cfg;

@@ -34,7 +34,7 @@ if(STICKSLIP_FUZZ)
                       -fno-omit-frame-pointer)
   # Coverage feedback and sanitizers inside the code under test, not only in the harness.
   foreach(lib stickslip_common stickslip_proto stickslip_plant stickslip_model stickslip_runtime
-          stickslip_control stickslip_rig stickslipd_core)
+          stickslip_control stickslip_rig stickslipd_supervisor stickslipd_core)
     if(TARGET ${lib})
       get_target_property(_type ${lib} TYPE)
       if(NOT _type STREQUAL "INTERFACE_LIBRARY")

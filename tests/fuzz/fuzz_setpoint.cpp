@@ -63,25 +63,31 @@ class MemBus final : public daemon::Bus {
   uint64_t sent = 0;
 };
 
-struct Answer {
+using daemon::supervisor::PlanStatus;
+// A fuzzed status byte % 3: a failed solve or (twice as often) a good one.
+constexpr PlanStatus kFuzzStatuses[] = {PlanStatus::Failed, PlanStatus::Ok, PlanStatus::Ok};
+
+struct ScriptedAnswer {
   std::array<double, 4> u{};
-  int32_t status = 0;
+  PlanStatus status = PlanStatus::Ok;
   bool set = false;
 };
 
-struct FuzzSolver final : runtime::Solver<daemon::SolveJob, daemon::SolveAnswer> {
+struct FuzzSolver final {
+  using Job = daemon::SolveJob;
+  using Answer = daemon::SolveAnswer;
   // The next answer, set by the harness while the worker may still be inside a late solve:
   // guarded by a mutex (a harness, not the control path).
   std::mutex m;
-  Answer next;
+  ScriptedAnswer next;
   std::atomic<bool> hang{false};
-  void set(const Answer& x) {
+  void set(const ScriptedAnswer& x) {
     std::lock_guard<std::mutex> g(m);
     next = x;
   }
   void solve(const daemon::SolveJob& j, daemon::SolveAnswer& a,
-             const runtime::SolveContext& ctx) noexcept override {
-    Answer now;
+             const daemon::supervisor::SolveContext& ctx) noexcept {
+    ScriptedAnswer now;
     {
       std::lock_guard<std::mutex> g(m);
       now = next;
@@ -135,7 +141,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   control::StiffPi stiff(0.02, lim);
   MemBus bus;
   auto solver = std::make_shared<FuzzSolver>();
-  daemon::Core core(cfg, 2900.0, bus,
+  daemon::Core<FuzzSolver> core(cfg, 2900.0, bus,
                     std::array<control::Controller*, 5>{nullptr, &soft, nullptr, nullptr, &stiff}, fb,
                     solver);
   uint8_t c_status = 0, c_drill = 0;
@@ -180,20 +186,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 4: {
-        Answer x;
+        ScriptedAnswer x;
         x.set = true;
         for (int i = 0; i < 4; ++i) x.u[static_cast<std::size_t>(i)] = wild(r + 2 + 2 * i);
-        x.status = static_cast<int32_t>(r[10] % 3) - 1;
+        x.status = kFuzzStatuses[r[10] % 3];
         solver->set(x);
         break;
       }
       case 5: {
         double v;
         std::memcpy(&v, r + 2, sizeof v);
-        Answer x;
+        ScriptedAnswer x;
         x.set = true;
         x.u = {v, v, v, v};
-        x.status = 0;
+        x.status = PlanStatus::Ok;
         solver->set(x);
         break;
       }

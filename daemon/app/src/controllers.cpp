@@ -1,84 +1,81 @@
 #include "stickslip/daemon/controllers.hpp"
 
-#include <chrono>
-#include <cmath>
-#include <thread>
+#include <algorithm>
 
 #include "stickslip/control/factory.hpp"
-#include "stickslip/control/nmpc.hpp"
-#include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::daemon {
 
-OptimizerSolver::OptimizerSolver(std::unique_ptr<control::Controller> nmpc,
-                                 std::unique_ptr<control::Controller> linear, int plan_length)
-    : nmpc_(std::move(nmpc)), linear_(std::move(linear)),
-      plan_len_(std::max(1, std::min(runtime::kMaxPlan, plan_length))) {}
+namespace {
+
+// The NMPC's step with the setpoints in force: the one place that calls it. (The NMPC that
+// takes the applied setpoints as an input of its step makes this a single call.)
+control::Command step_nmpc(control::Nmpc& mpc, const SolveJob& job) {
+  if (job.reset) mpc.reset(job.m, job.setpoint_in_force, job.target);
+  else mpc.sync_applied(job.prev_setpoint_in_force, job.setpoint_in_force);
+  mpc.set_target(job.target);
+  return mpc.step(job.m, job.t);
+}
+
+}  // namespace
+
+OptimizerSolver::OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc,
+                                 std::unique_ptr<control::Nmpc> linear_mpc, int plan_length)
+    : nmpc_(std::move(nmpc)), linear_mpc_(std::move(linear_mpc)),
+      plan_len_(std::max(1, std::min(supervisor::kMaxPlan, plan_length))) {}
+
+control::Nmpc* OptimizerSolver::optimizer(Optimizer o) const noexcept {
+  switch (o) {
+    case Optimizer::Nmpc: return nmpc_.get();
+    case Optimizer::LinearMpc: return linear_mpc_.get();
+    case Optimizer::None: break;
+  }
+  return nullptr;
+}
 
 void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
-                            const runtime::SolveContext& ctx) noexcept {
+                            const supervisor::SolveContext&) noexcept {
   const int64_t t0 = runtime::now_ns();
-  control::Controller* c =
-      job.kind == static_cast<int>(proto::ControllerKind::Nmpc)        ? nmpc_.get()
-      : job.kind == static_cast<int>(proto::ControllerKind::LinearMpc) ? linear_.get()
-                                                                       : nullptr;
+  control::Nmpc* mpc = optimizer(job.optimizer);
   out = SolveAnswer{};
-  if (c == nullptr) {
-    out.plan.status = -1;
+  if (mpc == nullptr) {
+    out.plan.status = supervisor::PlanStatus::NoOptimizer;
     return;
   }
   if (job.track) {  // another law drives: keep the estimator converging
-    c->track(job.m, job.setpoint_in_force, job.t);
-    out.plan.status = 0;
+    mpc->track(job.m, job.setpoint_in_force, job.t);
+    out.plan.status = supervisor::PlanStatus::Ok;
     out.plan.length = 1;
     out.plan.u[0] = job.setpoint_in_force;
-    const control::BitEstimate be = c->bit_estimate();
+    const control::BitEstimate be = mpc->bit_estimate();
     out.bit_speed = be.speed;
     out.bit_variance = be.variance;
-    out.plan.solve_ns = runtime::now_ns() - t0;
-    return;
-  }
-  const auto fault = static_cast<SolverFault>(fault_.load());
-  const bool faulty = fault != SolverFault::None && job.t >= fault_at_.load();
-  if (faulty) {
-    switch (fault) {
-      case SolverFault::Hang:
-        for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
-      case SolverFault::Slow:
-        while (runtime::now_ns() < ctx.deadline_ns + 5 * runtime::kNsPerMs)
-          std::this_thread::sleep_for(std::chrono::microseconds(200));
-        break;
-      case SolverFault::Fail: out.plan.status = -3; return;
-      default: break;
+  } else {
+    try {
+      solve_with(*mpc, job, out);
+    } catch (...) {
+      out.plan.status = supervisor::PlanStatus::Exception;
     }
-  }
-  try {
-    auto* mpc = dynamic_cast<control::Nmpc*>(c);
-    if (job.reset) c->reset(job.m, job.setpoint_in_force, job.target);
-    else if (mpc != nullptr) mpc->sync_applied(job.prev_setpoint_in_force, job.setpoint_in_force);
-    c->set_target(job.target);
-    const control::Command cmd = c->step(job.m, job.t);
-    // The plan: this period's move, then the optimizer's own input for the periods after it
-    // (what the watchdog applies, shifted, if the next solves are late).
-    out.plan.length = plan_len_;
-    if (mpc == nullptr || mpc->planned(out.plan.u.data(), plan_len_) != plan_len_) {
-      const double slope = cmd.setpoint - job.setpoint_in_force;  // the first move continued
-      for (int i = 0; i < plan_len_; ++i)
-        out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
-    }
-    if (faulty && fault == SolverFault::Nan) out.plan.u[0] = std::nan("");
-    out.flags = cmd.flags;
-    if (faulty && fault == SolverFault::Infeasible) out.flags |= control::kInfeasibleResult;
-    if (faulty && fault == SolverFault::Roundoff) out.flags |= control::kSolverNotConverged;
-    out.plan.status = (out.flags & (control::kSolverFailed | control::kInfeasibleResult)) ? -2 : 0;
-    const control::BitEstimate be = c->bit_estimate();
-    out.bit_speed = be.speed;
-    out.bit_variance = faulty && fault == SolverFault::Diverge ? 1e12 : be.variance;
-  } catch (...) {
-    out.plan.status = -4;
   }
   out.plan.solve_ns = runtime::now_ns() - t0;
+}
+
+void OptimizerSolver::solve_with(control::Nmpc& mpc, const SolveJob& job, SolveAnswer& out) const {
+  const control::Command cmd = step_nmpc(mpc, job);
+  // The plan: this period's move, then the optimizer's own input for the periods after it
+  // (what the watchdog applies, shifted, if the next solves are late).
+  out.plan.length = plan_len_;
+  if (mpc.planned(out.plan.u.data(), plan_len_) != plan_len_) {
+    const double slope = cmd.setpoint - job.setpoint_in_force;  // the first move continued
+    for (int i = 0; i < plan_len_; ++i)
+      out.plan.u[static_cast<std::size_t>(i)] = cmd.setpoint + slope * i;
+  }
+  out.flags = cmd.flags;
+  out.plan.status = plan_status(out.flags);
+  const control::BitEstimate be = mpc.bit_estimate();
+  out.bit_speed = be.speed;
+  out.bit_variance = be.variance;
 }
 
 ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
@@ -89,11 +86,15 @@ ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
   auto make = [&](const char* name) {
     return control::make_controller(name, cfg.settings, plant, im, cfg.limits);
   };
+  auto make_optimizer = [&](const char* name) {
+    return control::make_nmpc(name, cfg.settings, plant, im, cfg.limits);
+  };
   softspeed_ = make("softspeed");
   fallback_ = make("softspeed");
   impedance_ = make("impedance");
   stiff_ = make("stiff-pi");
-  solver_ = std::make_shared<OptimizerSolver>(make("nmpc"), make("linear-mpc"), cfg.max_shifts + 1);
+  solver_ = std::make_shared<OptimizerSolver>(make_optimizer("nmpc"), make_optimizer("linear-mpc"),
+                                              cfg.max_shifts + 1);
 }
 
 std::array<control::Controller*, 5> ControllerSet::laws() {

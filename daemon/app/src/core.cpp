@@ -8,10 +8,10 @@
 
 namespace stickslip::daemon {
 
-using runtime::Mode;
-using runtime::Source;
+using supervisor::Mode;
+using supervisor::Source;
 
-struct Core::Receivers {
+struct CoreBase::Receivers {
   explicit Receivers(proto::BusStats& s) : status(s), driller(s), plant_hb(s) {}
   proto::Receiver<proto::TopDriveStatus> status;
   proto::Receiver<proto::DrillerCommand> driller;
@@ -20,22 +20,38 @@ struct Core::Receivers {
 
 namespace {
 constexpr int kSoftSpeed = static_cast<int>(proto::ControllerKind::Softspeed);
+
+// The optimizer that runs a controller kind (None: a law runs it in the tick).
+Optimizer optimizer_for(int kind) {
+  switch (static_cast<proto::ControllerKind>(kind)) {
+    case proto::ControllerKind::Nmpc: return Optimizer::Nmpc;
+    case proto::ControllerKind::LinearMpc: return Optimizer::LinearMpc;
+    default: return Optimizer::None;
+  }
+}
 }  // namespace
 
-Core::Core(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
-           std::array<control::Controller*, 5> laws, control::Controller& fallback,
-           std::shared_ptr<runtime::Solver<SolveJob, SolveAnswer>> solver)
+CoreBase::CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
+                   std::array<control::Controller*, 5> laws, control::Controller& fallback)
     : cfg_(cfg), period_(cfg.period()), drive_inertia_(drive_inertia), bus_(bus), laws_(laws),
-      fallback_(fallback), worker_(std::move(solver)), sm_(cfg.sm), policy_(cfg.max_shifts),
+      fallback_(fallback), sm_(cfg.sm), policy_(cfg.max_shifts),
       guard_(cfg.omega_min, cfg.limits.omega_max, cfg.limits.slew, cfg.period()),
       rx_(std::make_unique<Receivers>(bus_stats_)),
       telemetry_(std::make_unique<runtime::SpscQueue<TelemetryRow, 4096>>()),
-      events_(std::make_unique<runtime::SpscQueue<EventRecord, 256>>()), kind_(cfg.controller),
-      target_(cfg.target) {}
+      events_(std::make_unique<runtime::SpscQueue<EventRecord, 256>>()), target_(cfg.target) {
+  select(cfg.controller);
+}
 
-Core::~Core() { worker_.stop(std::chrono::milliseconds(200)); }
+CoreBase::~CoreBase() = default;
 
-void Core::read_frames(int64_t now_ns) {
+// The one place a controller kind is resolved: a law in the tick, else the optimizer for it.
+void CoreBase::select(int kind) {
+  kind_ = kind;
+  law_ = laws_[static_cast<std::size_t>(kind)];
+  optimizer_ = law_ != nullptr ? Optimizer::None : optimizer_for(kind);
+}
+
+void CoreBase::read_frames(int64_t now_ns) {
   can_frame f;
   const auto now = static_cast<uint64_t>(now_ns);
   while (bus_.recv(f)) {
@@ -54,7 +70,7 @@ void Core::read_frames(int64_t now_ns) {
   }
 }
 
-bool Core::bad_burst(int64_t now_ns) {
+bool CoreBase::bad_burst(int64_t now_ns) {
   const uint64_t rejected = bus_stats_.rx_rejected() - bus_stats_.unknown_ids;
   window_bad_ = rejected - rejected_seen_;
   if (now_ns - window_start_ >= static_cast<int64_t>(cfg_.bad_frame_window * 1e9)) {
@@ -66,7 +82,7 @@ bool Core::bad_burst(int64_t now_ns) {
   return burst_;
 }
 
-void Core::send_status(double t) {
+void CoreBase::send_status(double t) {
   proto::ControllerStatus st;
   st.mode = static_cast<proto::ControllerMode>(sm_.mode());
   st.active_controller =
@@ -86,18 +102,9 @@ void Core::send_status(double t) {
   }
 }
 
-void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
-  if (t0_ns_ < 0) {
-    t0_ns_ = now_ns;
-    window_start_ = now_ns;
-  }
-  const double t = static_cast<double>(now_ns - t0_ns_) / 1e9;
-  const int64_t wall_start = runtime::now_ns();
-  ++stats_.ticks;
-  read_frames(now_ns);
-
+supervisor::Observations CoreBase::observe(int64_t now_ns) {
   const auto now = static_cast<uint64_t>(now_ns);
-  runtime::Observations o;
+  supervisor::Observations o;
   o.plant_fresh = rx_->status.fresh(now);
   o.operator_fresh = rx_->driller.fresh(now);
   const proto::DrillerCommand& dc = rx_->driller.latest();
@@ -107,17 +114,24 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
   o.miss_streak = policy_.misses_in_row();
   o.fail_streak = fail_streak_;
   o.good_streak = good_streak_;
-  if (o.operator_fresh) {
-    const int want = static_cast<int>(dc.controller_request);
-    if (want != kind_) {
-      kind_ = want;
-      need_reset_ = true;
-      policy_.reset();
-      good_streak_ = fail_streak_ = 0;
-    }
-    target_ = dc.target_bit_speed;
+  return o;
+}
+
+// The driller's controller choice and target (from a fresh DrillerCommand).
+void CoreBase::follow_driller() {
+  const proto::DrillerCommand& dc = rx_->driller.latest();
+  const int want = static_cast<int>(dc.controller_request);
+  if (want != kind_) {
+    select(want);
+    need_reset_ = true;
+    policy_.reset();
+    good_streak_ = fail_streak_ = 0;
   }
-  if (const runtime::Transition tr = sm_.step(o)) {
+  target_ = dc.target_bit_speed;
+}
+
+void CoreBase::step_mode(double t, const supervisor::Observations& o) {
+  if (const supervisor::Transition tr = sm_.step(o)) {
     ++stats_.transitions;
     events_->try_push(EventRecord{t, static_cast<uint8_t>(tr.from), static_cast<uint8_t>(tr.to),
                                   static_cast<uint8_t>(tr.reason)});
@@ -126,153 +140,178 @@ void Core::tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
       policy_.reset();
     }
   }
+}
+
+TickInput CoreBase::read(int64_t now_ns) {
+  if (t0_ns_ < 0) {
+    t0_ns_ = now_ns;
+    window_start_ = now_ns;
+  }
+  TickInput in;
+  in.t = static_cast<double>(now_ns - t0_ns_) / 1e9;
+  ++stats_.ticks;
+  read_frames(now_ns);
+  const supervisor::Observations o = observe(now_ns);
+  if (o.operator_fresh) follow_driller();
+  step_mode(in.t, o);
 
   const proto::TopDriveStatus& ts = rx_->status.latest();
-  control::Measurement m;
-  m.top_drive_speed = ts.speed;
-  m.torque = ts.motor_torque;
+  in.m.top_drive_speed = ts.speed;
+  in.m.torque = ts.motor_torque;
   if (cfg_.torque_compensation)
-    m.torque -= drive_inertia_ * (sp_in_force_ - prev_sp_in_force_) / period_;
+    in.m.torque -= drive_inertia_ * (sp_in_force_ - prev_sp_in_force_) / period_;
+  in.motor_torque = ts.motor_torque;
+  in.status_word = ts.status_word;
+  in.mode = sm_.mode();
+  in.plant_fresh = o.plant_fresh;
+  return in;
+}
 
-  const Mode mode = sm_.mode();
-  if ((mode == Mode::Active || mode == Mode::Fallback) && !engaged_) {
+bool CoreBase::engage(const TickInput& in) {
+  const bool engaged = in.mode == Mode::Active || in.mode == Mode::Fallback;
+  if (engaged && !engaged_) {
     // Engaging (from STANDBY or FAULT): the setpoint in force is what the drive runs at now.
-    guard_.reset(m.top_drive_speed);
+    guard_.reset(in.m.top_drive_speed);
     sp_in_force_ = prev_sp_in_force_ = guard_.last();
     need_reset_ = true;
   }
-  engaged_ = mode == Mode::Active || mode == Mode::Fallback;
-  Source src = Source::Solver;
-  sent_ = false;
-  if (mode == Mode::Standby || mode == Mode::Fault) {
+  engaged_ = engaged;
+  if (!engaged) {
     // Not engaged: no setpoint (the drive's own watchdog holds and ramps); restart bumplessly.
     need_reset_ = true;
     fallback_engaged_ = false;
     policy_.reset();
     good_streak_ = fail_streak_ = 0;
     estimator_ok_ = true;
-    guard_.reset(o.plant_fresh ? m.top_drive_speed : guard_.last());
+    guard_.reset(in.plant_fresh ? in.m.top_drive_speed : guard_.last());
     sp_in_force_ = prev_sp_in_force_ = guard_.last();
-    if (mode == Mode::Standby && o.plant_fresh) {
-      // Keep the selected controller's estimator converging on what the drive does, so that a
-      // switch-on starts from a settled estimate (as `stickslip eval` does before t_on).
-      control::Controller* law = laws_[static_cast<std::size_t>(kind_)];
-      if (law != nullptr) {
-        law->track(m, sp_in_force_, t);
-        bit_estimate_ = law->bit_estimate().speed;
-      } else {
-        SolveJob job{m, t, target_, sp_in_force_, kind_, false, true};
-        SolveAnswer ans;
-        if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted &&
-            worker_.wait_answer(deadline_ns, ans))
-          bit_estimate_ = ans.bit_speed;
-      }
-    }
-  } else {
-    double u = guard_.last();
-    control::Controller* law = laws_[static_cast<std::size_t>(kind_)];
-    if (law == nullptr && mode == Mode::Fallback) {
-      // FALLBACK: SoftSpeed drives; the optimizer only tracks (its estimator follows what is
-      // applied). Tracking answered in time, tick after tick, is the sign that the worker is
-      // healthy again; the optimizer then restarts bumplessly (reset) on the way back to ACTIVE.
-      SolveJob job{m, t, target_, sp_in_force_, kind_, false, true};
-      SolveAnswer ans;
-      const bool posted =
-          worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted;
-      if (!posted) ++stats_.busy;
-      if (posted && worker_.wait_answer(deadline_ns, ans) && ans.plan.status >= 0) {
-        ++good_streak_;
-        bit_estimate_ = ans.bit_speed;
-        estimator_ok_ = !(ans.bit_variance > cfg_.max_bit_variance);
-      } else {
-        good_streak_ = 0;
-        ++stats_.misses;
-      }
-      need_reset_ = true;
-      src = Source::Fallback;
-    } else if (law == nullptr) {  // optimizing controller on the worker, behind the deadline
-      SolveJob job{m, t, target_, sp_in_force_, kind_, need_reset_, false, prev_sp_in_force_};
-      SolveAnswer ans;
-      bool answered = false;
-      if (worker_.post(job, deadline_ns) == runtime::DeadlineWorker<SolveJob, SolveAnswer>::Post::Posted) {
-        need_reset_ = false;
-        answered = worker_.wait_answer(deadline_ns, ans);
-      } else {
-        ++stats_.busy;
-      }
-      if (answered && ans.plan.usable() && ans.plan.status >= 0) {
-        ++good_streak_;
-        fail_streak_ = 0;
-        last_solve_ns_ = ans.plan.solve_ns;
-        bit_estimate_ = ans.bit_speed;
-        estimator_ok_ = (ans.flags & control::kEstimatorReset) == 0 &&
-                        !(ans.bit_variance > cfg_.max_bit_variance);
-        u = policy_.on_answer(ans.plan);
-      } else {
-        good_streak_ = 0;
-        if (answered) {
-          ++fail_streak_;
-          ++stats_.solver_failures;
-          last_solve_ns_ = ans.plan.solve_ns;
-        } else {
-          ++stats_.misses;
-          last_solve_ns_ = deadline_ns - wall_start;
-        }
-        if (!policy_.on_miss(u)) src = Source::Fallback;
-        else src = Source::Shifted;
-      }
-    } else {
-      if (need_reset_) {
-        law->reset(m, sp_in_force_, target_);
-        need_reset_ = false;
-      }
-      law->set_target(target_);
-      u = law->step(m, t).setpoint;
-      last_solve_ns_ = 0;
-      const control::BitEstimate be = law->bit_estimate();
-      bit_estimate_ = be.speed;
-    }
-    if (mode == Mode::Fallback) src = Source::Fallback;
-    if (src == Source::Fallback) {
-      if (!fallback_engaged_) {
-        fallback_.reset(m, guard_.last(), target_);
-        fallback_engaged_ = true;
-      }
-      fallback_.set_target(target_);
-      u = fallback_.step(m, t).setpoint;
-      ++stats_.fallback_ticks;
-    } else {
-      if (fallback_engaged_) need_reset_ = true;  // the optimizer restarts from what is applied
-      fallback_engaged_ = false;
-    }
-    u = guard_.apply(u);
-    proto::SpeedSetpoint sp;
-    sp.speed = u;
-    can_frame f;
-    if (proto::encode(sp, ctr_sp_++, f) == proto::EncodeResult::Ok) {
-      bus_.send(f);
-      proto::SpeedSetpoint back;
-      proto::unpack(f, back);
-      prev_sp_in_force_ = sp_in_force_;
-      sp_in_force_ = back.speed;  // what the drive decodes
-      sent_ = true;
-      ++stats_.setpoints_sent;
-    }
   }
-  send_status(t);
+  return engaged;
+}
+
+// STANDBY: keep the selected law's estimator converging on what the drive does, so that a
+// switch-on starts from a settled estimate (as `stickslip eval` does before t_on).
+void CoreBase::track_law(const TickInput& in) {
+  law_->track(in.m, sp_in_force_, in.t);
+  bit_estimate_ = law_->bit_estimate().speed;
+}
+
+double CoreBase::step_law(const TickInput& in) {
+  if (need_reset_) {
+    law_->reset(in.m, sp_in_force_, target_);
+    need_reset_ = false;
+  }
+  law_->set_target(target_);
+  const double u = law_->step(in.m, in.t).setpoint;
+  last_solve_ns_ = 0;
+  const control::BitEstimate be = law_->bit_estimate();
+  bit_estimate_ = be.speed;
+  return u;
+}
+
+SolveJob CoreBase::job(const TickInput& in, bool track) const {
+  return SolveJob{in.m,       in.t,        target_, sp_in_force_, optimizer_,
+                  !track && need_reset_, track, prev_sp_in_force_};
+}
+
+// FALLBACK: the optimizer's tracking answers, counted towards recovery.
+void CoreBase::on_tracking_answer(Exchange e, const SolveAnswer& ans) {
+  if (e == Exchange::Busy) ++stats_.busy;
+  if (e == Exchange::Answered && ans.plan.status == supervisor::PlanStatus::Ok) {
+    ++good_streak_;
+    bit_estimate_ = ans.bit_speed;
+    estimator_ok_ = !(ans.bit_variance > cfg_.max_bit_variance);
+  } else {
+    good_streak_ = 0;
+    ++stats_.misses;
+  }
+  need_reset_ = true;
+}
+
+// ACTIVE: a good plan's first move, else the shifted plan, else (Source::Fallback) SoftSpeed.
+// wait_ns: from the tick's start to its deadline (the solve time reported on a miss).
+supervisor::Source CoreBase::on_optimizer_answer(Exchange e, const SolveAnswer& ans,
+                                                 int64_t wait_ns, double& u) {
+  if (e == Exchange::Busy) ++stats_.busy;
+  else need_reset_ = false;  // the job (with its reset) was taken
+  if (e == Exchange::Answered && ans.plan.usable()) {
+    ++good_streak_;
+    fail_streak_ = 0;
+    last_solve_ns_ = ans.plan.solve_ns;
+    bit_estimate_ = ans.bit_speed;
+    estimator_ok_ = (ans.flags & control::kEstimatorReset) == 0 &&
+                    !(ans.bit_variance > cfg_.max_bit_variance);
+    u = policy_.on_answer(ans.plan);
+    return Source::Solver;
+  }
+  good_streak_ = 0;
+  if (e == Exchange::Answered) {
+    ++fail_streak_;
+    ++stats_.solver_failures;
+    last_solve_ns_ = ans.plan.solve_ns;
+  } else {
+    ++stats_.misses;
+    last_solve_ns_ = wait_ns;
+  }
+  return policy_.on_miss(u) ? Source::Shifted : Source::Fallback;
+}
+
+TickCommand CoreBase::with_fallback(const TickInput& in, Source src, double u) {
+  if (in.mode == Mode::Fallback) src = Source::Fallback;
+  if (src == Source::Fallback) {
+    if (!fallback_engaged_) {
+      fallback_.reset(in.m, guard_.last(), target_);
+      fallback_engaged_ = true;
+    }
+    fallback_.set_target(target_);
+    u = fallback_.step(in.m, in.t).setpoint;
+    ++stats_.fallback_ticks;
+  } else {
+    if (fallback_engaged_) need_reset_ = true;  // the optimizer restarts from what is applied
+    fallback_engaged_ = false;
+  }
+  return TickCommand{u, src, true};
+}
+
+void CoreBase::send_setpoint(double u) {
+  proto::SpeedSetpoint sp;
+  sp.speed = guard_.apply(u);
+  can_frame f;
+  if (proto::encode(sp, ctr_sp_++, f) == proto::EncodeResult::Ok) {
+    bus_.send(f);
+    proto::SpeedSetpoint back;
+    proto::unpack(f, back);
+    prev_sp_in_force_ = sp_in_force_;
+    sp_in_force_ = back.speed;  // what the drive decodes
+    sent_ = true;
+    ++stats_.setpoints_sent;
+  }
+}
+
+void CoreBase::write(const TickInput& in, const TickCommand& cmd, int64_t now_ns,
+                     int64_t lateness_ns) {
+  sent_ = false;
+  if (cmd.engaged) send_setpoint(cmd.setpoint);
+  send_status(in.t);
   bus_.flush();
   healthy_ = lateness_ns < static_cast<int64_t>(period_ * 0.5e9);
-  TelemetryRow row{t, tick_no_, lateness_ns, last_solve_ns_, sent_ ? bus_.setpoint_latency_ns() : 0,
-                   m.top_drive_speed, ts.motor_torque, m.torque, bit_estimate_, target_,
-                   sent_ ? sp_in_force_ : std::nan(""), stats_.misses, ts.status_word,
-                   static_cast<uint8_t>(mode), static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_),
+  push_telemetry(in, cmd.source, now_ns, lateness_ns);
+  ++tick_no_;
+}
+
+void CoreBase::push_telemetry(const TickInput& in, Source src, int64_t now_ns,
+                              int64_t lateness_ns) {
+  TelemetryRow row{in.t, tick_no_, lateness_ns, last_solve_ns_,
+                   sent_ ? bus_.setpoint_latency_ns() : 0, in.m.top_drive_speed, in.motor_torque,
+                   in.m.torque, bit_estimate_, target_, sent_ ? sp_in_force_ : std::nan(""),
+                   stats_.misses, in.status_word, static_cast<uint8_t>(in.mode),
+                   static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_),
                    static_cast<uint8_t>(src), static_cast<uint8_t>(sent_), now_ns};
   const proto::BusStats& b = bus_stats_;
   for (std::size_t i = 0; const uint64_t v : {b.timeouts, b.crc_errors, b.repeats, b.dlc_errors,
                                               b.out_of_range, b.lost_frames, b.counter_jumps})
     row.bus[i++] = v;
   telemetry_->try_push(row);
-  ++tick_no_;
 }
 
 }  // namespace stickslip::daemon

@@ -18,6 +18,8 @@
 #include "stickslip/daemon/config.hpp"
 #include "stickslip/daemon/controllers.hpp"
 #include "stickslip/daemon/core.hpp"
+#include "stickslip/daemon/fault_injection.hpp"
+#include "stickslip/daemon/supervisor/phase_lock.hpp"
 #include "stickslip/daemon/telemetry.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
@@ -29,7 +31,6 @@
 #include "stickslip/runtime/fixed_rate.hpp"
 #include "stickslip/runtime/histogram.hpp"
 #include "stickslip/runtime/notify.hpp"
-#include "stickslip/runtime/phase_lock.hpp"
 #include "stickslip/runtime/realtime.hpp"
 
 namespace fs = std::filesystem;
@@ -131,37 +132,22 @@ class SocketBus final : public daemon::Bus {
   std::array<can_frame, 256> buf_{};
   std::size_t head_ = 0, n_ = 0;
   int64_t last_status_rt_ = 0, latency_ = 0;
-  runtime::IntervalEstimate interval_;
+  daemon::supervisor::IntervalEstimate interval_;
 };
-
-daemon::SolverFault parse_fault(const std::string& spec, double& at) {
-  at = 0;
-  if (spec.empty()) return daemon::SolverFault::None;
-  const auto p = spec.find('@');
-  const std::string k = spec.substr(0, p);
-  if (p != std::string::npos) {
-    const std::string ts = spec.substr(p + 1);
-    char* end = nullptr;
-    at = std::strtod(ts.c_str(), &end);
-    if (ts.empty() || *end != '\0' || !std::isfinite(at) || at < 0)
-      throw InputError("--inject-solver", "the time after '@' must be seconds >= 0, got '" + ts + "'");
-  }
-  if (k == "hang") return daemon::SolverFault::Hang;
-  if (k == "nan") return daemon::SolverFault::Nan;
-  if (k == "slow") return daemon::SolverFault::Slow;
-  if (k == "fail") return daemon::SolverFault::Fail;
-  if (k == "infeasible") return daemon::SolverFault::Infeasible;
-  if (k == "roundoff") return daemon::SolverFault::Roundoff;
-  if (k == "diverge") return daemon::SolverFault::Diverge;
-  throw InputError("--inject-solver",
-                   "expected hang|nan|slow|fail|infeasible|roundoff|diverge[@T], got '" + spec + "'");
-}
 
 // A lockstep tick's deadline and, in lockstep, the MPCs' solve budget [s]: generous, so that no
 // solve is cut short and the run is deterministic.
 constexpr double kLockstepSolveSeconds = 5.0;
 
-int run(const Args& a) {
+// What stickslipd runs on: its config (with the command line's overrides), the well's plant
+// model and the artifact commissioned for it.
+struct Setup {
+  daemon::DaemonConfig cfg;
+  plant::Model model;
+  model::Artifact artifact;
+};
+
+daemon::DaemonConfig load_config(const Args& a) {
   daemon::DaemonConfig cfg = daemon::load_daemon_config(a.config);
   if (!a.interface_name.empty()) cfg.interface_name = a.interface_name;
   if (a.fifo >= 0) cfg.rt.fifo_priority = a.fifo;
@@ -169,113 +155,111 @@ int run(const Args& a) {
   if (a.lock_memory) cfg.rt.lock_memory = true;
   if (!a.telemetry.empty()) cfg.telemetry = a.telemetry;
   else if (!a.log_dir.empty() && cfg.telemetry.empty()) cfg.telemetry = fs::path(a.log_dir) / "telemetry.csv";
-
-  const ConfigDoc wdoc = ConfigDoc::load(cfg.well);
-  const plant::Model model = plant::load_model(wdoc.root());
-  const std::string hash = model::config_hash(model);
-  model::Artifact art;
-  try {
-    art = model::load_artifact(cfg.artifact, hash);
-  } catch (const InputError& e) {
-    throw InputError(cfg.artifact.string(),
-                     std::string(e.what()) + " (stickslipd needs the artifact commissioned for " +
-                         cfg.well.string() + ", config hash " + hash +
-                         "; run `stickslip commission " + cfg.well.string() + " --out DIR`)");
-  }
-
-  // Real-time settings in two steps. First, before any thread exists: memory locked and
-  // SCHED_FIFO one level *below* the control thread, unpinned; the solver worker (created with
-  // the core) inherits that, so at its deadline the control thread preempts a solve that runs
-  // on (same-priority FIFO threads would not preempt each other on one CPU). Second, after
-  // the core: the control thread's own priority and CPU (below). Helper threads drop back to
-  // normal scheduling and all CPUs.
-  runtime::RealtimeOptions worker_rt = cfg.rt;
-  worker_rt.cpu = -1;
-  worker_rt.fifo_priority = cfg.rt.fifo_priority > 1 ? cfg.rt.fifo_priority - 1 : 0;
-  runtime::RealtimeReport rr = runtime::apply_realtime(worker_rt);
   // Lockstep is there to compare the bus path with `stickslip eval` sample by sample, and its
   // ticks have no deadline (5 s below). The MPCs' own wall-clock budget (max_time) would still
   // cut a solve short whenever the VM runs slowly (a 12-16 run inside user-mode linux: the 7->10
   // step's first solve took 7 ms against 4, the HIL trace lagged eval's by a tick, up to
   // 0.19 rad/s), so in lockstep it is lifted to that deadline too; max_eval bounds every solve.
   if (a.lockstep) cfg.settings.nmpc.max_time = cfg.settings.linear_mpc.max_time = kLockstepSolveSeconds;
-  daemon::ControllerSet ctl(cfg, model, art);
-  double fault_at = 0;
-  const daemon::SolverFault fault = parse_fault(a.inject, fault_at);
-  if (fault != daemon::SolverFault::None) ctl.solver()->inject(fault, fault_at);
+  return cfg;
+}
 
-  proto::CanSocket sock;
-  const auto& ids = proto::rx::kStickslipd;
-  if (std::string e = sock.open(cfg.interface_name, ids); !e.empty())
-    throw InputError(cfg.interface_name, e);
-  std::unique_ptr<proto::BusLog> bus_log;
-  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
-  SocketBus bus(sock);
-  daemon::Core core(cfg, model.drive.inertia, bus, ctl.laws(), ctl.fallback(), ctl.solver());
-  {
-    runtime::RealtimeOptions control_rt = cfg.rt;
-    control_rt.lock_memory = false;  // done above
-    const runtime::RealtimeReport r2 = runtime::apply_realtime(control_rt);
-    rr.fifo = r2.fifo;
-    rr.pinned = r2.pinned;
-    rr.warnings.insert(rr.warnings.end(), r2.warnings.begin(), r2.warnings.end());
+Setup load(const Args& a) {
+  Setup s{load_config(a), {}, {}};
+  const ConfigDoc wdoc = ConfigDoc::load(s.cfg.well);
+  s.model = plant::load_model(wdoc.root());
+  const std::string hash = model::config_hash(s.model);
+  try {
+    s.artifact = model::load_artifact(s.cfg.artifact, hash);
+  } catch (const InputError& e) {
+    throw InputError(s.cfg.artifact.string(),
+                     std::string(e.what()) + " (stickslipd needs the artifact commissioned for " +
+                         s.cfg.well.string() + ", config hash " + hash +
+                         "; run `stickslip commission " + s.cfg.well.string() + " --out DIR`)");
   }
+  return s;
+}
+
+// Real-time settings in two steps. First, before any thread exists: memory locked and
+// SCHED_FIFO one level *below* the control thread, unpinned; the solver worker (created with
+// the core) inherits that, so at its deadline the control thread preempts a solve that runs
+// on (same-priority FIFO threads would not preempt each other on one CPU). Second, after
+// the core: the control thread's own priority and CPU. Helper threads drop back to normal
+// scheduling and all CPUs.
+runtime::RealtimeReport apply_worker_realtime(const daemon::DaemonConfig& cfg) {
+  runtime::RealtimeOptions worker_rt = cfg.rt;
+  worker_rt.cpu = -1;
+  worker_rt.fifo_priority = cfg.rt.fifo_priority > 1 ? cfg.rt.fifo_priority - 1 : 0;
+  return runtime::apply_realtime(worker_rt);
+}
+
+void apply_control_realtime(const daemon::DaemonConfig& cfg, runtime::RealtimeReport& rr) {
+  runtime::RealtimeOptions control_rt = cfg.rt;
+  control_rt.lock_memory = false;  // done by apply_worker_realtime
+  const runtime::RealtimeReport r2 = runtime::apply_realtime(control_rt);
+  rr.fifo = r2.fifo;
+  rr.pinned = r2.pinned;
+  rr.warnings.insert(rr.warnings.end(), r2.warnings.begin(), r2.warnings.end());
   for (const auto& w : rr.warnings) std::fprintf(stderr, "stickslipd: warning: %s\n", w.c_str());
+}
 
-  const bool lockstep = a.lockstep;
-  daemon::TelemetryWriter tw(core, cfg.telemetry.string(), !lockstep);
-  const int64_t period = static_cast<int64_t>(1e9 * cfg.period());
-  const int64_t budget = static_cast<int64_t>(1e9 * cfg.budget);
-  runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
-
+void print_banner(const Setup& s, const runtime::RealtimeReport& rr, bool lockstep) {
+  const daemon::DaemonConfig& cfg = s.cfg;
   std::fprintf(stderr,
                "stickslipd: %s on %s, %.0f Hz, budget %.1f ms, controller %s, %s%s%s%s%s\n",
-               model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
+               s.model.name.c_str(), cfg.interface_name.c_str(), 1.0 / cfg.period(), 1e3 * cfg.budget,
                rig::controller_name(cfg.controller), lockstep ? "lockstep (solves not cut short)" : "real time",
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "",
                heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");
-  tw.start();
-  notifier.start();
+}
 
-  runtime::LatencyHistogram late;
-  runtime::PhaseLockConfig plc = cfg.phase;
-  plc.period_ns = period;
-  runtime::PhaseLock phase(plc);
-  int rc = 0;
-  if (!lockstep) {
-    runtime::FixedRateLoop loop(period);
-    const int64_t end = a.duration > 0 ? runtime::now_ns() + static_cast<int64_t>(a.duration * 1e9) : 0;
-    while (!g_stop && (end == 0 || runtime::now_ns() < end)) {
-      const runtime::Tick t = loop.wait_next();
-      const int64_t woke_rt = realtime_ns();  // the status timestamps' clock
-      late.record(t.lateness_ns);
-      core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
-      if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
-      if (cfg.phase_lock && bus.last_status_rt() > 0) {
-        // The phase is measured at the due time (in the status frames' clock): a late wake-up
-        // is not a phase error. Ticks that woke later than the margin cannot tell, and move
-        // nothing.
-        if (t.skipped > 0 || t.lateness_ns > cfg.phase.margin_ns) phase.skip();
-        else loop.shift(phase.update(woke_rt - t.lateness_ns - bus.last_status_rt(), bus.status_interval_ns()));
-      }
-    }
-  } else {
-    int64_t k = 0;
-    while (!g_stop) {
-      if (!bus.read_until_status(static_cast<int>(a.lockstep_timeout * 1e3))) {
-        if (k > 0) break;  // the plant finished (or died): end of the run
-        continue;
-      }
-      const int64_t now = k * period;
-      core.tick(now, runtime::now_ns() + static_cast<int64_t>(kLockstepSolveSeconds * 1e9), 0);
-      notifier.healthy_tick(runtime::now_ns());
-      ++k;
-      if (a.duration > 0 && static_cast<double>(now) / 1e9 >= a.duration) break;
+// Ticks on the clock until stopped (or --duration), phase-locked to the plant's status frames.
+template <class Core>
+void realtime_loop(Core& core, SocketBus& bus, const Args& a, const daemon::DaemonConfig& cfg,
+                   runtime::HealthNotifier& notifier, runtime::LatencyHistogram& late,
+                   daemon::supervisor::PhaseLock& phase) {
+  const int64_t period = static_cast<int64_t>(1e9 * cfg.period());
+  const int64_t budget = static_cast<int64_t>(1e9 * cfg.budget);
+  runtime::FixedRateLoop loop(period);
+  const int64_t end = a.duration > 0 ? runtime::now_ns() + static_cast<int64_t>(a.duration * 1e9) : 0;
+  while (!g_stop && (end == 0 || runtime::now_ns() < end)) {
+    const runtime::Tick t = loop.wait_next();
+    const int64_t woke_rt = realtime_ns();  // the status timestamps' clock
+    late.record(t.lateness_ns);
+    core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
+    if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
+    if (cfg.phase_lock && bus.last_status_rt() > 0) {
+      // The phase is measured at the due time (in the status frames' clock): a late wake-up
+      // is not a phase error. Ticks that woke later than the margin cannot tell, and move
+      // nothing.
+      if (t.skipped > 0 || t.lateness_ns > cfg.phase.margin_ns) phase.skip();
+      else loop.shift(phase.update(woke_rt - t.lateness_ns - bus.last_status_rt(), bus.status_interval_ns()));
     }
   }
-  notifier.stop();
-  tw.stop();
+}
+
+// Ticks on each period plant_sim --lockstep closes, on simulated time, until the plant stops.
+template <class Core>
+void lockstep_loop(Core& core, SocketBus& bus, const Args& a, int64_t period,
+                   runtime::HealthNotifier& notifier) {
+  int64_t k = 0;
+  while (!g_stop) {
+    if (!bus.read_until_status(static_cast<int>(a.lockstep_timeout * 1e3))) {
+      if (k > 0) break;  // the plant finished (or died): end of the run
+      continue;
+    }
+    const int64_t now = k * period;
+    core.tick(now, runtime::now_ns() + static_cast<int64_t>(kLockstepSolveSeconds * 1e9), 0);
+    notifier.healthy_tick(runtime::now_ns());
+    ++k;
+    if (a.duration > 0 && static_cast<double>(now) / 1e9 >= a.duration) break;
+  }
+}
+
+void report(daemon::CoreBase& core, proto::CanSocket& sock, const proto::BusLog* bus_log,
+            const runtime::LatencyHistogram& late, const daemon::supervisor::PhaseLock& phase,
+            const daemon::DaemonConfig& cfg, bool lockstep) {
   const daemon::CoreStats& st = core.stats();
   std::fprintf(stderr,
                "stickslipd: %llu ticks, %llu setpoints, %llu deadline misses, %llu busy, "
@@ -314,7 +298,51 @@ int run(const Args& a) {
                  static_cast<double>(cfg.phase.max_step_ns) / 1e6,
                  static_cast<unsigned long long>(phase.unlocked_ticks()),
                  static_cast<double>(phase.last_error_ns()) / 1e3);
-  return rc;
+}
+
+// Opens the bus, builds the tick around `solver` (the deadline worker runs that concrete type),
+// runs the loop, reports.
+template <class Solver>
+int serve(const Args& a, const Setup& s, daemon::ControllerSet& ctl,
+          std::shared_ptr<Solver> solver, runtime::RealtimeReport rr) {
+  const daemon::DaemonConfig& cfg = s.cfg;
+  proto::CanSocket sock;
+  if (std::string e = sock.open(cfg.interface_name, proto::rx::kStickslipd); !e.empty())
+    throw InputError(cfg.interface_name, e);
+  std::unique_ptr<proto::BusLog> bus_log;
+  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
+  SocketBus bus(sock);
+  daemon::Core<Solver> core(cfg, s.model.drive.inertia, bus, ctl.laws(), ctl.fallback(),
+                            std::move(solver));
+  apply_control_realtime(cfg, rr);
+
+  daemon::TelemetryWriter tw(core, cfg.telemetry.string(), !a.lockstep);
+  const int64_t period = static_cast<int64_t>(1e9 * cfg.period());
+  runtime::HealthNotifier notifier(3 * period + 50 * runtime::kNsPerMs);
+  print_banner(s, rr, a.lockstep);
+  tw.start();
+  notifier.start();
+
+  runtime::LatencyHistogram late;
+  daemon::supervisor::PhaseLockConfig plc = cfg.phase;
+  plc.period_ns = period;
+  daemon::supervisor::PhaseLock phase(plc);
+  if (!a.lockstep) realtime_loop(core, bus, a, cfg, notifier, late, phase);
+  else lockstep_loop(core, bus, a, period, notifier);
+  notifier.stop();
+  tw.stop();
+  report(core, sock, bus_log.get(), late, phase, cfg, a.lockstep);
+  return 0;
+}
+
+int run(const Args& a) {
+  const Setup s = load(a);
+  const runtime::RealtimeReport rr = apply_worker_realtime(s.cfg);
+  daemon::ControllerSet ctl(s.cfg, s.model, s.artifact);
+  const daemon::FaultSpec fault = daemon::parse_solver_fault(a.inject);
+  if (fault.fault == daemon::SolverFault::None) return serve(a, s, ctl, ctl.solver(), rr);
+  // Tests only: the same solver, wrapped so that it misbehaves from fault.at on.
+  return serve(a, s, ctl, std::make_shared<daemon::FaultInjectingSolver>(ctl.solver(), fault), rr);
 }
 
 }  // namespace
@@ -339,6 +367,14 @@ int main(int argc, char** argv) {
   app.add_option("--bus-log", a.bus_log,
                  "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
   app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail|infeasible|roundoff|diverge[@T] from time T");
+  app.footer(
+      "Examples:\n"
+      "  stickslipd --config config/stickslipd.toml --interface vcan0 --telemetry /tmp/telemetry.csv\n"
+      "  stickslipd --config config/stickslipd.toml --lockstep --log-dir /tmp/hil   "
+      "(with: plant_sim --config config/plant_sim.toml --scenario config/scenarios/step-7-10.toml --lockstep)\n"
+      "  stickslipd --config config/stickslipd.toml --fifo 80 --cpu 1 --lock-memory\n"
+      "  stickslipd --config config/stickslipd.toml --duration 20 --inject-solver hang@5   "
+      "(test: the solver hangs from t = 5 s)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -5,11 +5,11 @@
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/rig/scenario.hpp"
-#include "stickslip/runtime/state_machine.hpp"
+#include "stickslip/daemon/supervisor/state_machine.hpp"
 
 namespace stickslip::daemon {
 
-TelemetryWriter::TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock)
+TelemetryWriter::TelemetryWriter(CoreBase& core, const std::string& path, bool monotonic_clock)
     : core_(core), monotonic_clock_(monotonic_clock) {
   timespec rt{}, mt{};
   clock_gettime(CLOCK_REALTIME, &rt);
@@ -36,9 +36,9 @@ void TelemetryWriter::drain() {
   EventRecord e;
   while (core_.events().try_pop(e)) {
     std::fprintf(stderr, "stickslipd: t=%.3f s %s -> %s (%s)\n", e.t,
-                 runtime::to_string(static_cast<runtime::Mode>(e.from)),
-                 runtime::to_string(static_cast<runtime::Mode>(e.to)),
-                 runtime::to_string(static_cast<runtime::Reason>(e.reason)));
+                 supervisor::to_string(static_cast<supervisor::Mode>(e.from)),
+                 supervisor::to_string(static_cast<supervisor::Mode>(e.to)),
+                 supervisor::to_string(static_cast<supervisor::Reason>(e.reason)));
   }
   TelemetryRow r;
   while (core_.telemetry().try_pop(r)) {
@@ -52,9 +52,9 @@ void TelemetryWriter::drain() {
                  static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
                  r.torque, r.bit_estimate, r.target, r.setpoint,
                  static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
-                 runtime::to_string(static_cast<runtime::Mode>(r.mode)),
+                 supervisor::to_string(static_cast<supervisor::Mode>(r.mode)),
                  rig::controller_name(r.controller),
-                 runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
+                 supervisor::to_string(static_cast<supervisor::Source>(r.source)), unsigned{r.sent},
                  monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
                                   : std::nan(""),
                  static_cast<unsigned long long>(r.bus[0]), static_cast<unsigned long long>(r.bus[1]),

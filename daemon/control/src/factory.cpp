@@ -115,9 +115,32 @@ const std::vector<std::string>& controller_names() {
   return n;
 }
 
+std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSettings& s,
+                                const plant::Model& pm, const InternalModels& im,
+                                const Limits& limits_in) {
+  Limits limits = limits_in;
+  limits.torque_max = s.torque_max;
+  if (name == "nmpc") {
+    if (!im.nonlinear) throw InputError("nmpc", "needs the reduced model (commissioning artifact)");
+    NmpcConfig c = s.nmpc;
+    if (c.z_wave == 0) c.z_wave = pm.impedance;
+    // The wave term needs the top-drive speed, which the reduced model has only as its input u:
+    // that holds for an ideal drive; with a PI drive u is a setpoint the drive follows late.
+    if (pm.has_drive()) c.q_wave = 0;
+    return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, c, s.period, limits, "nmpc");
+  }
+  if (name == "linear-mpc") {
+    if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
+    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, s.linear_mpc,
+                                  s.linear_period, limits, "linear-mpc");
+  }
+  throw InputError("controller", "'" + name + "' is not an optimizing controller");
+}
+
 std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSettings& s,
                                             const plant::Model& pm, const InternalModels& im,
                                             const Limits& limits_in) {
+  if (name == "nmpc" || name == "linear-mpc") return make_nmpc(name, s, pm, im, limits_in);
   Limits limits = limits_in;
   limits.torque_max = s.torque_max;
   if (name == "stiff-pi") return std::make_unique<StiffPi>(s.period, limits);
@@ -135,20 +158,6 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Contr
     ImpedanceConfig c = s.impedance;
     c.impedance = pm.impedance;
     return std::make_unique<Impedance>(s.period, limits, c);
-  }
-  if (name == "nmpc") {
-    if (!im.nonlinear) throw InputError("nmpc", "needs the reduced model (commissioning artifact)");
-    NmpcConfig c = s.nmpc;
-    if (c.z_wave == 0) c.z_wave = pm.impedance;
-    // The wave term needs the top-drive speed, which the reduced model has only as its input u:
-    // that holds for an ideal drive; with a PI drive u is a setpoint the drive follows late.
-    if (pm.has_drive()) c.q_wave = 0;
-    return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, c, s.period, limits, "nmpc");
-  }
-  if (name == "linear-mpc") {
-    if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
-    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, s.linear_mpc,
-                                  s.linear_period, limits, "linear-mpc");
   }
   throw InputError("controller", "unknown controller '" + name + "'");
 }

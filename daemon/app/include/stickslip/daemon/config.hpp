@@ -8,9 +8,9 @@
 
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/factory.hpp"
-#include "stickslip/runtime/phase_lock.hpp"
+#include "stickslip/daemon/supervisor/phase_lock.hpp"
 #include "stickslip/runtime/realtime.hpp"
-#include "stickslip/runtime/state_machine.hpp"
+#include "stickslip/daemon/supervisor/state_machine.hpp"
 
 namespace stickslip::daemon {
 
@@ -22,7 +22,7 @@ struct DaemonConfig {
   std::string interface_name = "vcan0";
   double budget = 0.010;           // s after the tick's due time by which the setpoint is out
   int max_shifts = 3;              // misses in a row bridged by the shifted plan
-  runtime::StateMachineConfig sm;  // miss_limit = max_shifts + 1
+  supervisor::StateMachineConfig sm;  // miss_limit = max_shifts + 1
   double bad_frame_window = 0.2;   // s; a burst is more than half the frames in it rejected
   int controller = 0;              // default ControllerKind (proto numbering)
   double target = 0;               // default target until the driller sends one [rad/s]
@@ -30,7 +30,7 @@ struct DaemonConfig {
   bool torque_compensation = false;// drive reports motor torque: subtract J * d(setpoint)/dt
   runtime::RealtimeOptions rt;
   bool phase_lock = true;          // real time: wake phase_lock.margin after the plant's status
-  runtime::PhaseLockConfig phase;
+  supervisor::PhaseLockConfig phase;
   std::filesystem::path telemetry; // CSV per tick ("" = none)
   control::Limits limits;          // omega_max, torque_max from the settings; slew here
   double omega_min = 0.0;

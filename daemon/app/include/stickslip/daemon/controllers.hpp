@@ -4,34 +4,35 @@
 // thread (behind the deadline); SoftSpeed, impedance and stiff PI run in the tick itself; a
 // separate SoftSpeed instance is the fallback.
 #include <array>
-#include <atomic>
 #include <memory>
 
 #include "stickslip/control/controller.hpp"
+#include "stickslip/control/nmpc.hpp"
 #include "stickslip/daemon/config.hpp"
-#include "stickslip/daemon/core.hpp"
+#include "stickslip/daemon/solve_job.hpp"
+#include "stickslip/daemon/supervisor/deadline_worker.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/model.hpp"
 
 namespace stickslip::daemon {
 
-class OptimizerSolver final : public runtime::Solver<SolveJob, SolveAnswer> {
+// The deadline worker's solver in stickslipd: the two optimizers, both control::Nmpc (the linear
+// MPC is the NMPC on the linear model), stepped directly.
+class OptimizerSolver final {
  public:
-  // Either optimizer may be null (that kind then reports a failed solve).
-  OptimizerSolver(std::unique_ptr<control::Controller> nmpc,
-                  std::unique_ptr<control::Controller> linear, int plan_length);
-  void solve(const SolveJob& job, SolveAnswer& out, const runtime::SolveContext& ctx) noexcept override;
-  // Fault injection for tests: from controller time `at` on, every solve does `f`.
-  void inject(SolverFault f, double at) {
-    fault_at_.store(at);
-    fault_.store(static_cast<int>(f));
-  }
+  using Job = SolveJob;
+  using Answer = SolveAnswer;
+  // Either optimizer may be null (that kind then reports PlanStatus::NoOptimizer).
+  OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc, std::unique_ptr<control::Nmpc> linear_mpc,
+                  int plan_length);
+  void solve(const SolveJob& job, SolveAnswer& out, const supervisor::SolveContext& ctx) noexcept;
+  bool has(Optimizer o) const noexcept { return optimizer(o) != nullptr; }
 
  private:
-  std::unique_ptr<control::Controller> nmpc_, linear_;
+  control::Nmpc* optimizer(Optimizer o) const noexcept;
+  void solve_with(control::Nmpc& mpc, const SolveJob& job, SolveAnswer& out) const;
+  std::unique_ptr<control::Nmpc> nmpc_, linear_mpc_;
   int plan_len_;
-  std::atomic<int> fault_{0};
-  std::atomic<double> fault_at_{0};
 };
 
 class ControllerSet {

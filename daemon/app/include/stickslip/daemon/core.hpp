@@ -1,12 +1,14 @@
 #pragma once
-// The control tick of stickslipd, bus-agnostic so tests can drive it with frames in memory:
-//   phase 1 (tick start): read every pending frame -> receivers (E2E) -> observations ->
-//            state machine -> the measurement -> hand the optimizer its job (NMPC, linear
-//            MPC) or run the law in place (SoftSpeed, impedance, stiff PI)
-//   phase 2 (by the deadline): the optimizer's answer if ready, else the shifted plan, else
-//            SoftSpeed -> SetpointGuard -> SpeedSetpoint; then ControllerStatus (every tick,
-//            every mode) and the ControllerHeartbeat (10 Hz); telemetry and events are queued
-//            for the logging thread.
+// The control tick of stickslipd, bus-agnostic so tests can drive it with frames in memory.
+// Three phases, as ros2_control splits a controller manager's cycle:
+//   read    every pending frame -> receivers (E2E) -> observations -> state machine -> the
+//           measurement
+//   update  the controller for the mode: a law in place (SoftSpeed, impedance, stiff PI), or the
+//           optimizer's job (NMPC, linear MPC) on the worker behind the deadline: its answer if
+//           ready, else the shifted plan; SoftSpeed when that fails or in FALLBACK
+//   write   SetpointGuard -> SpeedSetpoint (when engaged); ControllerStatus (every tick, every
+//           mode) and the ControllerHeartbeat (10 Hz); telemetry and events are queued for the
+//           logging thread.
 // Nothing here allocates, logs or blocks, apart from the bus calls and the solver hand-off
 // (tests/daemon/test_stickslipd_core.cpp proves it with an operator-new counter and a seccomp
 // syscall probe).
@@ -14,17 +16,20 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/controller.hpp"
 #include "stickslip/daemon/config.hpp"
+#include "stickslip/daemon/solve_job.hpp"
+#include "stickslip/daemon/supervisor/deadline_worker.hpp"
+#include "stickslip/daemon/supervisor/fallback.hpp"
+#include "stickslip/daemon/supervisor/state_machine.hpp"
 #include "stickslip/proto/bus_stats.hpp"
-#include "stickslip/runtime/deadline_worker.hpp"
-#include "stickslip/runtime/fallback.hpp"
+#include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/spsc_queue.hpp"
-#include "stickslip/runtime/state_machine.hpp"
 
 namespace stickslip::daemon {
 
@@ -38,26 +43,6 @@ class Bus {
   // From the arrival of the last TopDriveStatus to the last SpeedSetpoint sent (0 if unknown).
   virtual int64_t setpoint_latency_ns() const noexcept { return 0; }
 };
-
-struct SolveJob {
-  control::Measurement m;
-  double t = 0, target = 0, setpoint_in_force = 0;
-  int kind = 0;
-  bool reset = false;
-  bool track = false;  // not engaged: update the estimator only (Controller::track)
-  double prev_setpoint_in_force = 0;  // the one a period before setpoint_in_force
-};
-struct SolveAnswer {
-  runtime::Plan plan;
-  uint32_t flags = 0;
-  double bit_speed = 0, bit_variance = 0;
-};
-
-// Injected solver faults (tests; `--inject-solver KIND@T`).
-// Hang/Slow: past the deadline; Fail: an error status; Nan: a NaN move; Infeasible: NLopt's x
-// violates a constraint; Roundoff: NLopt stopped early (ROUNDOFF_LIMITED-like) with a feasible x;
-// Diverge: the estimator's bit-speed variance blows up.
-enum class SolverFault : int { None = 0, Hang, Nan, Slow, Fail, Infeasible, Roundoff, Diverge };
 
 struct TelemetryRow {
   double t;
@@ -82,28 +67,34 @@ struct CoreStats {
            setpoints_sent = 0, transitions = 0;
 };
 
-class Core {
+// One tick's reading of the bus (the read phase's result).
+struct TickInput {
+  double t = 0;               // controller time [s] since the first tick
+  control::Measurement m;     // torque compensated for the drive's acceleration if configured
+  double motor_torque = 0;    // as received
+  uint16_t status_word = 0;
+  supervisor::Mode mode = supervisor::Mode::Standby;
+  bool plant_fresh = false;
+};
+
+// What the controller for the mode decided (the update phase's result).
+struct TickCommand {
+  double setpoint = 0;  // before the guard
+  supervisor::Source source = supervisor::Source::Solver;
+  bool engaged = false;  // ACTIVE or FALLBACK: a setpoint is sent
+};
+
+// Everything of the tick that does not depend on the optimizer's type: the read and write
+// phases, the laws that run in place, the fallback, and what the optimizer's answers mean.
+class CoreBase {
  public:
-  // `optimizers[kind]` for kind in {NMPC, LINEAR_MPC} (may be null: that kind falls back to
-  // SoftSpeed); `laws[kind]` for SoftSpeed, impedance, stiff PI. `fallback` is the SoftSpeed
-  // instance used when the optimizer does not deliver. Everything is owned by the caller.
-  Core(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
-       std::array<control::Controller*, 5> laws, control::Controller& fallback,
-       std::shared_ptr<runtime::Solver<SolveJob, SolveAnswer>> solver);
-  ~Core();
-  Core(const Core&) = delete;
-  Core& operator=(const Core&) = delete;
+  CoreBase(const CoreBase&) = delete;
+  CoreBase& operator=(const CoreBase&) = delete;
 
-  // One tick. now_ns: the tick's time on the daemon's clock (CLOCK_MONOTONIC in real time,
-  // simulated time in lockstep), used for frame freshness and the controllers' t;
-  // deadline_ns: CLOCK_MONOTONIC time by which the optimizer must have answered (in real time
-  // the tick's due time + budget; in lockstep generous, so runs are deterministic).
-  void tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns);
-
-  runtime::Mode mode() const { return sm_.mode(); }
+  supervisor::Mode mode() const { return sm_.mode(); }
   const CoreStats& stats() const { return stats_; }
   proto::BusStats& bus_stats() { return bus_stats_; }
-  const runtime::SetpointGuard& guard() const { return guard_; }
+  const supervisor::SetpointGuard& guard() const { return guard_; }
   int active_controller() const { return kind_; }
   double last_setpoint() const { return guard_.last(); }
   bool setpoint_sent_last_tick() const { return sent_; }
@@ -112,21 +103,54 @@ class Core {
   runtime::SpscQueue<TelemetryRow, 4096>& telemetry() { return *telemetry_; }
   runtime::SpscQueue<EventRecord, 256>& events() { return *events_; }
 
+ protected:
+  // How a job handed to the optimizer ended by the deadline.
+  enum class Exchange : uint8_t { Answered, Missed, Busy };
+
+  CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
+           std::array<control::Controller*, 5> laws, control::Controller& fallback);
+  ~CoreBase();
+
+  // read: frames -> receivers -> observations -> state machine -> the measurement.
+  TickInput read(int64_t now_ns);
+  // update, the parts without the optimizer. engage(): false when not engaged (STANDBY, FAULT).
+  bool engage(const TickInput& in);
+  void track_law(const TickInput& in);
+  double step_law(const TickInput& in);
+  SolveJob job(const TickInput& in, bool track) const;
+  void on_tracking_answer(Exchange e, const SolveAnswer& ans);
+  supervisor::Source on_optimizer_answer(Exchange e, const SolveAnswer& ans, int64_t wait_ns,
+                                         double& u);
+  TickCommand with_fallback(const TickInput& in, supervisor::Source src, double u);
+  // write: guard -> SpeedSetpoint, ControllerStatus, heartbeat, telemetry row.
+  void write(const TickInput& in, const TickCommand& cmd, int64_t now_ns, int64_t lateness_ns);
+
+  // The controller the driller selected: a law run in place, or an optimizer on the worker.
+  control::Controller* law_ = nullptr;
+  Optimizer optimizer_ = Optimizer::None;
+  double bit_estimate_ = 0;
+
  private:
   struct Receivers;
   void read_frames(int64_t now_ns);
   bool bad_burst(int64_t now_ns);
+  supervisor::Observations observe(int64_t now_ns);
+  void follow_driller();
+  void step_mode(double t, const supervisor::Observations& o);
+  void select(int kind);
+  void send_setpoint(double u);
   void send_status(double t);
+  void push_telemetry(const TickInput& in, supervisor::Source src, int64_t now_ns,
+                      int64_t lateness_ns);
 
   const DaemonConfig& cfg_;
   double period_, drive_inertia_;
   Bus& bus_;
   std::array<control::Controller*, 5> laws_;
   control::Controller& fallback_;
-  runtime::DeadlineWorker<SolveJob, SolveAnswer> worker_;
-  runtime::StateMachine sm_;
-  runtime::FallbackPolicy policy_;
-  runtime::SetpointGuard guard_;
+  supervisor::StateMachine sm_;
+  supervisor::FallbackPolicy policy_;
+  supervisor::SetpointGuard guard_;
   proto::BusStats bus_stats_;
   std::unique_ptr<Receivers> rx_;
   std::unique_ptr<runtime::SpscQueue<TelemetryRow, 4096>> telemetry_;
@@ -140,14 +164,76 @@ class Core {
   int kind_ = 0;
   double target_ = 0;
   bool need_reset_ = true, fallback_engaged_ = false, sent_ = false, healthy_ = false;
-  double prev_sent_ = 0, sp_in_force_ = 0, prev_sp_in_force_ = 0;
+  double sp_in_force_ = 0, prev_sp_in_force_ = 0;
   bool estimator_ok_ = true, engaged_ = false;
   int good_streak_ = 0, fail_streak_ = 0;
   int64_t last_solve_ns_ = 0;
-  double bit_estimate_ = 0;
   uint8_t ctr_sp_ = 0, ctr_status_ = 0, ctr_hb_ = 0;
   uint64_t tick_no_ = 0;
   int64_t t0_ns_ = -1;
+};
+
+// The tick with its optimizer: `Solver` is the concrete type the deadline worker runs
+// (OptimizerSolver in stickslipd, FaultInjectingSolver with --inject-solver, fakes in tests).
+template <class Solver>
+class Core final : public CoreBase {
+ public:
+  // `laws[kind]` for SoftSpeed, impedance, stiff PI (null for the kinds the optimizer runs: NMPC,
+  // LINEAR_MPC); `fallback` is the SoftSpeed instance used when the optimizer does not deliver.
+  // Everything but the solver is owned by the caller.
+  Core(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
+       std::array<control::Controller*, 5> laws, control::Controller& fallback,
+       std::shared_ptr<Solver> solver)
+      : CoreBase(cfg, drive_inertia, bus, laws, fallback), worker_(std::move(solver)) {}
+  ~Core() { worker_.stop(std::chrono::milliseconds(200)); }
+
+  // One tick. now_ns: the tick's time on the daemon's clock (CLOCK_MONOTONIC in real time,
+  // simulated time in lockstep), used for frame freshness and the controllers' t;
+  // deadline_ns: CLOCK_MONOTONIC time by which the optimizer must have answered (in real time
+  // the tick's due time + budget; in lockstep generous, so runs are deterministic).
+  void tick(int64_t now_ns, int64_t deadline_ns, int64_t lateness_ns) {
+    const int64_t wall_start = runtime::now_ns();
+    const TickInput in = read(now_ns);
+    write(in, update(in, deadline_ns, wall_start), now_ns, lateness_ns);
+  }
+
+ private:
+  // update: the controller for the mode (the law in place, or the optimizer's job behind the
+  // deadline), then the fallback.
+  TickCommand update(const TickInput& in, int64_t deadline_ns, int64_t wall_start) {
+    using supervisor::Mode;
+    using supervisor::Source;
+    SolveAnswer ans;
+    if (!engage(in)) {  // no setpoint; keep the selected controller's estimator converging
+      if (in.mode == Mode::Standby && in.plant_fresh) {
+        if (law_ != nullptr) track_law(in);
+        else if (solve_by_deadline(job(in, true), deadline_ns, ans) == Exchange::Answered)
+          bit_estimate_ = ans.bit_speed;
+      }
+      return {};
+    }
+    double u = last_setpoint();
+    if (law_ != nullptr) return with_fallback(in, Source::Solver, step_law(in));
+    if (in.mode == Mode::Fallback) {
+      // FALLBACK: SoftSpeed drives; the optimizer only tracks (its estimator follows what is
+      // applied). Tracking answered in time, tick after tick, is the sign that the worker is
+      // healthy again; the optimizer then restarts bumplessly (reset) on the way back to ACTIVE.
+      on_tracking_answer(solve_by_deadline(job(in, true), deadline_ns, ans), ans);
+      return with_fallback(in, Source::Fallback, u);
+    }
+    const Exchange e = solve_by_deadline(job(in, false), deadline_ns, ans);
+    const Source src = on_optimizer_answer(e, ans, deadline_ns - wall_start, u);
+    return with_fallback(in, src, u);
+  }
+
+  // The hand-off to the worker: post the job, take the answer if it is there by the deadline.
+  Exchange solve_by_deadline(const SolveJob& j, int64_t deadline_ns, SolveAnswer& ans) noexcept {
+    if (worker_.post(j, deadline_ns) == supervisor::DeadlineWorker<Solver>::Post::Busy)
+      return Exchange::Busy;
+    return worker_.wait_answer(deadline_ns, ans) ? Exchange::Answered : Exchange::Missed;
+  }
+
+  supervisor::DeadlineWorker<Solver> worker_;
 };
 
 }  // namespace stickslip::daemon

@@ -20,7 +20,7 @@ class TelemetryWriter {
   // path "" keeps no CSV (events are still printed). Throws InputError if it cannot open.
   // monotonic_clock: the ticks' `now` is CLOCK_MONOTONIC (real time), so each row also gets
   // its CLOCK_REALTIME `unix_time` (to line up with candump and other processes); else NaN.
-  TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock = false);
+  TelemetryWriter(CoreBase& core, const std::string& path, bool monotonic_clock = false);
   ~TelemetryWriter();
   void start();
   void stop();  // drains everything left
@@ -28,7 +28,7 @@ class TelemetryWriter {
 
  private:
   void drain();
-  Core& core_;
+  CoreBase& core_;
   std::FILE* f_ = nullptr;
   uint64_t rows_ = 0;
   bool monotonic_clock_ = false;

@@ -51,4 +51,10 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Contr
                                             const plant::Model& plant, const InternalModels& im,
                                             const Limits& limits);
 
+// Builds an optimizing controller as its concrete type: "nmpc", or "linear-mpc" (the same NMPC
+// on the linear model), for a caller that steps it directly (stickslipd's solver worker).
+std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSettings& s,
+                                const plant::Model& plant, const InternalModels& im,
+                                const Limits& limits);
+
 }  // namespace stickslip::control

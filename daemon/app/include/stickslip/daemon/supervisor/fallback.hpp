@@ -10,18 +10,27 @@
 #include <cmath>
 #include <cstdint>
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 inline constexpr int kMaxPlan = 64;
 
+// How a solve ended. Only an Ok plan is applied; every other status counts as a failed solve.
+enum class PlanStatus : int32_t {
+  Ok = 0,
+  NoOptimizer = -1,  // the selected controller has no optimizer on the worker
+  Failed = -2,       // the solver failed or its result is infeasible (control::Command flags)
+  SolverError = -3,  // the solver returned an error (injected `fail`)
+  Exception = -4,    // the solve threw
+};
+
 // A solver's answer: planned setpoints for this period and the following ones.
 struct Plan {
-  int32_t status = 0;           // 0 ok; < 0 solver failure (NaN, infeasible, roundoff, ...)
+  PlanStatus status = PlanStatus::Ok;
   int32_t length = 0;           // moves in u
   int64_t solve_ns = 0;         // how long the solve took
   std::array<double, kMaxPlan> u{};
   bool usable() const noexcept {
-    if (status < 0 || length <= 0 || length > kMaxPlan) return false;
+    if (status != PlanStatus::Ok || length <= 0 || length > kMaxPlan) return false;
     for (int i = 0; i < length; ++i)
       if (!std::isfinite(u[static_cast<std::size_t>(i)])) return false;
     return true;
@@ -112,4 +121,4 @@ class SetpointGuard {
   uint64_t limited_ = 0, rejected_ = 0;
 };
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor

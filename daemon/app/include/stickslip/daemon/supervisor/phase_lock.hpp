@@ -14,7 +14,7 @@
 // Pure arithmetic, no state but the counters: unit-tested in tests/daemon/test_runtime.cpp.
 #include <cstdint>
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 struct PhaseLockConfig {
   int64_t margin_ns = 500000;    // wake this long after the status frame (< interval / 2)
@@ -101,4 +101,4 @@ class IntervalEstimate {
   int rejected_ = 0;
 };
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor

@@ -1,8 +1,8 @@
-#include "stickslip/runtime/state_machine.hpp"
+#include "stickslip/daemon/supervisor/state_machine.hpp"
 
-#include "stickslip/runtime/fallback.hpp"
+#include "stickslip/daemon/supervisor/fallback.hpp"
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 const char* to_string(Mode m) noexcept {
   switch (m) {
@@ -71,4 +71,4 @@ Transition StateMachine::step(const Observations& o) noexcept {
   return {};
 }
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor

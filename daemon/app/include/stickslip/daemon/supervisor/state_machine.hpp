@@ -18,7 +18,7 @@
 // so the drive's own setpoint watchdog holds and then ramps to its safe speed.
 #include <cstdint>
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 enum class Mode : uint8_t { Standby = 0, Active = 1, Fallback = 2, Fault = 3 };
 enum class Reason : uint8_t {
@@ -83,4 +83,4 @@ class StateMachine {
   uint64_t transitions_ = 0;
 };
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor

@@ -26,7 +26,7 @@
 #include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/futex.hpp"
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 // Passed to the solver: the absolute deadline of this job and a cancel flag (set when the
 // deadline has passed or the worker is stopping) for solvers that can stop early.
@@ -36,23 +36,25 @@ struct SolveContext {
   bool cancelled() const noexcept { return cancel->load(std::memory_order_relaxed); }
 };
 
-template <class Job, class Answer>
-class Solver {
- public:
-  virtual ~Solver() = default;
-  // Runs on the worker thread. Must not throw.
-  virtual void solve(const Job& job, Answer& out, const SolveContext& ctx) noexcept = 0;
+// What the worker runs: a concrete solver type (the call is direct, no virtual dispatch) with
+// its Job and Answer types and
+//   void solve(const Job&, Answer&, const SolveContext&) noexcept   (on the worker thread)
+template <class S>
+concept DeadlineSolver = requires(S& s, const typename S::Job& job, typename S::Answer& out,
+                                  const SolveContext& ctx) {
+  { s.solve(job, out, ctx) } noexcept;
 };
 
-template <class Job, class Answer>
+template <DeadlineSolver Solver>
 class DeadlineWorker {
-  static_assert(std::is_trivially_copyable_v<Job> && std::is_trivially_copyable_v<Answer>);
-
  public:
+  using Job = typename Solver::Job;
+  using Answer = typename Solver::Answer;
+  static_assert(std::is_trivially_copyable_v<Job> && std::is_trivially_copyable_v<Answer>);
   enum class Post : uint8_t { Posted, Busy };
 
   // `solver` must outlive the worker thread (keep it in a shared_ptr if the solver may hang).
-  explicit DeadlineWorker(std::shared_ptr<Solver<Job, Answer>> solver)
+  explicit DeadlineWorker(std::shared_ptr<Solver> solver)
       : s_(std::make_shared<Shared>()) {
     s_->solver = std::move(solver);
     std::thread([s = s_] { run(*s); }).swap(thread_);
@@ -73,7 +75,7 @@ class DeadlineWorker {
     s.deadline_ns = deadline_ns;
     s.cancel.store(false, std::memory_order_relaxed);
     s.posted.store(seq + 1, std::memory_order_release);
-    futex_wake_all(s.posted);
+    runtime::futex_wake_all(s.posted);
     return Post::Posted;
   }
 
@@ -89,8 +91,8 @@ class DeadlineWorker {
         out = s.answer;
         return true;
       }
-      if (now_ns() >= deadline_ns) break;
-      futex_wait_until(s.done, d, deadline_ns);
+      if (runtime::now_ns() >= deadline_ns) break;
+      runtime::futex_wait_until(s.done, d, deadline_ns);
     }
     s.cancel.store(true, std::memory_order_relaxed);
     return false;
@@ -111,10 +113,10 @@ class DeadlineWorker {
     s.stop.store(true, std::memory_order_release);
     s.cancel.store(true, std::memory_order_relaxed);
     s.posted.fetch_add(1, std::memory_order_release);  // wakes an idle worker
-    futex_wake_all(s.posted);
+    runtime::futex_wake_all(s.posted);
     const int64_t until =
-        now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(join_timeout).count();
-    while (!s.exited.load(std::memory_order_acquire) && now_ns() < until)
+        runtime::now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(join_timeout).count();
+    while (!s.exited.load(std::memory_order_acquire) && runtime::now_ns() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     if (s.exited.load(std::memory_order_acquire)) {
       thread_.join();
@@ -126,7 +128,7 @@ class DeadlineWorker {
 
  private:
   struct Shared {
-    std::shared_ptr<Solver<Job, Answer>> solver;
+    std::shared_ptr<Solver> solver;
     alignas(64) std::atomic<uint32_t> posted{0};
     alignas(64) std::atomic<uint32_t> done{0};
     std::atomic<bool> cancel{false};
@@ -143,7 +145,7 @@ class DeadlineWorker {
     for (;;) {
       uint32_t p = s.posted.load(std::memory_order_acquire);
       while (p == handled && !s.stop.load(std::memory_order_acquire)) {
-        futex_wait_until(s.posted, p, 0);
+        runtime::futex_wait_until(s.posted, p, 0);
         p = s.posted.load(std::memory_order_acquire);
       }
       if (s.stop.load(std::memory_order_acquire)) break;
@@ -152,10 +154,10 @@ class DeadlineWorker {
       SolveContext ctx{s.deadline_ns, &s.cancel};
       Answer a{};
       s.solver->solve(job, a, ctx);
-      if (now_ns() > ctx.deadline_ns) s.late.fetch_add(1, std::memory_order_relaxed);
+      if (runtime::now_ns() > ctx.deadline_ns) s.late.fetch_add(1, std::memory_order_relaxed);
       s.answer = a;
       s.done.store(p, std::memory_order_release);
-      futex_wake_all(s.done);
+      runtime::futex_wake_all(s.done);
     }
     s.exited.store(true, std::memory_order_release);
   }
@@ -165,4 +167,4 @@ class DeadlineWorker {
   uint64_t busy_refusals_ = 0;
 };
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor
