@@ -301,16 +301,33 @@ void CoreBase::write(const TickInput& in, const TickCommand& cmd, int64_t now_ns
 
 void CoreBase::push_telemetry(const TickInput& in, Source src, int64_t now_ns,
                               int64_t lateness_ns) {
-  TelemetryRow row{in.t, tick_no_, lateness_ns, last_solve_ns_,
-                   sent_ ? bus_.setpoint_latency_ns() : 0, in.m.top_drive_speed, in.motor_torque,
-                   in.m.torque, bit_estimate_, target_, sent_ ? sp_in_force_ : std::nan(""),
-                   stats_.misses, in.status_word, static_cast<uint8_t>(in.mode),
-                   static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_),
-                   static_cast<uint8_t>(src), static_cast<uint8_t>(sent_), now_ns};
+  TelemetryRow row;
+  row.t = in.t;
+  row.tick = tick_no_;
+  row.lateness_ns = lateness_ns;
+  row.solve_ns = last_solve_ns_;
+  row.latency_ns = sent_ ? bus_.setpoint_latency_ns() : 0;
+  row.top_drive_speed = in.m.top_drive_speed;
+  row.motor_torque = in.motor_torque;
+  row.torque = in.m.torque;
+  row.bit_estimate = bit_estimate_;
+  row.target = target_;
+  row.setpoint = sent_ ? sp_in_force_ : std::nan("");
+  row.misses = stats_.misses;
+  row.status_word = in.status_word;
+  row.mode = static_cast<uint8_t>(in.mode);
+  row.controller = static_cast<uint8_t>(fallback_engaged_ ? kSoftSpeed : kind_);
+  row.source = static_cast<uint8_t>(src);
+  row.sent = static_cast<uint8_t>(sent_);
+  row.clock_ns = now_ns;
   const proto::BusStats& b = bus_stats_;
-  for (std::size_t i = 0; const uint64_t v : {b.timeouts, b.crc_errors, b.repeats, b.dlc_errors,
-                                              b.out_of_range, b.lost_frames, b.counter_jumps})
-    row.bus[i++] = v;
+  row.timeouts = b.timeouts;
+  row.crc_errors = b.crc_errors;
+  row.repeats = b.repeats;
+  row.dlc_errors = b.dlc_errors;
+  row.out_of_range = b.out_of_range;
+  row.lost_frames = b.lost_frames;
+  row.counter_jumps = b.counter_jumps;
   telemetry_->try_push(row);
 }
 

@@ -32,6 +32,31 @@ void TelemetryWriter::stop() {
   drain();
 }
 
+namespace {
+// The `print` conversions of STICKSLIP_TELEMETRY_ROW (telemetry_row.hpp).
+double as_is(double v) { return v; }
+unsigned long long as_ull(uint64_t v) { return static_cast<unsigned long long>(v); }
+unsigned as_unsigned(unsigned v) { return v; }
+double ns_to_us(int64_t ns) { return static_cast<double>(ns) / 1e3; }
+const char* mode_name(uint8_t m) { return supervisor::to_string(static_cast<supervisor::Mode>(m)); }
+const char* controller_name(uint8_t k) { return rig::controller_name(k); }
+const char* source_name(uint8_t s) { return supervisor::to_string(static_cast<supervisor::Source>(s)); }
+}  // namespace
+
+void TelemetryWriter::write_row(const TelemetryRow& r) {
+  // unix_time: CLOCK_REALTIME of a CLOCK_MONOTONIC tick time; NaN on simulated time (lockstep).
+  const auto unix_time = [this](int64_t clock_ns) {
+    return monotonic_clock_ ? 1e-9 * static_cast<double>(clock_ns) + unix_offset_s_ : std::nan("");
+  };
+  const char* sep = "";
+#define STICKSLIP_TELEMETRY_VALUE(type, member, column, format, print) \
+  std::fprintf(f_, "%s" format, sep, print(r.member));                \
+  sep = ",";
+  STICKSLIP_TELEMETRY_ROW(STICKSLIP_TELEMETRY_VALUE)
+#undef STICKSLIP_TELEMETRY_VALUE
+  std::fputc('\n', f_);
+}
+
 void TelemetryWriter::drain() {
   EventRecord e;
   while (core_.events().try_pop(e)) {
@@ -43,24 +68,7 @@ void TelemetryWriter::drain() {
   TelemetryRow r;
   while (core_.telemetry().try_pop(r)) {
     ++rows_;
-    if (!f_) continue;
-    std::fprintf(f_,
-                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f,"
-                 "%llu,%llu,%llu,%llu,%llu,%llu,%llu\n",
-                 r.t, static_cast<unsigned long long>(r.tick),
-                 static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
-                 static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
-                 r.torque, r.bit_estimate, r.target, r.setpoint,
-                 static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
-                 supervisor::to_string(static_cast<supervisor::Mode>(r.mode)),
-                 rig::controller_name(r.controller),
-                 supervisor::to_string(static_cast<supervisor::Source>(r.source)), unsigned{r.sent},
-                 monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
-                                  : std::nan(""),
-                 static_cast<unsigned long long>(r.bus[0]), static_cast<unsigned long long>(r.bus[1]),
-                 static_cast<unsigned long long>(r.bus[2]), static_cast<unsigned long long>(r.bus[3]),
-                 static_cast<unsigned long long>(r.bus[4]), static_cast<unsigned long long>(r.bus[5]),
-                 static_cast<unsigned long long>(r.bus[6]));
+    if (f_) write_row(r);
   }
   if (f_) std::fflush(f_);
 }

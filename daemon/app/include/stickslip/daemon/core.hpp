@@ -27,6 +27,7 @@
 #include "stickslip/daemon/supervisor/deadline_worker.hpp"
 #include "stickslip/daemon/supervisor/fallback.hpp"
 #include "stickslip/daemon/supervisor/state_machine.hpp"
+#include "stickslip/daemon/telemetry_row.hpp"
 #include "stickslip/proto/bus_stats.hpp"
 #include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/spsc_queue.hpp"
@@ -44,19 +45,6 @@ class Bus {
   virtual int64_t setpoint_latency_ns() const noexcept { return 0; }
 };
 
-struct TelemetryRow {
-  double t;
-  uint64_t tick;
-  int64_t lateness_ns, solve_ns, latency_ns;
-  double top_drive_speed, motor_torque, torque, bit_estimate, target, setpoint;
-  uint64_t misses;
-  uint16_t status_word;
-  uint8_t mode, controller, source, sent;
-  int64_t clock_ns;  // the tick's `now` as given (CLOCK_MONOTONIC in real time)
-  // Run totals of the bus rejections (so a test can attribute them to a time window), in the
-  // order of the telemetry columns: timeouts, crc, repeats, dlc, out_of_range, lost, jumps.
-  std::array<uint64_t, 7> bus{};
-};
 struct EventRecord {
   double t;
   uint8_t from, to, reason;

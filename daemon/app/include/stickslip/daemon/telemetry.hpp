@@ -6,14 +6,10 @@
 #include <string>
 
 #include "stickslip/daemon/core.hpp"
+#include "stickslip/daemon/telemetry_row.hpp"
 #include "stickslip/runtime/periodic_thread.hpp"
 
 namespace stickslip::daemon {
-
-inline constexpr const char* kTelemetryHeader =
-    "t,tick,lateness_us,solve_us,latency_us,top_drive_speed,motor_torque,torque,bit_estimate,"
-    "target,setpoint,misses,status_word,mode,controller,source,sent,unix_time,"
-    "timeouts,crc_errors,repeats,dlc_errors,out_of_range,lost_frames,counter_jumps";
 
 class TelemetryWriter {
  public:
@@ -28,6 +24,7 @@ class TelemetryWriter {
 
  private:
   void drain();
+  void write_row(const TelemetryRow& r);
   CoreBase& core_;
   std::FILE* f_ = nullptr;
   uint64_t rows_ = 0;

@@ -1,0 +1,53 @@
+#pragma once
+// The telemetry row the tick queues for the logging thread, one a tick: the ONE definition of its
+// fields and of the telemetry.csv columns written from them (tools/stickslip/cmd_hil.cpp,
+// cmd_soak.cpp and cmd_faults.cpp read that CSV by column name). Each entry is
+//   X(type, member, column, format, print)
+// type member: the field the tick fills; column: its name in the CSV header; format: the printf
+// format of its value; print: how the writer turns the field into that value (telemetry.cpp).
+// The header and the row writer are expanded from this list, in this order.
+#include <cstdint>
+
+#define STICKSLIP_TELEMETRY_ROW(X)                                                                \
+  X(double, t, "t", "%.4f", as_is)                                                                \
+  X(uint64_t, tick, "tick", "%llu", as_ull)                                                       \
+  X(int64_t, lateness_ns, "lateness_us", "%.1f", ns_to_us)                                        \
+  X(int64_t, solve_ns, "solve_us", "%.1f", ns_to_us)                                              \
+  X(int64_t, latency_ns, "latency_us", "%.1f", ns_to_us)                                          \
+  X(double, top_drive_speed, "top_drive_speed", "%.6g", as_is)                                    \
+  X(double, motor_torque, "motor_torque", "%.6g", as_is)                                          \
+  X(double, torque, "torque", "%.6g", as_is)                                                      \
+  X(double, bit_estimate, "bit_estimate", "%.6g", as_is)                                          \
+  X(double, target, "target", "%.4g", as_is)                                                      \
+  X(double, setpoint, "setpoint", "%.6g", as_is)                                                  \
+  X(uint64_t, misses, "misses", "%llu", as_ull)                                                   \
+  X(uint16_t, status_word, "status_word", "%u", as_unsigned)                                      \
+  X(uint8_t, mode, "mode", "%s", mode_name)                                                       \
+  X(uint8_t, controller, "controller", "%s", controller_name)                                     \
+  X(uint8_t, source, "source", "%s", source_name)                                                 \
+  X(uint8_t, sent, "sent", "%u", as_unsigned)                                                     \
+  /* the tick's `now` as given (CLOCK_MONOTONIC in real time): CLOCK_REALTIME in the CSV */       \
+  X(int64_t, clock_ns, "unix_time", "%.6f", unix_time)                                            \
+  /* run totals of the bus rejections (so a test can attribute them to a time window) */          \
+  X(uint64_t, timeouts, "timeouts", "%llu", as_ull)                                               \
+  X(uint64_t, crc_errors, "crc_errors", "%llu", as_ull)                                           \
+  X(uint64_t, repeats, "repeats", "%llu", as_ull)                                                 \
+  X(uint64_t, dlc_errors, "dlc_errors", "%llu", as_ull)                                           \
+  X(uint64_t, out_of_range, "out_of_range", "%llu", as_ull)                                       \
+  X(uint64_t, lost_frames, "lost_frames", "%llu", as_ull)                                         \
+  X(uint64_t, counter_jumps, "counter_jumps", "%llu", as_ull)
+
+namespace stickslip::daemon {
+
+struct TelemetryRow {
+#define STICKSLIP_TELEMETRY_FIELD(type, member, column, format, print) type member = 0;
+  STICKSLIP_TELEMETRY_ROW(STICKSLIP_TELEMETRY_FIELD)
+#undef STICKSLIP_TELEMETRY_FIELD
+};
+
+// "t,tick,lateness_us,...": each column with a comma before it, the first comma skipped.
+#define STICKSLIP_TELEMETRY_COLUMN(type, member, column, format, print) "," column
+inline constexpr const char* kTelemetryHeader = STICKSLIP_TELEMETRY_ROW(STICKSLIP_TELEMETRY_COLUMN) + 1;
+#undef STICKSLIP_TELEMETRY_COLUMN
+
+}  // namespace stickslip::daemon
