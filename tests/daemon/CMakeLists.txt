@@ -41,6 +41,11 @@ if(TARGET stickslipd_core)
   add_test(NAME daemon_core COMMAND test_stickslipd_core)
   set_tests_properties(daemon_core PROPERTIES TIMEOUT 120 LABELS daemon)
 
+  add_executable(test_fault_injection test_fault_injection.cpp)
+  target_link_libraries(test_fault_injection PRIVATE stickslipd_fault_injection stickslip_test_main)
+  add_test(NAME daemon_fault_injection COMMAND test_fault_injection)
+  set_tests_properties(daemon_fault_injection PROPERTIES TIMEOUT 60 LABELS daemon)
+
   add_executable(test_daemon_config test_daemon_config.cpp)
   target_link_libraries(test_daemon_config PRIVATE stickslipd_core stickslip_test_main)
   target_compile_definitions(test_daemon_config PRIVATE STICKSLIP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -370,8 +370,9 @@ int main(int argc, char** argv) {
   app.footer(
       "Examples:\n"
       "  stickslipd --config config/stickslipd.toml --interface vcan0 --telemetry /tmp/telemetry.csv\n"
-      "  stickslipd --config config/stickslipd.toml --lockstep --log-dir /tmp/hil   "
-      "(with: plant_sim --config config/plant_sim.toml --scenario config/scenarios/step-7-10.toml --lockstep)\n"
+      "  stickslipd --config config/stickslipd.toml --lockstep --telemetry /tmp/lockstep.csv\n"
+      "    with: plant_sim --config config/plant_sim.toml --scenario config/scenarios/step-7-10.toml "
+      "--lockstep\n"
       "  stickslipd --config config/stickslipd.toml --fifo 80 --cpu 1 --lock-memory\n"
       "  stickslipd --config config/stickslipd.toml --duration 20 --inject-solver hang@5   "
       "(test: the solver hangs from t = 5 s)");
