@@ -11,7 +11,7 @@
 //
 // The margin absorbs the frames' arrival jitter (a tick that wakes before its frame reads a
 // frame one interval old). A status older than `stale` intervals (frames lost) moves nothing.
-// Pure arithmetic, no state but the counters: unit-tested in tests/daemon/test_runtime.cpp.
+// Pure arithmetic, no state but the counters: unit-tested in tests/daemon/test_supervisor.cpp.
 #include <cstdint>
 
 namespace stickslip::daemon::supervisor {
