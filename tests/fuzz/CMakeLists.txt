@@ -33,8 +33,8 @@ if(STICKSLIP_FUZZ)
   set(FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   # Coverage feedback and sanitizers inside the code under test, not only in the harness.
-  foreach(lib stickslip_common stickslip_rt stickslip_proto stickslip_plant_model stickslip_plant stickslip_model stickslip_runtime
-          stickslip_control stickslip_rig stickslipd_core)
+  foreach(lib stickslip_common stickslip_rt stickslip_proto stickslip_plant_model stickslip_plant
+          stickslip_model stickslip_control stickslip_rig stickslipd_supervisor stickslipd_core)
     if(TARGET ${lib})
       get_target_property(_type ${lib} TYPE)
       if(NOT _type STREQUAL "INTERFACE_LIBRARY")

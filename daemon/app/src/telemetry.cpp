@@ -5,16 +5,13 @@
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/proto/controller_names.hpp"
-#include "stickslip/runtime/state_machine.hpp"
+#include "stickslip/runtime/clock.hpp"
+#include "stickslip/daemon/supervisor/state_machine.hpp"
 
 namespace stickslip::daemon {
 
-TelemetryWriter::TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock)
-    : core_(core), monotonic_clock_(monotonic_clock) {
-  timespec rt{}, mt{};
-  clock_gettime(CLOCK_REALTIME, &rt);
-  clock_gettime(CLOCK_MONOTONIC, &mt);
-  unix_offset_s_ = static_cast<double>(rt.tv_sec - mt.tv_sec) + 1e-9 * static_cast<double>(rt.tv_nsec - mt.tv_nsec);
+TelemetryWriter::TelemetryWriter(CoreBase& core, const std::string& path, bool monotonic_clock)
+    : core_(core), monotonic_clock_(monotonic_clock), unix_offset_s_(runtime::realtime_offset_s()) {
   if (path.empty()) return;
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw InputError(path, "cannot open the telemetry file for writing");
@@ -32,35 +29,43 @@ void TelemetryWriter::stop() {
   drain();
 }
 
+namespace {
+// The `print` conversions of STICKSLIP_TELEMETRY_ROW (telemetry_row.hpp).
+double as_is(double v) { return v; }
+unsigned long long as_ull(uint64_t v) { return static_cast<unsigned long long>(v); }
+unsigned as_unsigned(unsigned v) { return v; }
+double ns_to_us(int64_t ns) { return static_cast<double>(ns) / 1e3; }
+const char* mode_name(uint8_t m) { return supervisor::to_string(static_cast<supervisor::Mode>(m)); }
+const char* controller_name(uint8_t k) { return proto::controller_name(k); }
+const char* source_name(uint8_t s) { return supervisor::to_string(static_cast<supervisor::Source>(s)); }
+}  // namespace
+
+void TelemetryWriter::write_row(const TelemetryRow& r) {
+  // unix_time: CLOCK_REALTIME of a CLOCK_MONOTONIC tick time; NaN on simulated time (lockstep).
+  const auto unix_time = [this](int64_t clock_ns) {
+    return monotonic_clock_ ? 1e-9 * static_cast<double>(clock_ns) + unix_offset_s_ : std::nan("");
+  };
+  const char* sep = "";
+#define STICKSLIP_TELEMETRY_VALUE(type, member, column, format, print) \
+  std::fprintf(f_, "%s" format, sep, print(r.member));                \
+  sep = ",";
+  STICKSLIP_TELEMETRY_ROW(STICKSLIP_TELEMETRY_VALUE)
+#undef STICKSLIP_TELEMETRY_VALUE
+  std::fputc('\n', f_);
+}
+
 void TelemetryWriter::drain() {
   EventRecord e;
   while (core_.events().try_pop(e)) {
     std::fprintf(stderr, "stickslipd: t=%.3f s %s -> %s (%s)\n", e.t,
-                 runtime::to_string(static_cast<runtime::Mode>(e.from)),
-                 runtime::to_string(static_cast<runtime::Mode>(e.to)),
-                 runtime::to_string(static_cast<runtime::Reason>(e.reason)));
+                 supervisor::to_string(static_cast<supervisor::Mode>(e.from)),
+                 supervisor::to_string(static_cast<supervisor::Mode>(e.to)),
+                 supervisor::to_string(static_cast<supervisor::Reason>(e.reason)));
   }
   TelemetryRow r;
   while (core_.telemetry().try_pop(r)) {
     ++rows_;
-    if (!f_) continue;
-    std::fprintf(f_,
-                 "%.4f,%llu,%.1f,%.1f,%.1f,%.6g,%.6g,%.6g,%.6g,%.4g,%.6g,%llu,%u,%s,%s,%s,%u,%.6f,"
-                 "%llu,%llu,%llu,%llu,%llu,%llu,%llu\n",
-                 r.t, static_cast<unsigned long long>(r.tick),
-                 static_cast<double>(r.lateness_ns) / 1e3, static_cast<double>(r.solve_ns) / 1e3,
-                 static_cast<double>(r.latency_ns) / 1e3, r.top_drive_speed, r.motor_torque,
-                 r.torque, r.bit_estimate, r.target, r.setpoint,
-                 static_cast<unsigned long long>(r.misses), unsigned{r.status_word},
-                 runtime::to_string(static_cast<runtime::Mode>(r.mode)),
-                 proto::controller_name(r.controller),
-                 runtime::to_string(static_cast<runtime::Source>(r.source)), unsigned{r.sent},
-                 monotonic_clock_ ? 1e-9 * static_cast<double>(r.clock_ns) + unix_offset_s_
-                                  : std::nan(""),
-                 static_cast<unsigned long long>(r.bus[0]), static_cast<unsigned long long>(r.bus[1]),
-                 static_cast<unsigned long long>(r.bus[2]), static_cast<unsigned long long>(r.bus[3]),
-                 static_cast<unsigned long long>(r.bus[4]), static_cast<unsigned long long>(r.bus[5]),
-                 static_cast<unsigned long long>(r.bus[6]));
+    if (f_) write_row(r);
   }
   if (f_) std::fflush(f_);
 }

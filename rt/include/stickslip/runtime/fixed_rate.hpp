@@ -45,7 +45,7 @@ class FixedRateLoop {
   }
 
   // Moves the next due time (and the grid after it) by delta_ns: phase-locking to the plant
-  // (phase_lock.hpp). Keep |delta| well under a period.
+  // (daemon/app/include/stickslip/daemon/supervisor/phase_lock.hpp). Keep |delta| well under a period.
   void shift(int64_t delta_ns) noexcept { next_ += delta_ns; }
 
   int64_t period_ns() const noexcept { return period_; }

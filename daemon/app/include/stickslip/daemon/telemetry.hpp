@@ -6,21 +6,17 @@
 #include <string>
 
 #include "stickslip/daemon/core.hpp"
+#include "stickslip/daemon/telemetry_row.hpp"
 #include "stickslip/runtime/periodic_thread.hpp"
 
 namespace stickslip::daemon {
-
-inline constexpr const char* kTelemetryHeader =
-    "t,tick,lateness_us,solve_us,latency_us,top_drive_speed,motor_torque,torque,bit_estimate,"
-    "target,setpoint,misses,status_word,mode,controller,source,sent,unix_time,"
-    "timeouts,crc_errors,repeats,dlc_errors,out_of_range,lost_frames,counter_jumps";
 
 class TelemetryWriter {
  public:
   // path "" keeps no CSV (events are still printed). Throws InputError if it cannot open.
   // monotonic_clock: the ticks' `now` is CLOCK_MONOTONIC (real time), so each row also gets
   // its CLOCK_REALTIME `unix_time` (to line up with candump and other processes); else NaN.
-  TelemetryWriter(Core& core, const std::string& path, bool monotonic_clock = false);
+  TelemetryWriter(CoreBase& core, const std::string& path, bool monotonic_clock = false);
   ~TelemetryWriter();
   void start();
   void stop();  // drains everything left
@@ -28,7 +24,8 @@ class TelemetryWriter {
 
  private:
   void drain();
-  Core& core_;
+  void write_row(const TelemetryRow& r);
+  CoreBase& core_;
   std::FILE* f_ = nullptr;
   uint64_t rows_ = 0;
   bool monotonic_clock_ = false;

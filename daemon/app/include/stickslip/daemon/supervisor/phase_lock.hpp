@@ -11,10 +11,10 @@
 //
 // The margin absorbs the frames' arrival jitter (a tick that wakes before its frame reads a
 // frame one interval old). A status older than `stale` intervals (frames lost) moves nothing.
-// Pure arithmetic, no state but the counters: unit-tested in tests/daemon/test_runtime.cpp.
+// Pure arithmetic, no state but the counters: unit-tested in tests/daemon/test_supervisor.cpp.
 #include <cstdint>
 
-namespace stickslip::runtime {
+namespace stickslip::daemon::supervisor {
 
 struct PhaseLockConfig {
   int64_t margin_ns = 500000;    // wake this long after the status frame (< interval / 2)
@@ -101,4 +101,4 @@ class IntervalEstimate {
   int rejected_ = 0;
 };
 
-}  // namespace stickslip::runtime
+}  // namespace stickslip::daemon::supervisor
