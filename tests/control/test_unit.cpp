@@ -214,7 +214,7 @@ TEST_CASE("NMPC's plan for the watchdog: its own input through the knots, period
   }
 }
 
-TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (sync_applied)", "[nmpc]") {
+TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (applied)", "[nmpc]") {
   Limits lim;
   lim.slew = 10.0;  // 0.2 rad/s a period
   lim.omega_max = 25.0;
@@ -225,13 +225,38 @@ TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (s
     REQUIRE(c1.setpoint == Approx(7.2).margin(1e-9));
     // A watchdog then sent one more period of the plan (7.4) instead of a new answer.
     const double applied = 7.4;
-    if (sync) n.sync_applied(c1.setpoint, applied);
-    const Command c2 = n.step(Measurement{7.2, 1700.0}, 0.04);
+    const Command c2 = sync ? n.step(Measurement{7.2, 1700.0}, 0.04, AppliedSetpoints{c1.setpoint, applied})
+                            : n.step(Measurement{7.2, 1700.0}, 0.04);
     INFO("sync " << sync);
     // Synced: the next move goes on from 7.4 at the slew; unsynced, it restarts from 7.2 and the
     // guard downstream would see a step back.
     if (sync) CHECK(c2.setpoint == Approx(applied + 0.2).margin(1e-9));
     else CHECK(c2.setpoint == Approx(c1.setpoint + 0.2).margin(1e-9));
+  }
+}
+
+TEST_CASE("NMPC: its own commands as the applied setpoints are step(m, t); none before a start", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;
+  NmpcConfig cfg = small_cfg(3);
+  cfg.max_time = 10.0;  // bounded by evaluations only: the two runs are compared bitwise
+  Nmpc a(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
+  Nmpc b(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
+  a.set_target(9.0);
+  b.set_target(9.0);
+  // Never reset: the first step starts from the measurement and ignores what it is given.
+  const Command a0 = a.step(Measurement{7.0, 1700.0}, 0.0);
+  const Command b0 = b.step(Measurement{7.0, 1700.0}, 0.0, AppliedSetpoints{3.0, 4.0});
+  CHECK(a0.setpoint == b0.setpoint);
+  CHECK(a0.flags == b0.flags);
+  double cur = a0.setpoint;
+  for (int k = 1; k < 30; ++k) {
+    const Measurement m{cur, 1700.0};
+    const Command ca = a.step(m, 0.02 * k);
+    const Command cb = b.step(m, 0.02 * k, AppliedSetpoints{b.state().plan_start, b.state().command});
+    REQUIRE(ca.setpoint == cb.setpoint);
+    REQUIRE(a.last_solve().evaluations == b.last_solve().evaluations);
+    cur = ca.setpoint;
   }
 }
 

@@ -1,0 +1,61 @@
+#pragma once
+// The NMPC's constant problem (nmpc.hpp gives the formulation): the reduced model, the
+// configuration and everything derived from them when the controller is built (the shooting
+// discretisation, the horizon, the wave-pause tick counts). Nothing in it changes afterwards;
+// the workspace (nmpc_solve.hpp) is sized from it and the state refers to its model.
+#include <vector>
+
+#include "stickslip/control/controller.hpp"
+#include "stickslip/control/shooting.hpp"
+#include "stickslip/model/reduced_model.hpp"
+
+namespace stickslip::control {
+
+struct NmpcConfig {
+  std::vector<double> blocks{1.5, 1.5, 1.5};  // move-block lengths [s]
+  double hold = 0.0;          // prediction past the last move, input held [s]
+  double h_max = 0.05;        // prediction step bound [s]
+  Integrator integrator = Integrator::kRk4;  // how the prediction steps (shooting.hpp)
+  double q = 1.0;             // weight on (w_bit - r)^2
+  double r_du = 0.0;          // weight on (p_j - p_{j-1})^2
+  double band = 0.2;          // soft band on bit speed, fraction of r
+  double rho_band = 100.0;    // its penalty weight
+  double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
+  double q_torque = 0;        // weight on (T_surface - its slow mean)^2 [(rad/s)^2/(N m)^2]
+  double tau_torque = 1.0;    // time constant of that mean [s]
+  double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
+  double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
+  double wave_pause = 0;      // q_wave is off for this long after a target change [s]
+  double wave_steady = 0;     // ... if the bit estimate stayed within band of the setpoint in
+                              // force this long before it [s] (0: after every change)
+  int max_eval = 40;          // per solve
+  double max_time = 0.004;    // per solve [s]
+  double ftol_rel = 1e-8;
+  double xtol_rel = 1e-6;
+  // A solve stops at a cost this small (NLopt's stopval). The cost is a sum of squares, >= 0,
+  // so no plan can be better by more: mean (w_bit - r)^2 of 1e-12 is 1e-6 rad/s RMS, a
+  // thousandth of the bus's setpoint step. Without it a settled loop, whose warm start is
+  // already optimal (cost ~1e-21), spent 25 evaluations on two line searches in rounding noise.
+  double stop_cost = 1e-12;
+  double feas_tol = 1e-9;     // [rad/s] tolerance of the constraint check on NLopt's x
+  KernelChoice kernel = KernelChoice::kAuto;  // fixed-size cost kernel where one exists
+};
+
+// Fixed after construction: the owner keeps it const.
+struct NmpcProblem {
+  // Throws InputError for blocks the formulation cannot take.
+  NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config, double control_period,
+              const Limits& hard_limits);
+
+  model::ReducedModel model;
+  NmpcConfig cfg;
+  double period = 0;          // control period [s]
+  Limits limits;
+  int moves = 0;              // decision variables: one knot per block
+  ShootingProblem shooting;   // the cost's constant part: step counts and sizes per segment
+  double horizon = 0;         // blocks plus hold [s]
+  long pause_ticks = 0;       // wave_pause in control periods
+  long steady_need = 0;       // wave_steady in control periods
+};
+
+}  // namespace stickslip::control

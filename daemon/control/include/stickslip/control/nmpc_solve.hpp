@@ -1,0 +1,120 @@
+#pragma once
+// The NMPC's state and workspace, and the functions that run it on its constant problem
+// (nmpc_problem.hpp), after pinocchio's Model + Data and acados' dims/options + memory:
+//   NmpcProblem    const, built once;
+//   NmpcWorkspace  preallocated scratch of one solve: the cost kernel, the NLopt handle and its
+//                  arena, the warm start and best point, the slew constraints' data, the deadline;
+//                  its contents mean nothing between solves;
+//   NmpcState      what carries from one period to the next: the estimate, the plan, the torque
+//                  mean, the wave-pause bookkeeping, the last solve's statistics.
+// The setpoints the drive actually got are an input of each step (AppliedSetpoints), owned by
+// whoever drives the NMPC; the state keeps only the NMPC's own last command and the start of
+// its plan. Nothing here allocates after construction (the solve's mallocs go to the arena).
+#include <Eigen/Dense>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/control/controller.hpp"
+#include "stickslip/control/estimator.hpp"
+#include "stickslip/control/nmpc_problem.hpp"
+#include "stickslip/control/shooting.hpp"
+
+struct nlopt_opt_s;
+
+namespace stickslip::control {
+
+// The top-drive setpoints in force: `previous` a period ago, `current` now. What the drive got,
+// which differs from the NMPC's own commands when a deadline watchdog sent its shifted plan or a
+// fallback, a guard clamped, or the bus quantised. The estimator's input ramps from previous to
+// current over the last period, and the slew constraints start from current.
+struct AppliedSetpoints {
+  double previous = 0, current = 0;
+};
+
+struct SolveStats {
+  int evaluations = 0;
+  int result = 0;             // nlopt_result
+  double seconds = 0;         // wall time of the solve
+  double cost = 0;
+  std::uint32_t flags = 0;
+};
+
+struct NmpcState {
+  NmpcState(const NmpcProblem& pb, const EstimatorConfig& est_cfg);
+
+  // The setpoints this NMPC itself put in force: what a step takes when no one tells it
+  // otherwise (Controller::step).
+  AppliedSetpoints own() const { return {plan_start, command}; }
+
+  Ekf est;                        // refers to the problem's model
+  Eigen::VectorXd plan;           // the knots p_0..p_{m-1}
+  double plan_start = 0;          // the setpoint in force when the plan was solved (its start)
+  double command = 0;             // the last command (after reset or track: the setpoint in force)
+  double torque_mean = 0;         // low-passed measured surface torque (tau_torque)
+  double wave_target = 0;         // the target the wave pause last restarted for
+  long ticks_since_target = 0;    // solves since the target last changed (up to pause_ticks)
+  long steady_ticks = 0;          // periods the bit estimate has been in band (up to steady_need)
+  bool started = false;
+  SolveStats stats;               // of the last solve
+};
+
+class NmpcWorkspace;
+
+// What the objective and the constraints see during one solve (NLopt's callback data).
+struct SolveContext {
+  const NmpcProblem* problem = nullptr;
+  NmpcWorkspace* workspace = nullptr;
+  NmpcState* state = nullptr;
+  double target = 0;
+  double in_force = 0;  // the setpoint in force: p_{-1} of the slew constraints and the cost
+};
+
+// The slew constraints' data (nmpc_workspace.cpp).
+struct SlewData {
+  const std::vector<double>* blocks = nullptr;
+  double slew = 0;
+  const double* in_force = nullptr;
+};
+
+// Built once for its problem; neither copied nor moved (NLopt holds pointers into it).
+class NmpcWorkspace {
+ public:
+  explicit NmpcWorkspace(const NmpcProblem& pb);
+  ~NmpcWorkspace();
+  NmpcWorkspace(const NmpcWorkspace&) = delete;
+  NmpcWorkspace& operator=(const NmpcWorkspace&) = delete;
+
+  std::unique_ptr<ShootingCost> cost;
+  nlopt_opt_s* opt = nullptr;
+  SolveArena arena;  // where NLopt's per-solve mallocs go
+  Eigen::VectorXd warm, best, lb, ub;
+  double best_cost = 0;
+  SlewData slew;
+  std::vector<double> slew_tol;
+  std::chrono::steady_clock::time_point deadline;
+  SolveContext ctx;
+};
+
+// Bumpless start from m with `setpoint_in_force` in force, heading for `target`.
+void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
+                double setpoint_in_force, double target);
+// While another law drives: the estimate follows, the plan holds the setpoint in force.
+void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
+                double setpoint_in_force);
+// One control period with `applied` in force. Before the state has started (no reset or track
+// yet) it resets from m first and `applied` is not used: nothing was applied yet.
+Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
+                  double target, const AppliedSetpoints& applied);
+// Cost and gradient at p (moves values) from the state's estimate with `in_force` as p_{-1};
+// counts the evaluation and keeps the best feasible point of the solve.
+double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                     double in_force, const double* p, double* grad);
+// Bounds and slew against `in_force`, to tol.
+bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, double tol);
+// The plan's setpoints for this period and the n-1 after it (Nmpc::planned).
+int nmpc_planned(const NmpcProblem& pb, const NmpcState& st, double* out, int n) noexcept;
+
+}  // namespace stickslip::control

@@ -1,0 +1,71 @@
+// The NMPC's constant problem (nmpc_problem.hpp).
+#include "stickslip/control/nmpc_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stickslip/common/error.hpp"
+#include "stickslip/control/predictor.hpp"
+
+namespace stickslip::control {
+
+namespace {
+
+// The cost's constant part: the weights, and each block (then the hold) cut into equal steps
+// no longer than h_max nor than the model's fastest time constant.
+ShootingProblem shooting_problem(const model::ReducedModel& model, const NmpcConfig& cfg,
+                                 const Limits& limits) {
+  const double h_bound = std::min(cfg.h_max, 1.0 / std::max(1e-9, spectral_radius(model)));
+  ShootingProblem pb;
+  pb.blocks = cfg.blocks;
+  pb.integrator = cfg.integrator;
+  pb.q = cfg.q;
+  pb.r_du = cfg.r_du;
+  pb.band = cfg.band;
+  pb.rho_band = cfg.rho_band;
+  pb.rho_torque = cfg.rho_torque;
+  pb.q_torque = cfg.q_torque;
+  pb.q_wave = cfg.q_wave;
+  pb.z_wave = cfg.z_wave;
+  pb.torque_max = limits.torque_max;
+  auto add_segment = [&](double len) {
+    const int k = std::max(1, static_cast<int>(std::ceil(len / h_bound - 1e-9)));
+    pb.steps.push_back(k);
+    pb.h.push_back(len / k);
+    pb.horizon += len;
+  };
+  for (double b : cfg.blocks) {
+    if (!(b > 0)) throw InputError("nmpc.blocks", "block lengths must be > 0");
+    add_segment(b);
+  }
+  if (cfg.hold > 0) add_segment(cfg.hold);
+  return pb;
+}
+
+long ticks(double seconds, double period) {
+  return static_cast<long>(std::ceil(seconds / period - 1e-9));
+}
+
+int checked_moves(const NmpcConfig& cfg, double period) {
+  const int m = static_cast<int>(cfg.blocks.size());
+  if (m < 1) throw InputError("nmpc.blocks", "needs at least one move");
+  if (cfg.blocks[0] < period * (1 - 1e-9))
+    throw InputError("nmpc.blocks", "the first block must be at least one control period");
+  return m;
+}
+
+}  // namespace
+
+NmpcProblem::NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config,
+                         double control_period, const Limits& hard_limits)
+    : model(std::move(reduced)),
+      cfg(config),
+      period(control_period),
+      limits(hard_limits),
+      moves(checked_moves(config, control_period)),
+      shooting(shooting_problem(model, cfg, limits)),
+      horizon(shooting.horizon),
+      pause_ticks(ticks(cfg.wave_pause, period)),
+      steady_need(ticks(cfg.wave_steady, period)) {}
+
+}  // namespace stickslip::control

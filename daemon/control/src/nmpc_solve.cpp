@@ -1,0 +1,260 @@
+// One NMPC step on its problem, workspace and state (nmpc_solve.hpp; formulation in nmpc.hpp).
+#include "stickslip/control/nmpc_solve.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace stickslip::control {
+
+namespace {
+
+// A change from steady running, or during a pause, (re)starts the pause; one in stick-slip not.
+long pause_after_change(const NmpcProblem& pb, const NmpcState& st) {
+  return st.steady_ticks >= pb.steady_need || st.ticks_since_target < pb.pause_ticks
+             ? 0
+             : pb.pause_ticks;
+}
+
+// After each estimator update.
+void note_steadiness(const NmpcProblem& pb, NmpcState& st, double setpoint_in_force) {
+  const bool in_band = std::abs(st.est.bit_speed() - setpoint_in_force) <=
+                       pb.cfg.band * std::abs(setpoint_in_force);
+  st.steady_ticks = in_band ? std::min(st.steady_ticks + 1, pb.steady_need) : 0;
+}
+
+void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
+  st.torque_mean += pb.period / (pb.cfg.tau_torque + pb.period) * (torque - st.torque_mean);
+}
+
+// The estimator starts at rest at the setpoint in force.
+void start_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
+                    double setpoint_in_force) {
+  st.est.reset(setpoint_in_force, m.torque);
+  st.torque_mean = m.torque;
+  st.steady_ticks = pb.steady_need;
+}
+
+void project(const NmpcProblem& pb, double in_force, Eigen::VectorXd& p) {
+  double prev = in_force;
+  for (int j = 0; j < pb.moves; ++j) {
+    const double d = pb.limits.slew * pb.cfg.blocks[static_cast<std::size_t>(j)];
+    p(j) = std::clamp(p(j), prev - d, prev + d);
+    p(j) = std::clamp(p(j), 0.0, pb.limits.omega_max);
+    prev = p(j);
+  }
+}
+
+// The old plan's piecewise-linear input (knots at cumulative block ends, `start` at 0) at t;
+// held past the end.
+double plan_input(const NmpcProblem& pb, const Eigen::VectorXd& plan, double start, double t) {
+  double t0 = 0, v0 = start;
+  for (int i = 0; i < pb.moves; ++i) {
+    const double t1 = t0 + pb.cfg.blocks[static_cast<std::size_t>(i)];
+    if (t <= t1) return v0 + (plan(i) - v0) * (t - t0) / (t1 - t0);
+    t0 = t1;
+    v0 = plan(i);
+  }
+  return plan(pb.moves - 1);
+}
+
+// The warm start: the previous plan, which started from applied.previous, shifted by one
+// period (the new knots are its input at knot time + period), projected against the limits
+// from applied.current.
+void shift_plan(const NmpcProblem& pb, const NmpcState& st, const AppliedSetpoints& applied,
+                Eigen::VectorXd& warm) {
+  double tk = 0;
+  for (int j = 0; j < pb.moves; ++j) {
+    tk += pb.cfg.blocks[static_cast<std::size_t>(j)];
+    warm(j) = plan_input(pb, st.plan, applied.previous, tk + pb.period);
+  }
+  project(pb, applied.current, warm);
+}
+
+// The wave pause's bookkeeping for this solve's target.
+void advance_wave_pause(const NmpcProblem& pb, NmpcState& st, double target) {
+  if (target != st.wave_target) {
+    st.wave_target = target;
+    st.ticks_since_target = pause_after_change(pb, st);
+  }
+  if (st.ticks_since_target < pb.pause_ticks) ++st.ticks_since_target;
+}
+
+std::uint32_t result_flags(nlopt_result res) {
+  std::uint32_t flags = kOk;
+  if (res == NLOPT_MAXEVAL_REACHED || res == NLOPT_MAXTIME_REACHED) flags |= kSolverNotConverged;
+  if (res == NLOPT_MAXTIME_REACHED || res == NLOPT_FORCED_STOP) flags |= kTimeBudget;
+  return flags;
+}
+
+// NLopt's answer, or the best feasible point evaluated, or the warm start (nmpc.hpp).
+std::uint32_t choose_plan(const NmpcProblem& pb, const NmpcWorkspace& ws, NmpcState& st,
+                          double in_force, nlopt_result res, double& f) {
+  std::uint32_t flags = result_flags(res);
+  const bool ok_code = res > 0 || res == NLOPT_ROUNDOFF_LIMITED || res == NLOPT_FORCED_STOP;
+  if (!ok_code) flags |= kSolverFailed;
+  if (!ok_code || !st.plan.allFinite() ||
+      !nmpc_feasible(pb, in_force, st.plan.data(), pb.cfg.feas_tol)) {
+    if (ok_code) flags |= kInfeasibleResult;
+    if (std::isfinite(ws.best_cost)) {
+      st.plan = ws.best;
+      f = ws.best_cost;
+    } else {
+      st.plan = ws.warm;  // feasible by construction
+      flags |= kSolverFailed;
+    }
+  } else if (res == NLOPT_FORCED_STOP && std::isfinite(ws.best_cost) && ws.best_cost < f) {
+    st.plan = ws.best;
+    f = ws.best_cost;
+  }
+  return flags;
+}
+
+// SLSQP from the warm start within the time budget; the plan chosen into st.plan.
+std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                    double in_force, std::chrono::steady_clock::time_point t0) {
+  st.stats = SolveStats{};
+  ws.best_cost = INFINITY;
+  ws.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(pb.cfg.max_time));
+  ws.ctx.state = &st;
+  ws.ctx.target = target;
+  ws.ctx.in_force = in_force;
+  st.plan = ws.warm;
+  double f = 0;
+  nlopt_result res;
+  {
+    ArenaScope heap(ws.arena);  // NLopt's work arrays come from the arena, not the system heap
+    res = nlopt_optimize(ws.opt, st.plan.data(), &f);
+  }
+  st.stats.result = static_cast<int>(res);
+  const std::uint32_t flags = choose_plan(pb, ws, st, in_force, res, f);
+  st.stats.cost = f;
+  return flags;
+}
+
+// The first segment's value one period ahead: within the slew limit by construction.
+double first_move(const NmpcProblem& pb, double in_force, double p0, std::uint32_t& flags) {
+  const double a = pb.period / pb.cfg.blocks[0];
+  const double u = in_force + a * (p0 - in_force);
+  // NLopt's constraint tolerance (feas_tol) may leave the plan a rounding error past a limit;
+  // the applied command is brought exactly within it. Anything larger cannot pass feasible()
+  // above, but would be flagged, never clipped silently.
+  const double lim = pb.limits.slew * pb.period;
+  const double lo = std::max(0.0, in_force - lim);
+  const double hi = std::min(pb.limits.omega_max, in_force + lim);
+  if (u >= lo && u <= hi) return u;
+  if (u < lo - pb.cfg.feas_tol || u > hi + pb.cfg.feas_tol) flags |= kInfeasibleResult;
+  return std::clamp(u, lo, hi);
+}
+
+}  // namespace
+
+NmpcState::NmpcState(const NmpcProblem& pb, const EstimatorConfig& est_cfg)
+    : est(pb.model, est_cfg, pb.period), ticks_since_target(pb.pause_ticks) {  // no pause running
+  plan.setZero(pb.moves);
+}
+
+void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
+                double setpoint_in_force, double target) {
+  if (!st.started) start_estimate(pb, st, m, setpoint_in_force);
+  st.started = true;
+  st.plan_start = st.command = setpoint_in_force;
+  st.plan.setConstant(setpoint_in_force);
+  // Switching on at the speed in force is not a target change; switching on towards another
+  // speed is (the wave pause, nmpc.hpp).
+  st.wave_target = target;
+  const bool change = std::abs(target - setpoint_in_force) > pb.cfg.band * std::abs(target);
+  st.ticks_since_target = change ? pause_after_change(pb, st) : pb.pause_ticks;
+}
+
+void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
+                double setpoint_in_force) {
+  if (!st.started) {
+    start_estimate(pb, st, m, setpoint_in_force);
+    st.started = true;
+    st.command = setpoint_in_force;
+  }
+  st.est.update(st.command, setpoint_in_force, m);
+  note_steadiness(pb, st, setpoint_in_force);
+  follow_torque(pb, st, m.torque);
+  st.command = setpoint_in_force;
+  st.plan.setConstant(setpoint_in_force);
+}
+
+bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, double tol) {
+  double prev = in_force;
+  for (int j = 0; j < pb.moves; ++j) {
+    if (!(p[j] >= -tol && p[j] <= pb.limits.omega_max + tol)) return false;
+    if (std::abs(p[j] - prev) > pb.limits.slew * pb.cfg.blocks[static_cast<std::size_t>(j)] + tol)
+      return false;
+    prev = p[j];
+  }
+  return true;
+}
+
+double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                     double in_force, const double* p, double* grad) {
+  if (std::chrono::steady_clock::now() > ws.deadline) nlopt_force_stop(ws.opt);
+  ShootingStart s;
+  s.x0 = &st.est.x();
+  s.disturbance = st.est.disturbance();
+  s.bias = st.est.bias();
+  s.target = target;
+  s.u_prev = in_force;
+  s.torque_ref = st.torque_mean;
+  s.wave_scale = st.ticks_since_target >= pb.pause_ticks ? 1.0 : 0.0;
+  const double J = ws.cost->evaluate(p, grad, s);
+  ++st.stats.evaluations;
+  if (std::isfinite(J) && J < ws.best_cost && nmpc_feasible(pb, in_force, p, pb.cfg.feas_tol)) {
+    ws.best_cost = J;
+    for (int j = 0; j < pb.moves; ++j) ws.best(j) = p[j];
+  }
+  return J;
+}
+
+Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
+                  double target, const AppliedSetpoints& applied) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Command c;
+  const bool started = st.started;
+  if (!started) nmpc_reset(pb, st, m, m.top_drive_speed, target);
+  // Before the first reset nothing was applied: the start is the state's own (from the reset).
+  const AppliedSetpoints in = started ? applied : st.own();
+  c.flags |= st.est.update(in.previous, in.current, m);
+  follow_torque(pb, st, m.torque);
+  shift_plan(pb, st, in, ws.warm);
+  note_steadiness(pb, st, in.current);
+  advance_wave_pause(pb, st, target);
+  c.flags |= solve(pb, ws, st, target, in.current, t0);
+  const double u = first_move(pb, in.current, st.plan(0), c.flags);
+  st.plan_start = in.current;
+  st.command = u;
+  c.setpoint = u;
+  st.stats.flags = c.flags;
+  st.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
+}
+
+int nmpc_planned(const NmpcProblem& pb, const NmpcState& st, double* out, int n) noexcept {
+  if (!st.started || n <= 0) return 0;
+  out[0] = st.command;  // the command applied (brought within the limits)
+  // The solve started from plan_start (the setpoint then in force); knot j ends block j.
+  const auto block = [&](int j) { return pb.cfg.blocks[static_cast<std::size_t>(j)]; };
+  int j = 0;
+  double start = 0, from = st.plan_start;
+  for (int k = 1; k < n; ++k) {
+    const double tau = static_cast<double>(k + 1) * pb.period;  // out[k]: the period after k more
+    while (j < pb.moves && tau > start + block(j) + 1e-12) {
+      start += block(j);
+      from = st.plan(j);
+      ++j;
+    }
+    out[k] = j < pb.moves ? from + (st.plan(j) - from) * (tau - start) / block(j)
+                          : st.plan(pb.moves - 1);
+  }
+  return n;
+}
+
+}  // namespace stickslip::control
