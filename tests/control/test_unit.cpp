@@ -225,8 +225,8 @@ TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (a
     REQUIRE(c1.setpoint == Approx(7.2).margin(1e-9));
     // A watchdog then sent one more period of the plan (7.4) instead of a new answer.
     const double applied = 7.4;
-    const Command c2 = sync ? n.step(Measurement{7.2, 1700.0}, 0.04, AppliedSetpoints{c1.setpoint, applied})
-                            : n.step(Measurement{7.2, 1700.0}, 0.04);
+    const Measurement m{7.2, 1700.0};
+    const Command c2 = sync ? n.step(m, 0.04, AppliedSetpoints{c1.setpoint, applied}) : n.step(m, 0.04);
     INFO("sync " << sync);
     // Synced: the next move goes on from 7.4 at the slew; unsynced, it restarts from 7.2 and the
     // guard downstream would see a step back.
@@ -235,7 +235,7 @@ TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (a
   }
 }
 
-TEST_CASE("NMPC: its own commands as the applied setpoints are step(m, t); none before a start", "[nmpc]") {
+TEST_CASE("NMPC: its own commands applied are step(m, t); nothing applied before a start", "[nmpc]") {
   Limits lim;
   lim.slew = 10.0;
   NmpcConfig cfg = small_cfg(3);
