@@ -11,11 +11,15 @@ namespace {
 
 // The NMPC's step with the setpoints in force: the one place that calls it. (The NMPC that
 // takes the applied setpoints as an input of its step makes this a single call.)
+// The tick owns the setpoints the drive got (it sent them): they are the step's input. A reset
+// starts the NMPC from the setpoint in force, so that first step runs on its own commands.
 control::Command step_nmpc(control::Nmpc& mpc, const SolveJob& job) {
-  if (job.reset) mpc.reset(job.m, job.setpoint_in_force, job.target);
-  else mpc.sync_applied(job.prev_setpoint_in_force, job.setpoint_in_force);
   mpc.set_target(job.target);
-  return mpc.step(job.m, job.t);
+  if (job.reset) {
+    mpc.reset(job.m, job.setpoint_in_force, job.target);
+    return mpc.step(job.m, job.t);
+  }
+  return mpc.step(job.m, job.t, {job.prev_setpoint_in_force, job.setpoint_in_force});
 }
 
 }  // namespace

@@ -16,7 +16,7 @@
 #include <memory>
 #include <vector>
 
-#include "stickslip/common/solve_arena.hpp"
+#include "stickslip/runtime/solve_arena.hpp"
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/nmpc_problem.hpp"
