@@ -1,11 +1,6 @@
-# Daemon tests: real-time runtime, stickslipd/plant_sim apps, systemd units, HIL and soak on vcan.
+# stickslipd tests: the tick (frames in memory), its supervisor, the injected solver faults, its config.
 add_library(stickslip_tick_probe STATIC tick_probe.cpp)
 target_include_directories(stickslip_tick_probe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-
-add_executable(test_runtime test_runtime.cpp)
-target_link_libraries(test_runtime PRIVATE stickslip_rt stickslip_test_main)
-add_test(NAME daemon_runtime COMMAND test_runtime)
-set_tests_properties(daemon_runtime PROPERTIES TIMEOUT 60 LABELS daemon)
 
 if(TARGET stickslipd_supervisor)
   add_executable(test_supervisor test_supervisor.cpp)
@@ -17,20 +12,6 @@ if(TARGET stickslipd_supervisor)
   add_test(NAME daemon_supervisor COMMAND test_supervisor)
   set_tests_properties(daemon_supervisor PROPERTIES TIMEOUT 60 LABELS daemon)
 endif()
-
-add_executable(test_notify test_notify.cpp)
-target_link_libraries(test_notify PRIVATE stickslip_rt stickslip_test_main)
-add_test(NAME daemon_notify COMMAND test_notify)
-set_tests_properties(daemon_notify PROPERTIES TIMEOUT 60 LABELS daemon)
-
-# systemd units: verify (ExecStart pointed at this build's binaries), security exposure <= 2.0,
-# and the networkd files.
-set(UNIT_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/check_units.sh)
-set(UNIT_DIR ${PROJECT_SOURCE_DIR}/systemd)
-add_test(NAME systemd_verify COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} ${PROJECT_BINARY_DIR}/bin verify)
-add_test(NAME systemd_security COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" security)
-add_test(NAME systemd_network COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" network)
-set_tests_properties(systemd_verify systemd_security systemd_network PROPERTIES TIMEOUT 60 LABELS daemon)
 
 if(TARGET stickslipd_core)
   add_executable(test_stickslipd_core test_stickslipd_core.cpp)
@@ -51,57 +32,4 @@ if(TARGET stickslipd_core)
   target_compile_definitions(test_daemon_config PRIVATE STICKSLIP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   add_test(NAME daemon_config COMMAND test_daemon_config)
   set_tests_properties(daemon_config PROPERTIES TIMEOUT 60 LABELS daemon)
-endif()
-
-# HIL and soak on a real vcan (tools/vcan-run: netns on a CAN kernel, else user-mode linux).
-# A test copy of config/stickslipd.toml with absolute paths and an artifact commissioned into
-# the build tree once (fixture).
-if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
-  set(DAEMON_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/vcan)
-  set(DAEMON_TEST_ARTIFACT ${DAEMON_TEST_DIR}/commission)
-  file(READ ${PROJECT_SOURCE_DIR}/config/stickslipd.toml SSD_CFG)
-  string(REGEX REPLACE "\nwell = \"[^\"]*\"" "\nwell = \"${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml\"" SSD_CFG "${SSD_CFG}")
-  string(REGEX REPLACE "\nartifact = \"[^\"]*\"" "\nartifact = \"${DAEMON_TEST_ARTIFACT}\"" SSD_CFG "${SSD_CFG}")
-  string(REGEX REPLACE "\ncontrollers = \"[^\"]*\"" "\ncontrollers = \"${PROJECT_SOURCE_DIR}/config/controllers.toml\"" SSD_CFG "${SSD_CFG}")
-  file(WRITE ${DAEMON_TEST_DIR}/stickslipd.toml "${SSD_CFG}")
-  add_test(NAME daemon_commission
-    COMMAND sh -c "test -f '${DAEMON_TEST_ARTIFACT}/reduced_model.toml' || '$<TARGET_FILE:stickslip>' commission '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --out '${DAEMON_TEST_ARTIFACT}'")
-  set_tests_properties(daemon_commission PROPERTIES FIXTURES_SETUP daemon_artifact TIMEOUT 900 LABELS daemon)
-  # Lockstep HIL: SoftSpeed and NMPC through the 7 -> 10 step; fails on a setpoint outside the
-  # limits or a bit-speed trace further than the tolerance (0.05 rad/s) from the in-process
-  # eval, with no KPI fallback: in lockstep no solve is cut short, so the two differ only by the
-  # bus's quantisation (0.0015 / 0.0026 rad/s measured, 12-16). It also fails if one of the
-  # daemon's solver allocations fell back to the system heap, or its NMPC's arenas served none.
-  add_test(NAME daemon_hil_lockstep
-    COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/step-7-10.toml
-            --controller softspeed,nmpc --trace-only --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
-            --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
-  set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
-  # Fault tests (issue 7) on a real vcan: plant-side bus faults in lockstep, then link down/up,
-  # cangen floods and SIGKILL/restart of both processes in real time; every fault's reaction,
-  # detection and recovery against its expectation, and the setpoint invariant on the bus.
-  add_test(NAME daemon_faults
-    COMMAND $<TARGET_FILE:stickslip> faults --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
-            --out ${DAEMON_TEST_DIR}/faults --bin-dir ${PROJECT_BINARY_DIR}/bin --timeout 400)
-  set_tests_properties(daemon_faults PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 480
-    LABELS "daemon;vcan;faults" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
-  # Real-time soak, NMPC at the default 50 Hz for 2 minutes: a setpoint on every engaged tick,
-  # and at most 300 solver misses in 6000 ticks (5 %: a gross-regression check, since a test
-  # asserts behaviour, not speed; the goal is 0, not met in UML on this shared host: measured
-  # 2, 3 and 12 in quiet 2-minute runs, 106 and 184 in fresh-clone CI runs on a loaded host,
-  # 2148 in 1 hour). It waits for the load of the tests before it to fade (RUN_SERIAL: nothing
-  # else runs meanwhile) and skips only if the machine stays busy with something else.
-  # SCHED_FIFO as a rig would run it: user-mode linux is one virtual CPU shared with plant_sim's
-  # integration and candump, and at normal priority the solver thread waits behind them (20
-  # misses in 6000 ticks, measured). The miss limit (not the setpoint guarantee) is skipped when
-  # the VM itself stalled: plant_sim's p99.9 lateness over 50 ms (healthy runs: max 12-27 ms;
-  # a 12-16 run: 218 ms, plant_sim up to 1.07 s late, 184 misses).
-  add_test(NAME daemon_soak_short
-    COMMAND $<TARGET_FILE:stickslip> soak --duration 120 --controller nmpc --max-misses 300
-            --skip-if-loaded --wait-for-idle 120 --skip-if-stalled 50 --fifo 40
-            --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
-            --bin-dir ${PROJECT_BINARY_DIR}/bin)
-  set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan;soak" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
 endif()

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The tree's layers (docs/architecture.md): a folder includes only headers of the folders below
+# it, and stickslipd links neither the rig (plant_sim/app) nor CVODE.
+#   check_layers.sh SOURCE_DIR STICKSLIPD
+set -euo pipefail
+src=$1 daemon_bin=$2
+fail=0
+
+# headers each folder may include (stickslip/<prefix>/...), besides its own
+declare -A allowed=(
+  [common]="common"
+  [rt]="runtime"
+  [proto]="proto runtime common"
+  [plant_sim/include]="plant common"
+  [plant_sim/src]="plant common"
+  [plant_sim/app]="rig plant proto runtime common"
+  [daemon/model]="model plant common"
+  [daemon/control]="control model plant runtime common"
+  [daemon/app]="daemon control model plant proto runtime common"
+)
+for dir in "${!allowed[@]}"; do
+  pattern=$(printf '%s|' ${allowed[$dir]}); pattern=${pattern%|}
+  bad=$(grep -rnE '#include "stickslip/[a-z_]+/' "$src/$dir" --include='*.cpp' --include='*.hpp' \
+          --include='*.inl' | grep -vE "#include \"stickslip/($pattern)/" || true)
+  if [ -n "$bad" ]; then
+    echo "layers: $dir includes a header of a folder above it or beside it (allowed: ${allowed[$dir]}):"
+    echo "$bad" | sed "s|$src/||; s/^/  /"
+    fail=1
+  fi
+done
+
+libs=$(ldd "$daemon_bin")
+if grep -qi 'sundials' <<<"$libs"; then
+  echo "layers: $daemon_bin links CVODE (SUNDIALS):"; grep -i sundials <<<"$libs" | sed 's/^/  /'
+  fail=1
+fi
+if nm -C "$daemon_bin" | grep -qE ' (T|W) stickslip::rig::'; then
+  echo "layers: $daemon_bin contains code of the rig library (plant_sim/app)"
+  fail=1
+fi
+[ $fail -eq 0 ] && echo "layers: every include goes down; stickslipd links neither CVODE nor the rig"
+exit $fail
