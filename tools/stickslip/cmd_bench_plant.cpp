@@ -112,8 +112,10 @@ void setup(CLI::App& app) {
   sub->add_option("--duration", a->duration, "simulated seconds per run")
       ->check(CLI::Range(1.0, 3600.0));
   sub->add_option("--json", a->json, "write the figures as JSON");
-  sub->footer("Examples:\n  stickslip bench plant\n  stickslip bench plant --repeat 9 --json "
-              "bench.json");
+  sub->footer("Examples (from the repository root):\n"
+              "  build/tools/stickslip bench plant\n"
+              "  build/tools/stickslip bench plant --repeat 9 --json bench.json\n"
+              "  build/tools/stickslip bench plant --config config/field-1200m.toml --duration 30");
   sub->callback([a] { run(*a); });
 }
 STICKSLIP_COMMAND(setup);

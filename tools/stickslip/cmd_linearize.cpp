@@ -70,8 +70,8 @@ void setup(CLI::App& app) {
   sub->add_option("--at", a->omega, "operating point: steady speed [rad/s]")->required();
   sub->add_option("--json", a->json, "write A, B, C, D and the natural frequencies as JSON");
   sub->footer("Examples:\n"
-              "  stickslip linearize config/thesis-1200m.toml --at 7\n"
-              "  stickslip linearize config/field-1200m.toml --at 10 --json lin.json");
+              "  build/tools/stickslip linearize config/thesis-1200m.toml --at 7\n"
+              "  build/tools/stickslip linearize config/field-1200m.toml --at 10 --json lin.json");
   sub->callback([a] { run(*a); });
 }
 STICKSLIP_COMMAND(setup);

@@ -135,8 +135,8 @@ void setup(CLI::App& app) {
   sub->add_flag("--states", a->states, "add every element's speed and twist to the CSV");
   sub->footer(
       "Examples:\n"
-      "  stickslip sim config/thesis-1200m.toml --top-drive-speed 7 --duration 60 --csv out.csv\n"
-      "  stickslip sim config/thesis-1200m.toml --top-drive-speed 0:5,30:10 --duration 80 \\\n"
+      "  build/tools/stickslip sim config/thesis-1200m.toml --top-drive-speed 7 --duration 60 --csv out.csv\n"
+      "  build/tools/stickslip sim config/thesis-1200m.toml --top-drive-speed 0:5,30:10 --duration 80 \\\n"
       "      --csv run.csv --plot run.png --json run.json");
   sub->callback([a] { run(*a); });
 }

@@ -3,6 +3,8 @@
 // machines have had (docs/controllers.md, "Solve time"), so every bench report names its CPU.
 #include <string>
 
+#include "stickslip/hil/vcan.hpp"
+
 namespace stickslip::cli {
 
 struct Machine {
@@ -15,8 +17,8 @@ Machine describe_machine();
 std::string to_string(const Machine& m);  // "AMD EPYC (family 26, model 2), 2 CPUs, 2096 MHz"
 
 // The host's CPU, also from inside tools/vcan-run, whose user-mode kernel has a CPU of its own
-// in /proc/cpuinfo: reexec_in_vcan passes the host's description in kHostMachineEnv.
-inline constexpr const char* kHostMachineEnv = "STICKSLIP_HOST_MACHINE";
+// in /proc/cpuinfo: hil::reexec_in_vcan passes the host's description in kHostMachineEnv.
+using hil::kHostMachineEnv;
 std::string describe_host();
 
 }  // namespace stickslip::cli

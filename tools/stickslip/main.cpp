@@ -27,6 +27,12 @@ int main(int argc, char** argv) {
                ": drill-string stick-slip plant, commissioning and controllers"};
   app.require_subcommand(1);
   app.set_version_flag("--version", STICKSLIP_VERSION);
+  app.footer(
+      "`stickslip COMMAND --help` has each command's options and examples. From the repository root:\n"
+      "  build/tools/stickslip sim config/thesis-1200m.toml --top-drive-speed 7 --duration 60 --csv out.csv\n"
+      "  build/tools/stickslip commission config/thesis-1200m.toml --out out/commission/thesis-1200m\n"
+      "  build/tools/stickslip eval config/thesis-1200m.toml --artifact out/commission/thesis-1200m\n"
+      "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller nmpc --bin-dir build/bin");
   stickslip::cli::setup_all(app);
   try {
     app.parse(argc, argv);

@@ -301,6 +301,15 @@ int main(int argc, char** argv) {
                  "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
   app.add_option("--fifo", a.fifo, "SCHED_FIFO priority (warns if not permitted)");
   app.add_option("--cpu", a.cpu, "pin to this CPU (warns if not permitted)");
+  app.footer(
+      "Examples (from the repository root, on vcan0 with stickslipd running, e.g. both inside\n"
+      "tools/vcan-run; `stickslip hil` starts the pair itself):\n"
+      "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/step-7-10.toml \\\n"
+      "      --csv truth.csv\n"
+      "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/cure.toml \\\n"
+      "      --lockstep --bus-log plant_sim.bus.log      # with stickslipd --lockstep\n"
+      "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/faults.toml \\\n"
+      "      --controller softspeed --fifo 80 --cpu 1");
   CLI11_PARSE(app, argc, argv);
   if (a.csv.empty() && !a.log_dir.empty()) a.csv = (fs::path(a.log_dir) / "truth.csv").string();
   std::signal(SIGINT, on_signal);

@@ -1,15 +1,16 @@
 #pragma once
-// The process harness behind `stickslip hil`, `soak` and `faults` (defined in cmd_hil.cpp):
-// re-running inside tools/vcan-run, spawning and reaping the daemons, reading their CSVs.
-#include <sys/types.h>
-
+// Readers for what a run leaves behind: the processes' CSVs (telemetry, truth), candump logs,
+// and the lines of stickslipd's own log the harness checks (solver heap, bus counters).
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
-namespace stickslip::cli::harness {
+namespace stickslip::hil {
 namespace fs = std::filesystem;
+
+// A CSV with a header row, as columns of doubles (non-numbers -> NaN; text columns kept).
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> cols;
@@ -18,10 +19,18 @@ struct Csv {
   const std::vector<std::string>& txt(const std::string& name) const;
   std::size_t rows() const;
 };
+Csv read_csv(const fs::path& p);
+// The p-th percentile (0..100) of the finite values, linearly interpolated; 0 if none.
+double percentile(std::vector<double> v, double p);
+
 // Frames per id in a candump -L log, and alive-counter gaps (lost frames) per id.
 struct BusLogSummary {
   std::map<unsigned, uint64_t> frames, gaps;
+  uint64_t total_frames() const;
+  uint64_t total_gaps() const;
 };
+BusLogSummary summarize_bus_log(const fs::path& p);
+
 // What stickslipd's log says about the MPCs' solver heap (common/solve_arena.hpp): its start-up
 // line ("solver heap hooked" or "solver heap: system (no hook)") and its exit line ("solver
 // heap: N requests served by K arenas, M fell back to the system heap").
@@ -36,13 +45,13 @@ SolverHeap read_solver_heap(const fs::path& daemon_log);
 // arenas served nothing (the solve ran outside its scope). Under a wrapper such as valgrind,
 // whose malloc replaces the hook, only the fallbacks are checked.
 std::string solver_heap_problem(const SolverHeap& h, bool mpc, bool wrapped);
-bool inside_vcan();
-int reexec_in_vcan(double timeout_s);
-std::string find_program(const std::string& name, const std::string& bin_dir);
-pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path);
-int wait_for(pid_t pid, double timeout_s);
-int terminate(pid_t pid, double grace_s);
-Csv read_csv(const fs::path& p);
-double percentile(std::vector<double> v, double p);
-BusLogSummary summarize_bus_log(const fs::path& p);
-}  // namespace stickslip::cli::harness
+// The controllers that solve on the solver heap.
+inline bool is_mpc(const std::string& controller) {
+  return controller == "nmpc" || controller == "linear-mpc";
+}
+
+// stickslipd's closing lines "...; bus rx_frames=... crc_errors=..." and "stickslipd: socket
+// io_errors=..." (keys prefixed "socket."), summed over the given logs.
+std::map<std::string, uint64_t> daemon_counters(const std::vector<fs::path>& logs);
+
+}  // namespace stickslip::hil

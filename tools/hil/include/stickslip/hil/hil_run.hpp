@@ -1,0 +1,29 @@
+#pragma once
+// `stickslip hil`: each scenario for each controller with plant_sim and stickslipd as processes
+// on vcan0, the KPIs of `eval` from their CSVs, the processes' own bus logs checked against
+// candump's, and in lockstep the distance from the in-process eval of the same scenario.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace stickslip::hil {
+
+struct HilOptions {
+  std::vector<std::string> scenarios, controllers;
+  std::string daemon_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/stickslipd.toml";
+  std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
+  std::string out = "out/hil", json, bin_dir;
+  bool realtime = false, compare = true, trace_only = false;
+  double tolerance = 0.05;  // rad/s: max |bit speed (HIL) - bit speed (eval)|, lockstep
+  double timeout = 1800;
+  std::string wrap_daemon;  // e.g. "valgrind --error-exitcode=99": stickslipd runs under it
+  std::string host;         // the machine's description, for the report
+};
+
+// Refuses contradicting options (InputError).
+void check_hil_options(const HilOptions& o);
+// Inside vcan: every run, the table on stdout, OUT/summary.csv, summary.json and traces/.
+// True if every run passed (ran, kept the setpoint invariant, within the tolerance).
+bool run_hil(const HilOptions& o);
+
+}  // namespace stickslip::hil

@@ -1,0 +1,463 @@
+// The HIL run, step by step: load the models the daemon config names, then per scenario and
+// controller start the processes, read their CSVs into KPIs and checks, compare with the
+// in-process eval (lockstep), and report a table row, a CSV row and a JSON object.
+#include "stickslip/hil/hil_run.hpp"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+
+#include "stickslip/common/atomic_file.hpp"
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/common/json_writer.hpp"
+#include "stickslip/control/factory.hpp"
+#include "stickslip/control/scenario.hpp"
+#include "stickslip/hil/format.hpp"
+#include "stickslip/hil/logs.hpp"
+#include "stickslip/hil/process.hpp"
+#include "stickslip/hil/rig_processes.hpp"
+#include "stickslip/model/artifact.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/proto/bus_log_check.hpp"
+#include "stickslip/rig/scenario.hpp"
+
+namespace stickslip::hil {
+namespace {
+
+// What the daemon config names: the well (plant), the controllers, the reduced models.
+struct Models {
+  plant::Model pm;
+  plant::SimOptions so;
+  control::ControllerSettings cs;
+  model::Artifact art;
+  control::InternalModels internal() const { return {&art.nonlinear, &art.linear}; }
+};
+
+Models load_models(const HilOptions& o) {
+  const ConfigDoc ddoc = ConfigDoc::load(o.daemon_config);
+  const fs::path dcfg(o.daemon_config);
+  auto rel = [&](const std::string& p) {
+    fs::path q(p);
+    return q.is_absolute() ? q : dcfg.parent_path() / q;
+  };
+  fs::path art_path = rel(ddoc.root().string("artifact"));
+  if (fs::is_directory(art_path)) art_path /= model::kArtifactFileName;
+  const ConfigDoc wdoc = ConfigDoc::load(rel(ddoc.root().string("well")));
+  Models m;
+  m.pm = plant::load_model(wdoc.root());
+  m.so = plant::load_sim_options(wdoc.root());
+  m.cs = control::load_controller_settings(rel(ddoc.root().string("controllers")));
+  // stickslipd --lockstep lifts the MPCs' wall-clock budget (no solve is cut short); the
+  // in-process eval it is compared with does the same, so neither side depends on how busy the
+  // machine was and the two differ only by what the bus does (quantisation, bumpless start).
+  if (!o.realtime) m.cs.nmpc.max_time = m.cs.linear_mpc.max_time = 5.0;
+  m.art = model::load_artifact(art_path, model::config_hash(m.pm));
+  return m;
+}
+
+// What the KPI code needs from a scenario file, read with plant_sim's validating parser;
+// `controller` gets the scenario's first one.
+control::ScenarioSpec load_spec(const fs::path& file, double slew, std::string& controller) {
+  const ConfigDoc doc = ConfigDoc::load(file);
+  const rig::Scenario sc = rig::parse_scenario(doc.root());
+  control::ScenarioSpec s;
+  s.name = doc.root().has("name") ? sc.name : file.stem().string();
+  s.t_end = sc.duration;
+  s.start_at_rest = sc.start_rest;
+  s.r0 = s.r1 = sc.start_speed;
+  s.slew = slew;
+  s.t_on = -1;
+  bool have_target = false;
+  for (const rig::Event& e : sc.events) {
+    if (e.controller && controller.empty()) controller = rig::controller_name(*e.controller);
+    if (e.enable.value_or(false) && s.t_on < 0) s.t_on = e.t;
+    if (!e.target) continue;
+    if (!have_target) {
+      s.r0 = s.r1 = *e.target;
+      have_target = true;
+    } else if (s.t_step < 0 && *e.target != s.r0) {
+      s.r1 = *e.target;
+      s.t_step = e.t;
+    }
+  }
+  if (s.t_on < 0) s.t_on = s.t_end;
+  return s;
+}
+
+// Trace at the control period from the HIL run: truth (plant_sim, per plant step) sampled at
+// each controller tick, with the controller's setpoint and estimate (stickslipd telemetry).
+control::Trace hil_trace(const Csv& truth, const Csv& tele, double period, double target0) {
+  control::Trace tr;
+  const auto& tt = truth.col("t");
+  const auto& bit = truth.col("bit_speed");
+  const auto& td = truth.col("top_drive_speed");
+  const auto& tq = truth.col("surface_torque");
+  const auto& cmd = truth.col("command");
+  const auto& tel_t = tele.col("t");
+  const auto& tel_sp = tele.col("setpoint");
+  const auto& tel_est = tele.col("bit_estimate");
+  const auto& tel_tg = tele.col("target");
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < tt.size(); ++i) {
+    const double t = tt[i];
+    const double k = t / period;
+    if (std::abs(k - std::round(k)) > 1e-6) continue;  // keep the control-period samples
+    while (j + 1 < tel_t.size() && tel_t[j + 1] <= t + 1e-9) ++j;
+    const bool have = !tel_t.empty() && std::abs(tel_t[j] - t) < 0.5 * period;
+    tr.t.push_back(t);
+    tr.bit.push_back(bit[i]);
+    tr.bit_est.push_back(have ? tel_est[j] : std::nan(""));
+    tr.bit_sd.push_back(std::nan(""));
+    tr.setpoint.push_back(have && std::isfinite(tel_sp[j]) ? tel_sp[j] : cmd[i]);
+    tr.top_speed.push_back(td[i]);
+    tr.torque.push_back(tq[i]);
+    tr.target.push_back(have && std::isfinite(tel_tg[j]) ? tel_tg[j] : target0);
+  }
+  return tr;
+}
+
+void write_trace(const fs::path& p, const control::Trace& tr) {
+  std::ostringstream o;
+  o << "t,bit_speed,bit_speed_est,bit_speed_sd,setpoint,top_drive_speed,surface_torque,target\n";
+  for (std::size_t i = 0; i < tr.t.size(); ++i) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", tr.t[i], tr.bit[i],
+                  tr.bit_est[i], tr.bit_sd[i], tr.setpoint[i], tr.top_speed[i], tr.torque[i],
+                  tr.target[i]);
+    o << b;
+  }
+  write_file_atomic(p, o.str());
+}
+
+struct RunOut {
+  std::string scenario, controller;
+  control::Kpis kpi;
+  bool ok = true;
+  std::string why;
+  double max_diff = -1, rms_diff = -1;  // vs in-process eval (lockstep)
+  bool within = true, kpi_within = true;
+  std::optional<control::Kpis> eval_kpi;
+  uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0, own_log_frames = 0;
+  double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
+  SolverHeap heap;
+  void fail(const std::string& reason) {
+    ok = false;
+    why += (why.empty() ? "" : "; ") + reason;
+  }
+};
+
+std::vector<std::string> split_words(const std::string& s) {  // a tool and its options, no quoting
+  std::istringstream w(s);
+  std::vector<std::string> v;
+  for (std::string tok; w >> tok;) v.push_back(tok);
+  return v;
+}
+
+RigSetup rig_setup(const HilOptions& o, const fs::path& dir) {
+  RigSetup s;
+  s.dir = dir;
+  s.daemon_config = o.daemon_config;
+  s.plant_config = o.plant_config;
+  s.bin_dir = o.bin_dir;
+  s.lockstep = !o.realtime;
+  // Each process also logs its own frames (--bus-log), checked against candump's after the run.
+  s.daemon_bus_log = s.plant_bus_log = true;
+  s.daemon_wrapper = split_words(o.wrap_daemon);
+  s.start_polls = o.wrap_daemon.empty() ? 600 : 6000;  // 30 s; 300 s under a wrapper
+  return s;
+}
+
+// Runs the processes of one scenario and controller; `ok` false if one of them failed.
+RunOut run_processes(const HilOptions& o, const fs::path& scenario_file, const std::string& controller,
+                     const fs::path& dir) {
+  RunOut r;
+  RigProcesses rig(rig_setup(o, dir));
+  rig.start_candump();
+  rig.start_daemon();
+  sleep_s(0.2);
+  std::vector<std::string> extra;
+  if (!controller.empty()) extra = {"--controller", controller};
+  rig.start_plant(scenario_file, extra);
+  const int prc = rig.wait_plant(o.timeout);
+  int drc = rig.wait_daemon(10.0);
+  if (drc == -1) drc = rig.stop_daemon(3.0);
+  if (prc == -1) rig.stop_plant(3.0);
+  sleep_s(0.2);
+  rig.stop_candump();
+  if (prc != 0)
+    r.fail("plant_sim exited with " + std::to_string(prc) + " (see " + rig.plant_log().string() + ")");
+  if (drc != 0 && drc != 128 + SIGTERM)
+    r.fail("stickslipd exited with " + std::to_string(drc) + " (see " + rig.daemon_log().string() + ")");
+  return r;
+}
+
+// The setpoint invariant over the run (sent setpoints only): inside [0, omega_max] and within
+// the slew limit of the one sent on the tick before.
+void check_setpoints(const Csv& tele, const control::ControllerSettings& cs, double slew, RunOut& r) {
+  const auto& sp = tele.col("setpoint");
+  const auto& sent = tele.col("sent");
+  double prev = std::nan("");
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    if (sent[i] != 1) {
+      prev = std::nan("");
+      continue;
+    }
+    ++r.setpoints;
+    const double tol = 1.5e-3;
+    if (!(sp[i] >= -tol && sp[i] <= cs.omega_max + tol) ||
+        (std::isfinite(prev) && std::abs(sp[i] - prev) > slew * cs.period + tol))
+      ++r.kpi.violations;
+    prev = sp[i];
+  }
+}
+
+void read_timing(const Csv& tele, const fs::path& dir, RunOut& r) {
+  const auto& miss = tele.col("misses");
+  r.misses = miss.empty() ? 0 : static_cast<uint64_t>(miss.back());
+  r.lateness_p99_us = percentile(tele.col("lateness_us"), 99);
+  r.solve_p99_us = percentile(tele.col("solve_us"), 99);
+  r.latency_p99_us = percentile(tele.col("latency_us"), 99);
+  const BusLogSummary bl = summarize_bus_log(dir / "bus.log");
+  r.frames += bl.total_frames();
+  r.lost += bl.total_gaps();
+}
+
+// Both processes' own bus logs against candump's.
+void check_own_bus_logs(const fs::path& dir, RunOut& r) {
+  for (const char* who : {"stickslipd", "plant_sim"}) {
+    const proto::BusLogCheck bc = proto::check_bus_log(dir / (std::string(who) + ".bus.log"), dir / "bus.log");
+    if (!bc.error.empty() || bc.decode_failures > 0 || bc.frames == 0) {
+      r.ok = false;
+      r.why = std::string(who) + " --bus-log: " +
+              (bc.error.empty() ? std::to_string(bc.decode_failures) + " of " +
+                                      std::to_string(bc.frames) + " frames do not decode"
+                                : bc.error);
+      break;
+    }
+    r.own_log_frames += bc.frames;
+  }
+}
+
+// The control path's allocation: NLopt's work arrays must come from the arenas.
+void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::string& controller, RunOut& r) {
+  r.heap = read_solver_heap(dir / "stickslipd.log");
+  const std::string hp = solver_heap_problem(r.heap, is_mpc(controller), !o.wrap_daemon.empty());
+  if (r.ok && !hp.empty()) {
+    r.ok = false;
+    r.why = hp + " (see " + (dir / "stickslipd.log").string() + ")";
+  }
+}
+
+// The run's CSVs and logs into KPIs and checks; its trace written to trace_file.
+control::Trace read_run(const HilOptions& o, const Models& m, const control::ScenarioSpec& spec,
+                        const std::string& controller, const fs::path& dir, const fs::path& trace_file,
+                        RunOut& r) {
+  control::Trace tr;
+  try {
+    const Csv truth = read_csv(dir / "truth.csv");
+    const Csv tele = read_csv(dir / "telemetry.csv");
+    tr = hil_trace(truth, tele, m.cs.period, spec.r0);
+    r.kpi = control::compute_kpis(spec, tr);
+    check_setpoints(tele, m.cs, spec.slew, r);
+    read_timing(tele, dir, r);
+    check_own_bus_logs(dir, r);
+    write_trace(trace_file, tr);
+    check_solver_heap(o, dir, controller, r);
+  } catch (const std::exception& e) {
+    r.ok = false;
+    r.why = e.what();
+  }
+  return tr;
+}
+
+// The stated tolerance: the trace within --tolerance; or, unless --trace-only, for runs where
+// the bus's quantisation grows along the run (a stick-slip cycle amplifies any difference), the
+// KPIs: settle within 0.25 s (or both never), SSI within 0.05, steady-state error within 1
+// percentage point.
+void judge_against_eval(const HilOptions& o, const control::Trace& tr, const control::RunResult& ev,
+                        RunOut& r) {
+  double mx = 0, ss = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < std::min(tr.t.size(), ev.trace.t.size()); ++i) {
+    if (std::abs(tr.t[i] - ev.trace.t[i]) > 1e-6) continue;
+    const double d = tr.bit[i] - ev.trace.bit[i];
+    mx = std::max(mx, std::abs(d));
+    ss += d * d;
+    ++n;
+  }
+  r.max_diff = n ? mx : -1;
+  r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
+  const control::Kpis& e = ev.kpi;
+  const bool settle_ok = (e.settle < 0 && r.kpi.settle < 0) ||
+                         (e.settle >= 0 && r.kpi.settle >= 0 && std::abs(e.settle - r.kpi.settle) <= 0.25);
+  r.kpi_within = settle_ok && std::abs(e.ssi - r.kpi.ssi) <= 0.05 &&
+                 std::abs(e.sse_percent - r.kpi.sse_percent) <= 1.0;
+  r.within = (n > 0 && mx <= o.tolerance) || (r.kpi_within && !o.trace_only);
+}
+
+// Lockstep: the same scenario and controller in process (`eval`); its trace to trace_file.
+void compare_with_eval(const HilOptions& o, const Models& m, const control::ScenarioSpec& spec,
+                       const std::string& controller, const control::Trace& tr,
+                       const fs::path& trace_file, RunOut& r) {
+  const control::InternalModels im = m.internal();
+  auto factory = [&](const control::Limits& lim) {
+    return control::make_controller(controller, m.cs, m.pm, im, lim);
+  };
+  const control::RunResult ev = control::run_scenario(m.pm, m.so, spec, factory, m.cs.omega_max);
+  r.eval_kpi = ev.kpi;
+  write_trace(trace_file, ev.trace);
+  judge_against_eval(o, tr, ev, r);
+}
+
+void print_header(const HilOptions& o) {
+  std::printf("%-14s %-11s %8s %7s %6s %7s %5s %7s %9s %9s %6s %s\n", "scenario", "controller",
+              "settle_s", "sse_%", "SSI", "over_%", "viol", "misses", "late99_us", "solve99_us",
+              "gaps", o.realtime ? "" : "max|dw| vs eval");
+}
+
+// The table row; false if the run fails.
+bool print_row(const HilOptions& o, const RunOut& r) {
+  if (!r.ok) {
+    std::printf("%-14s %-11s FAILED: %s\n", r.scenario.c_str(), r.controller.c_str(), r.why.c_str());
+    std::fflush(stdout);
+    return false;
+  }
+  const auto& k = r.kpi;
+  char over[16], diff[48];
+  std::snprintf(over, sizeof over, k.overshoot_percent < 0 ? "-" : "%.1f", k.overshoot_percent);
+  if (r.max_diff >= 0)
+    std::snprintf(diff, sizeof diff, "%.4f %s", r.max_diff,
+                  r.max_diff <= o.tolerance ? "trace ok" : (r.within ? "KPIs ok" : "OUT (!)"));
+  else
+    diff[0] = 0;
+  std::printf("%-14s %-11s %8s %7.2f %6.3f %7s %5ld %7llu %9.0f %9.0f %6llu %s\n",
+              r.scenario.c_str(), r.controller.c_str(), format_settle(k.settle).c_str(),
+              k.sse_percent, k.ssi, over, k.violations, static_cast<unsigned long long>(r.misses),
+              r.lateness_p99_us, r.solve_p99_us, static_cast<unsigned long long>(r.lost), diff);
+  std::fflush(stdout);
+  return !(k.violations > 0 || (!o.realtime && o.compare && !r.within));
+}
+
+const char* kCsvHeader =
+    "scenario,controller,settle_s,sse_percent,ssi,overshoot_percent,violations,misses,"
+    "lateness_p99_us,solve_p99_us,latency_p99_us,frames_logged,log_gaps,max_diff_vs_eval,"
+    "rms_diff_vs_eval,eval_settle_s,eval_ssi\n";
+
+std::string csv_row(const RunOut& r) {
+  const auto& k = r.kpi;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%s,%s,%.4f,%.4f,%.4f,%.3f,%ld,%llu,%.1f,%.1f,%.1f,%llu,%llu,%.5f,%.5f,%.4f,%.4f\n",
+                r.scenario.c_str(), r.controller.c_str(), k.settle, k.sse_percent, k.ssi,
+                k.overshoot_percent, k.violations, static_cast<unsigned long long>(r.misses),
+                r.lateness_p99_us, r.solve_p99_us, r.latency_p99_us,
+                static_cast<unsigned long long>(r.frames), static_cast<unsigned long long>(r.lost),
+                r.max_diff, r.rms_diff, r.eval_kpi ? r.eval_kpi->settle : std::nan(""),
+                r.eval_kpi ? r.eval_kpi->ssi : std::nan(""));
+  return line;
+}
+
+void json_row(JsonWriter& js, const RunOut& r) {
+  const auto& k = r.kpi;
+  js.begin_object()
+      .field("scenario", r.scenario)
+      .field("controller", r.controller)
+      .field("ok", r.ok)
+      .field("error", r.why)
+      .field("settle_s", k.settle)
+      .field("sse_percent", k.sse_percent)
+      .field("ssi", k.ssi)
+      .field("overshoot_percent", k.overshoot_percent)
+      .field("violations", k.violations)
+      .field("max_torque", k.max_torque)
+      .field("deadline_misses", static_cast<long>(r.misses))
+      .field("setpoints", static_cast<long>(r.setpoints))
+      .field("lateness_p99_us", r.lateness_p99_us)
+      .field("solve_p99_us", r.solve_p99_us)
+      .field("status_to_setpoint_p99_us", r.latency_p99_us)
+      .field("frames_logged", static_cast<long>(r.frames))
+      .field("log_counter_gaps", static_cast<long>(r.lost))
+      .field("process_log_frames", static_cast<long>(r.own_log_frames))
+      .field("max_bit_speed_diff_vs_eval", r.max_diff)
+      .field("rms_bit_speed_diff_vs_eval", r.rms_diff)
+      .field("within_tolerance", r.within)
+      .field("kpis_within_tolerance", r.kpi_within)
+      .field("solver_heap_hooked", r.heap.hooked)
+      .field("solver_heap_served", static_cast<long>(r.heap.served))
+      .field("solver_heap_fallbacks", static_cast<long>(r.heap.fallbacks));
+  if (r.eval_kpi)
+    js.field("eval_settle_s", r.eval_kpi->settle).field("eval_ssi", r.eval_kpi->ssi)
+        .field("eval_sse_percent", r.eval_kpi->sse_percent);
+  js.end_object();
+}
+
+// One scenario with one controller, from the processes to the verdicts.
+RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario_file,
+               const control::ScenarioSpec& spec, const std::string& controller) {
+  const fs::path out = o.out;
+  const std::string stem = fs::path(scenario_file).stem().string() + "_" + controller;
+  const fs::path dir = out / "runs" / stem;
+  std::fprintf(stderr, "hil: %s with %s ...\n", spec.name.c_str(), controller.c_str());
+  RunOut r = run_processes(o, scenario_file, controller, dir);
+  r.scenario = spec.name;
+  r.controller = controller;
+  control::Trace tr;
+  if (r.ok) tr = read_run(o, m, spec, controller, dir, out / "traces" / (stem + ".csv"), r);
+  if (r.ok && !o.realtime && o.compare)
+    compare_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
+  return r;
+}
+
+void begin_json(const HilOptions& o, JsonWriter& js) {
+  js.begin_object().field("mode", o.realtime ? "realtime" : "lockstep");
+  js.field("host", o.host);
+  js.field("daemon_config", o.daemon_config).field("plant_config", o.plant_config);
+  js.field("tolerance_rad_s", o.tolerance);
+  js.key("runs").begin_array();
+}
+
+}  // namespace
+
+void check_hil_options(const HilOptions& o) {
+  if (!o.wrap_daemon.empty() && o.realtime)
+    throw InputError("--wrap-daemon", "only in lockstep: under a tool like valgrind no deadline can be kept");
+  if (o.trace_only && (o.realtime || !o.compare))
+    throw InputError("--trace-only", "needs the lockstep comparison with eval (not --realtime or --no-compare)");
+}
+
+bool run_hil(const HilOptions& o) {
+  const Models m = load_models(o);
+  fs::create_directories(fs::path(o.out) / "traces");
+  JsonWriter js;
+  begin_json(o, js);
+  std::printf("hil: host %s\n", o.host.c_str());
+  print_header(o);
+  std::ostringstream csv;
+  csv << kCsvHeader;
+  bool all_ok = true;
+  for (const auto& sf : o.scenarios) {
+    std::string scenario_controller;
+    const control::ScenarioSpec spec = load_spec(sf, m.pm.drive.slew_limit, scenario_controller);
+    std::vector<std::string> ctls = o.controllers;
+    if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
+    for (const auto& c : ctls) {
+      const RunOut r = hil_one(o, m, sf, spec, c);
+      all_ok = print_row(o, r) && all_ok;
+      csv << csv_row(r);
+      json_row(js, r);
+    }
+  }
+  js.end_array().end_object();
+  const fs::path out = o.out;
+  write_file_atomic(out / "summary.csv", csv.str());
+  write_file_atomic(out / "summary.json", js.str() + "\n");
+  if (!o.json.empty()) write_file_atomic(o.json, js.str() + "\n");
+  return all_ok;
+}
+
+}  // namespace stickslip::hil
