@@ -158,12 +158,8 @@ std::vector<std::string> split_words(const std::string& s) {  // a tool and its 
   return v;
 }
 
-RigSetup rig_setup(const HilOptions& o, const fs::path& dir) {
-  RigSetup s;
-  s.dir = dir;
-  s.daemon_config = o.daemon_config;
-  s.plant_config = o.plant_config;
-  s.bin_dir = o.bin_dir;
+RigSetup hil_setup(const HilOptions& o, const fs::path& dir) {
+  RigSetup s = rig_setup(dir, o.daemon_config, o.plant_config, o.bin_dir);
   s.lockstep = !o.realtime;
   // Each process also logs its own frames (--bus-log), checked against candump's after the run.
   s.daemon_bus_log = s.plant_bus_log = true;
@@ -176,7 +172,7 @@ RigSetup rig_setup(const HilOptions& o, const fs::path& dir) {
 RunOut run_processes(const HilOptions& o, const fs::path& scenario_file, const std::string& controller,
                      const fs::path& dir) {
   RunOut r;
-  RigProcesses rig(rig_setup(o, dir));
+  RigProcesses rig(hil_setup(o, dir));
   rig.start_candump();
   rig.start_daemon();
   sleep_s(0.2);

@@ -136,11 +136,7 @@ fs::path write_soak_scenario(const SoakOptions& o, const fs::path& out) {
 }
 
 RigSetup soak_setup(const SoakOptions& o, const fs::path& out) {
-  RigSetup s;
-  s.dir = out;
-  s.daemon_config = o.daemon_config;
-  s.plant_config = o.plant_config;
-  s.bin_dir = o.bin_dir;
+  RigSetup s = rig_setup(out, o.daemon_config, o.plant_config, o.bin_dir);
   s.daemon_extra = {"--duration", std::to_string(o.duration)};
   if (o.fifo > 0) s.daemon_extra.insert(s.daemon_extra.end(), {"--fifo", std::to_string(o.fifo), "--lock-memory"});
   return s;

@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -137,11 +138,7 @@ void Suite::add_logs(const RigProcesses& rig) {
 }
 
 RigSetup fault_rig(const FaultOptions& o, const fs::path& dir, bool lockstep) {
-  RigSetup s;
-  s.dir = dir;
-  s.daemon_config = o.daemon_config;
-  s.plant_config = o.plant_config;
-  s.bin_dir = o.bin_dir;
+  RigSetup s = rig_setup(dir, o.daemon_config, o.plant_config, o.bin_dir);
   s.lockstep = lockstep;
   s.daemon_bus_log = true;
   s.numbered = true;
@@ -182,6 +179,7 @@ std::string finish(RigProcesses& rig, double plant_timeout) {
   return why;
 }
 
+namespace {
 fs::path write_steady_scenario(const fs::path& dir, const std::string& controller, double duration) {
   std::ostringstream o;
   o << "name = \"process-faults\"\nduration = " << duration
@@ -190,6 +188,16 @@ fs::path write_steady_scenario(const fs::path& dir, const std::string& controlle
   const fs::path sc = dir / "scenario.toml";
   write_file_atomic(sc, o.str());
   return sc;
+}
+}  // namespace
+
+SteadyRun start_steady_run(RigProcesses& rig, const std::string& controller, double duration,
+                           const std::string& what) {
+  SteadyRun r;
+  r.scenario = write_steady_scenario(rig.dir(), controller, duration);
+  std::fprintf(stderr, "faults: real time (%.0f s): %s ...\n", duration, what.c_str());
+  r.t0 = start_all(rig, r.scenario, duration);
+  return r;
 }
 
 }  // namespace stickslip::hil::faults

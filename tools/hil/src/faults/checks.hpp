@@ -90,8 +90,14 @@ double start_all(RigProcesses& rig, const fs::path& scenario, double duration);
 void start_plant(RigProcesses& rig, const fs::path& scenario, double duration);
 // Waits for plant_sim's end, stops stickslipd (SIGTERM) and candump; what went wrong, or "".
 std::string finish(RigProcesses& rig, double plant_timeout);
-// A steady 10 rad/s run of the controller, written to dir/scenario.toml.
-fs::path write_steady_scenario(const fs::path& dir, const std::string& controller, double duration);
+// A real-time run of the controller at a steady 10 rad/s (scenario in the run directory),
+// started with start_all; `what` says which faults it is for.
+struct SteadyRun {
+  fs::path scenario;
+  double t0;  // plant_sim's start (unix time)
+};
+SteadyRun start_steady_run(RigProcesses& rig, const std::string& controller, double duration,
+                           const std::string& what);
 
 // ---- the suites, one file each -------------------------------------------------------------
 std::vector<Verdict> bus_faults(Suite& s, const fs::path& dir);            // bus_faults.cpp

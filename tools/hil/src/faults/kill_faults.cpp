@@ -97,10 +97,9 @@ Verdict judge_daemon_kill(const Kills& k, const Bus& b, const Csv& truth) {
 
 std::vector<Verdict> kill_faults(Suite& s, const fs::path& dir) {
   RigProcesses rig(fault_rig(s.opts, dir, false));
-  const fs::path sc = write_steady_scenario(dir, s.opts.controller, kRtKillDuration);
-  std::fprintf(stderr, "faults: real time (%.0f s): SIGKILL and restart of plant_sim, then stickslipd ...\n", kRtKillDuration);
-  const double t0 = start_all(rig, sc, kRtKillDuration);
-  const Kills k = kill_and_restart(rig, sc, t0);
+  const SteadyRun run = start_steady_run(rig, s.opts.controller, kRtKillDuration,
+                                         "SIGKILL and restart of plant_sim, then stickslipd");
+  const Kills k = kill_and_restart(rig, run.scenario, run.t0);
   s.run_errors += finish(rig, kRtKillDuration + 30);
   s.add_logs(rig);
   const Bus b = read_bus(rig.bus_log());

@@ -63,9 +63,7 @@ Verdict judge_link_down(const LinkDown& l, const RigProcesses& rig, const Csv& t
 
 std::vector<Verdict> link_and_flood_faults(Suite& s, const fs::path& dir) {
   RigProcesses rig(fault_rig(s.opts, dir, false));
-  const fs::path sc = write_steady_scenario(dir, s.opts.controller, kRtBusDuration);
-  std::fprintf(stderr, "faults: real time (%.0f s): link down/up, floods ...\n", kRtBusDuration);
-  const double t0 = start_all(rig, sc, kRtBusDuration);
+  const double t0 = start_steady_run(rig, s.opts.controller, kRtBusDuration, "link down/up, floods").t0;
   const LinkDown link = take_link_down(s, rig, t0);
   Flood floods[] = {{"cangen flood 1.5 s, foreign id 0x5A5", 0x5A5u}, {"cangen flood 1.5 s, own id 0x200", 0x200u}};
   sleep_until_unix(t0 + kFloodForeignAt);

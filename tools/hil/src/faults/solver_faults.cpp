@@ -142,9 +142,9 @@ Verdict run_kind(Suite& s, const Kind& k, const fs::path& dir) {
   RigSetup setup = fault_rig(s.opts, dir, false);
   setup.daemon_extra = {"--inject-solver", std::string(k.name) + "@" + std::to_string(kAt)};
   RigProcesses rig(setup);
-  const fs::path sc = write_steady_scenario(dir, "nmpc", kDur);
-  std::fprintf(stderr, "faults: real time (%.0f s): NMPC, --inject-solver %s@%.0f ...\n", kDur, k.name, kAt);
-  start_all(rig, sc, kDur);
+  char what[64];
+  std::snprintf(what, sizeof what, "NMPC, --inject-solver %s@%.0f", k.name, kAt);
+  start_steady_run(rig, "nmpc", kDur, what);
   const std::string why = finish(rig, kDur + 30);
   // Even with a hung solver thread (detached at shutdown), stickslipd must end on SIGTERM.
   if (!why.empty()) s.run_errors += std::string(k.name) + ": " + why;

@@ -32,6 +32,17 @@ struct RigSetup {
   double poll_s = 0.05;
 };
 
+// The setup every run starts from: its directory, both configs and where the programs are.
+inline RigSetup rig_setup(fs::path dir, std::string daemon_config, std::string plant_config,
+                          std::string bin_dir) {
+  RigSetup s;
+  s.dir = std::move(dir);
+  s.daemon_config = std::move(daemon_config);
+  s.plant_config = std::move(plant_config);
+  s.bin_dir = std::move(bin_dir);
+  return s;
+}
+
 class RigProcesses {
  public:
   explicit RigProcesses(RigSetup setup);
