@@ -353,13 +353,9 @@ void json_row(JsonWriter& js, const RunOut& r) {
       .field("scenario", r.scenario)
       .field("controller", r.controller)
       .field("ok", r.ok)
-      .field("error", r.why)
-      .field("settle_s", k.settle)
-      .field("sse_percent", k.sse_percent)
-      .field("ssi", k.ssi)
-      .field("overshoot_percent", k.overshoot_percent)
-      .field("violations", k.violations)
-      .field("max_torque", k.max_torque)
+      .field("error", r.why);
+  eval::write_kpi_fields(js, k);
+  js.field("max_torque", k.max_torque)
       .field("deadline_misses", static_cast<long>(r.misses))
       .field("setpoints", static_cast<long>(r.setpoints))
       .field("lateness_p99_us", r.lateness_p99_us)

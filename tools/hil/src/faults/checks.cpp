@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "stickslip/runtime/clock.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/hil/process.hpp"
 #include "stickslip/proto/candump_log.hpp"
@@ -121,11 +122,7 @@ double first_drive_bit(const Bus& b, double t, uint16_t bit) {
   return std::nan("");
 }
 
-double unix_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double unix_now() { return 1e-9 * static_cast<double>(runtime::realtime_ns()); }
 
 void sleep_until_unix(double t) {
   const double d = t - unix_now();
