@@ -11,11 +11,11 @@ namespace stickslip::daemon {
 using supervisor::Mode;
 using supervisor::Source;
 
-struct CoreBase::Receivers {
-  explicit Receivers(proto::BusStats& s) : status(s), driller(s), plant_hb(s) {}
-  proto::Receiver<proto::TopDriveStatus> status;
-  proto::Receiver<proto::DrillerCommand> driller;
-  proto::Receiver<proto::PlantHeartbeat> plant_hb;
+// The frames stickslipd consumes, each through its E2E receiver (proto's RxSet dispatches by id
+// and counts every other id as unknown).
+struct CoreBase::Receivers
+    : proto::RxSet<proto::TopDriveStatus, proto::DrillerCommand, proto::PlantHeartbeat> {
+  using RxSet::RxSet;
 };
 
 namespace {
@@ -55,18 +55,12 @@ void CoreBase::read_frames(int64_t now_ns) {
   can_frame f;
   const auto now = static_cast<uint64_t>(now_ns);
   while (bus_.recv(f)) {
-    ++bus_stats_.rx_frames;
-    ++window_rx_;
-    if (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) {
-      ++bus_stats_.unknown_ids;
-      continue;
-    }
-    switch (f.can_id & CAN_SFF_MASK) {
-      case proto::TopDriveStatus::kId: rx_->status.on_frame(f, now); break;
-      case proto::DrillerCommand::kId: rx_->driller.on_frame(f, now); break;
-      case proto::PlantHeartbeat::kId: rx_->plant_hb.on_frame(f, now); break;
-      default: ++bus_stats_.unknown_ids; --window_rx_; break;
-    }
+    const proto::RxResult r = rx_->on_frame(f, now);
+    // The bad-frame window counts the frames meant for this node: all but standard frames of
+    // ids it does not consume (error and extended frames count).
+    const bool foreign =
+        r == proto::RxResult::UnknownId && (f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0;
+    if (!foreign) ++window_rx_;
   }
 }
 
@@ -105,9 +99,9 @@ void CoreBase::send_status(double t) {
 supervisor::Observations CoreBase::observe(int64_t now_ns) {
   const auto now = static_cast<uint64_t>(now_ns);
   supervisor::Observations o;
-  o.plant_fresh = rx_->status.fresh(now);
-  o.operator_fresh = rx_->driller.fresh(now);
-  const proto::DrillerCommand& dc = rx_->driller.latest();
+  o.plant_fresh = rx_->get<proto::TopDriveStatus>().fresh(now);
+  o.operator_fresh = rx_->get<proto::DrillerCommand>().fresh(now);
+  const proto::DrillerCommand& dc = rx_->get<proto::DrillerCommand>().latest();
   o.operator_enable = dc.enable && dc.mode_request == proto::ControllerMode::Active;
   o.bad_frame_burst = bad_burst(now_ns);
   o.estimator_ok = estimator_ok_;
@@ -119,7 +113,7 @@ supervisor::Observations CoreBase::observe(int64_t now_ns) {
 
 // The driller's controller choice and target (from a fresh DrillerCommand).
 void CoreBase::follow_driller() {
-  const proto::DrillerCommand& dc = rx_->driller.latest();
+  const proto::DrillerCommand& dc = rx_->get<proto::DrillerCommand>().latest();
   const int want = static_cast<int>(dc.controller_request);
   if (want != kind_) {
     select(want);
@@ -155,7 +149,7 @@ TickInput CoreBase::read(int64_t now_ns) {
   if (o.operator_fresh) follow_driller();
   step_mode(in.t, o);
 
-  const proto::TopDriveStatus& ts = rx_->status.latest();
+  const proto::TopDriveStatus& ts = rx_->get<proto::TopDriveStatus>().latest();
   in.m.top_drive_speed = ts.speed;
   in.m.torque = ts.motor_torque;
   if (cfg_.torque_compensation)
