@@ -6,14 +6,12 @@ target_include_directories(stickslip_control PUBLIC include)
 target_link_libraries(stickslip_control PUBLIC stickslip_model stickslip_plant_model stickslip_rt stickslip_common
                       PRIVATE NLopt::nlopt)
 # The NMPC's inner loop (tens of RK4 sweeps per solve): -O3 unrolls and vectorises the
-# fixed-size kernels; measured with `stickslip bench nmpc`. One kernel file per integrator
-# (shooting_kernel.hpp is what they share); one per reduced order instead doubled compile CPU.
+# fixed-size kernels; measured with `stickslip bench nmpc`.
 # The fuzz build (clang, ASan+UBSan+coverage) needs neither -O3 nor full debug info here, and with
-# both the single kernel file of 12-17 took 174 s to compile, against 87 s at -O2 with line tables
-# (enough for the sanitizers' file:line).
-set(SHOOTING_KERNELS src/shooting_rk4.cpp src/shooting_rosenbrock.cpp)
+# both this one file took 174 s to compile, against 87 s at -O2 with line tables (enough for the
+# sanitizers' file:line), 12-17.
 if(STICKSLIP_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")  # a g++ fuzz configure builds no fuzzers
-  set_source_files_properties(${SHOOTING_KERNELS} PROPERTIES COMPILE_OPTIONS "-gline-tables-only")
+  set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-gline-tables-only")
 else()
-  set_source_files_properties(${SHOOTING_KERNELS} PROPERTIES COMPILE_OPTIONS "-O3")
+  set_source_files_properties(src/shooting.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 endif()

@@ -2,7 +2,7 @@
 // Fixed-step RK4 of the reduced model with exact discrete forward sensitivities, stage by stage:
 // the estimator's (sensitivity to the initial state: the transition matrix), and the reference
 // the NMPC's shooting kernel is tested against, cost and gradient (the kernel applies the same
-// RK4 step as an affine map and takes its gradient by the adjoint, shooting_rk4.cpp).
+// RK4 step as an affine map and takes its gradient by the adjoint, shooting.cpp).
 //
 //   x' = A x + B u + f0 + E0 * d + sum_c E_c T_c(cy_c x + du_c u + dy_c)   (model::rhs + E0 d)
 // d is a constant bit-torque disturbance (the estimator's integrating disturbance). Sensitivity

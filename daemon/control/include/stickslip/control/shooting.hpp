@@ -5,7 +5,7 @@
 // adjoint of the same steps back from the horizon's end, so the gradient is exact for the
 // discretised prediction and costs about one more pass whatever the number of moves. Each RK4
 // step is applied as a precomputed affine map of the state, the stage inputs and the stage
-// friction torques (shooting_rk4.cpp explains it), so what is left per stage is the scalar chain of
+// friction torques (shooting.cpp explains it), so what is left per stage is the scalar chain of
 // friction laws. It is the solver's inner loop (tens of evaluations per solve, ~100 steps each),
 // and with 2..6 states Eigen's dynamic-size arithmetic spends most of its time on loop and size
 // bookkeeping. So the kernel is a template on (order, moves, friction channels), instantiated
@@ -22,7 +22,7 @@
 
 namespace stickslip::control {
 
-// How the prediction steps the reduced model (shooting_rk4.cpp, shooting_rosenbrock.cpp).
+// How the prediction steps the reduced model (shooting.cpp).
 //  kRk4: classic RK4, four friction laws per step in a serial chain.
 //  kRosenbrock: the linearly implicit midpoint rule, x+ = x + h (I - h/2 J)^-1 f(x, t + h/2),
 //    J the Jacobian with the friction slope at the step's start (a rank-one update of A, applied
