@@ -14,9 +14,17 @@ struct Args {
   Args() { eval.controllers = std::string(STICKSLIP_SOURCE_DIR) + "/config/controllers.toml"; }
   eval::EvalOptions eval;
   bool plots = true;
+  double delay_ms = 0, sensor_ms = -1, actuation_ms = -1;
 };
 
-void run(const Args& a) {
+// --delay splits evenly; --sensor-delay / --actuation-delay set one side each.
+void set_delays(Args& a) {
+  a.eval.sensor_delay = 1e-3 * (a.sensor_ms >= 0 ? a.sensor_ms : 0.5 * a.delay_ms);
+  a.eval.actuation_delay = 1e-3 * (a.actuation_ms >= 0 ? a.actuation_ms : 0.5 * a.delay_ms);
+}
+
+void run(Args& a) {
+  set_delays(a);
   eval::evaluate(a.eval);
   if (!a.eval.out.empty() && a.plots) run_plot_script("tools/eval/plot_eval.py", shell_quote(a.eval.out));
 }
@@ -40,6 +48,12 @@ void setup(CLI::App& app) {
   sub->add_option("--out", o.out, "directory for traces (CSV), summary.csv/json and plots");
   sub->add_option("--json", o.json, "write the summary as JSON");
   sub->add_flag("!--no-plots", a->plots, "do not draw PNGs");
+  sub->add_option("--delay", a->delay_ms,
+                  "total loop delay [ms], half sensor and half actuation (plant_sim's [rig] delays)");
+  sub->add_option("--sensor-delay", a->sensor_ms, "status frames report the state this long before [ms]");
+  sub->add_option("--actuation-delay", a->actuation_ms, "a setpoint takes effect this long after it is sent [ms]");
+  sub->add_flag("!--no-delay-compensation", o.compensate,
+                "the MPCs keep their configured [controller] delay instead of the rig's");
   sub->footer(
       "Examples:\n"
       "  stickslip commission config/thesis-1200m.toml --out build/thesis-artifact\n"
@@ -50,7 +64,11 @@ void setup(CLI::App& app) {
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --json nmpc.json\n"
       "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --set main\n"
-      "  stickslip eval config/field-1200m.toml --set main robust");
+      "  stickslip eval config/field-1200m.toml --set main robust\n"
+      "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --only nmpc "
+      "--slews 10 --delay 40\n"
+      "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --slews 10 "
+      "--delay 40 --no-delay-compensation");
   sub->callback([a] { run(*a); });
 }
 

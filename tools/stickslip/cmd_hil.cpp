@@ -85,6 +85,10 @@ void setup(CLI::App& app) {
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
   sub->add_flag("!--no-compare", o.compare, "skip the in-process eval comparison");
   sub->add_option("--timeout", o.timeout, "per run [s]");
+  sub->add_option("--delay", o.delay_ms,
+                  "rig loop delay [ms], half sensor, half actuation; the MPCs are told it");
+  sub->add_flag("!--no-delay-compensation", o.compensate,
+                "the MPCs predict as if there were no loop delay (stickslipd --no-delay-compensation)");
   sub->add_option("--wrap-daemon", o.wrap_daemon,
                   "run stickslipd under this command, e.g. \"valgrind --error-exitcode=99\" (lockstep only: no deadlines)");
   sub->footer(
@@ -93,6 +97,10 @@ void setup(CLI::App& app) {
       "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller nmpc --trace-only "
       "--tolerance 0.01\n"
       "  build/tools/stickslip hil config/scenarios/step-10-15.toml --realtime --controller nmpc\n"
+      "  build/tools/stickslip hil config/scenarios/cure.toml --controller nmpc --delay 40   "
+      "(lockstep with a 40 ms rig delay)\n"
+      "  build/tools/stickslip hil config/scenarios/cure.toml --controller nmpc --realtime "
+      "--no-delay-compensation\n"
       "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller softspeed,nmpc \\\n"
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin --no-plots");
   sub->callback([a] { run(a->o, a->plots); });

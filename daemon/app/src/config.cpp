@@ -56,6 +56,8 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     const double margin_ms = d->number_in_or("phase_margin_ms", 0.0, 5.0,
                                              static_cast<double>(c.phase.margin_ns) / 1e6);
     c.phase.margin_ns = std::llround(margin_ms * 1e6);
+    c.delay_compensation = d->boolean_or("delay_compensation", c.delay_compensation);
+    c.drive_latency = d->number_in_or("drive_latency_ms", 0.0, 100.0, 1e3 * c.drive_latency) / 1e3;
     d->reject_unknown();
   }
   if (auto l = root.table("limits")) {

@@ -152,6 +152,9 @@ TickInput CoreBase::read(int64_t now_ns) {
   const proto::TopDriveStatus& ts = rx_->get<proto::TopDriveStatus>().latest();
   in.m.top_drive_speed = ts.speed;
   in.m.torque = ts.motor_torque;
+  in.status_age_ns = bus_.status_age_ns();
+  if (cfg_.delay_compensation)
+    in.m.measured_delay = 1e-9 * static_cast<double>(in.status_age_ns) + cfg_.drive_latency;
   if (cfg_.torque_compensation)
     in.m.torque -= drive_inertia_ * (sp_in_force_ - prev_sp_in_force_) / period_;
   in.motor_torque = ts.motor_torque;
@@ -301,6 +304,8 @@ void CoreBase::push_telemetry(const TickInput& in, Source src, int64_t now_ns,
   row.lateness_ns = lateness_ns;
   row.solve_ns = last_solve_ns_;
   row.latency_ns = sent_ ? bus_.setpoint_latency_ns() : 0;
+  row.status_age_ns = in.status_age_ns;
+  row.loop_delay = cfg_.settings.delay + in.m.measured_delay;
   row.top_drive_speed = in.m.top_drive_speed;
   row.motor_torque = in.motor_torque;
   row.torque = in.m.torque;

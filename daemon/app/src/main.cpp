@@ -46,6 +46,8 @@ struct Args {
   std::string bus_log;  // --bus-log: candump-format log of this process's frames
   bool lockstep = false;
   double duration = 0, lockstep_timeout = 2.0;
+  double loop_delay_ms = -1;     // < 0: the controllers' [controller] delay
+  bool no_delay_compensation = false;
   int fifo = -1, cpu = -2;
   bool lock_memory = false;
 };
@@ -69,6 +71,10 @@ class SocketBus final : public daemon::Bus {
   }
   void flush() noexcept override { s_.flush(); }
   int64_t setpoint_latency_ns() const noexcept override { return latency_; }
+  int64_t status_age_ns() const noexcept override {
+    return realtime_ && last_status_rt_ > 0 ? runtime::realtime_ns() - last_status_rt_ : 0;
+  }
+  void set_realtime(bool rt) noexcept { realtime_ = rt; }
   // The newest TopDriveStatus's arrival (SO_TIMESTAMP, CLOCK_REALTIME; 0: none yet) and the
   // plant's measured status interval: what the phase lock needs.
   int64_t last_status_rt() const noexcept { return last_status_rt_; }
@@ -120,6 +126,7 @@ class SocketBus final : public daemon::Bus {
   std::array<can_frame, 256> buf_{};
   std::size_t head_ = 0, n_ = 0;
   int64_t last_status_rt_ = 0, latency_ = 0;
+  bool realtime_ = false;
   daemon::supervisor::IntervalEstimate interval_;
 };
 
@@ -149,6 +156,15 @@ daemon::DaemonConfig load_config(const Args& a) {
   // step's first solve took 7 ms against 4, the HIL trace lagged eval's by a tick, up to
   // 0.19 rad/s), so in lockstep it is lifted to that deadline too; max_eval bounds every solve.
   if (a.lockstep) cfg.settings.nmpc.max_time = cfg.settings.linear_mpc.max_time = kLockstepSolveSeconds;
+  if (a.loop_delay_ms >= 0) {
+    if (a.loop_delay_ms > 1000) throw InputError("--loop-delay", "is " + std::to_string(a.loop_delay_ms) + " ms; at most 1000");
+    cfg.settings.delay = 1e-3 * a.loop_delay_ms;
+  }
+  if (a.no_delay_compensation) {
+    cfg.settings.delay = 0;
+    cfg.delay_compensation = false;
+  }
+  if (a.lockstep) cfg.drive_latency = 0;  // the plant waits for the tick: nothing in flight
   return cfg;
 }
 
@@ -200,6 +216,12 @@ void print_banner(const Setup& s, const runtime::RealtimeReport& rr, bool lockst
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "",
                heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");
+  if (!cfg.delay_compensation)
+    std::fprintf(stderr, "stickslipd: loop delay: not compensated\n");
+  else
+    std::fprintf(stderr, "stickslipd: loop delay: %g ms configured%s\n", 1e3 * cfg.settings.delay,
+                 lockstep ? "" : (" + the status frame's age + drive latency " +
+                                  std::to_string(1e3 * cfg.drive_latency).substr(0, 5) + " ms, measured each tick").c_str());
 }
 
 // Ticks on the clock until stopped (or --duration), phase-locked to the plant's status frames.
@@ -300,6 +322,7 @@ int serve(const Args& a, const Setup& s, daemon::ControllerSet& ctl,
   std::unique_ptr<proto::BusLog> bus_log;
   if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
   SocketBus bus(sock);
+  bus.set_realtime(!a.lockstep);
   daemon::Core<Solver> core(cfg, s.model.drive.inertia, bus, ctl.laws(), ctl.fallback(),
                             std::move(solver));
   apply_control_realtime(cfg, rr);
@@ -354,6 +377,10 @@ int main(int argc, char** argv) {
   app.add_flag("--lock-memory", a.lock_memory, "mlockall");
   app.add_option("--bus-log", a.bus_log,
                  "write every frame sent and received to FILE (candump -L format, canplayer reads it)");
+  app.add_option("--loop-delay", a.loop_delay_ms,
+                 "the loop delay the MPCs predict over [ms] (overrides controllers.toml [controller] delay)");
+  app.add_flag("--no-delay-compensation", a.no_delay_compensation,
+               "the MPCs predict as if measurements were fresh and setpoints acted at once");
   app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail|infeasible|roundoff|diverge[@T] from time T");
   app.footer(
       "Examples:\n"
@@ -362,6 +389,8 @@ int main(int argc, char** argv) {
       "    with: plant_sim --config config/plant_sim.toml --scenario config/scenarios/step-7-10.toml "
       "--lockstep\n"
       "  stickslipd --config config/stickslipd.toml --fifo 80 --cpu 1 --lock-memory\n"
+      "  stickslipd --config config/stickslipd.toml --lockstep --loop-delay 40\n"
+      "    with: plant_sim ... --lockstep --sensor-delay 20 --actuation-delay 20\n"
       "  stickslipd --config config/stickslipd.toml --duration 20 --inject-solver hang@5   "
       "(test: the solver hangs from t = 5 s)");
   CLI11_PARSE(app, argc, argv);

@@ -35,6 +35,7 @@ double as_is(double v) { return v; }
 unsigned long long as_ull(uint64_t v) { return static_cast<unsigned long long>(v); }
 unsigned as_unsigned(unsigned v) { return v; }
 double ns_to_us(int64_t ns) { return static_cast<double>(ns) / 1e3; }
+double s_to_ms(double s) { return s * 1e3; }
 const char* mode_name(uint8_t m) { return supervisor::to_string(static_cast<supervisor::Mode>(m)); }
 const char* controller_name(uint8_t k) { return proto::controller_name(k); }
 const char* source_name(uint8_t s) { return supervisor::to_string(static_cast<supervisor::Source>(s)); }

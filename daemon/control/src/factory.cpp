@@ -73,6 +73,7 @@ ControllerSettings load_controller_settings(const ConfigTable& root) {
     s.period = t->number_in_or("period", 0.001, 1.0, s.period);
     s.omega_max = t->positive_or("omega_max", s.omega_max);
     s.torque_max = t->positive_or("torque_max", s.torque_max);
+    s.delay = t->number_in_or("delay", 0.0, 1.0, s.delay);
     t->reject_unknown();
   }
   s.linear_period = s.period;
@@ -123,6 +124,7 @@ std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSetting
   if (name == "nmpc") {
     if (!im.nonlinear) throw InputError("nmpc", "needs the reduced model (commissioning artifact)");
     NmpcConfig c = s.nmpc;
+    c.delay = s.delay;
     if (c.z_wave == 0) c.z_wave = pm.impedance;
     // The wave term needs the top-drive speed, which the reduced model has only as its input u:
     // that holds for an ideal drive; with a PI drive u is a setpoint the drive follows late.
@@ -131,7 +133,9 @@ std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSetting
   }
   if (name == "linear-mpc") {
     if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
-    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, s.linear_mpc,
+    NmpcConfig c = s.linear_mpc;
+    c.delay = s.delay;
+    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, c,
                                   s.linear_period, limits, "linear-mpc");
   }
   throw InputError("controller", "'" + name + "' is not an optimizing controller");

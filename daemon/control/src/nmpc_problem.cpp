@@ -54,6 +54,12 @@ int checked_moves(const NmpcConfig& cfg, double period) {
   return m;
 }
 
+double checked_delay(const NmpcConfig& cfg) {
+  if (!(cfg.delay >= 0 && cfg.delay <= 1.0))
+    throw InputError("delay", "is " + std::to_string(cfg.delay) + " s; the loop delay must be in [0, 1] s");
+  return cfg.delay;
+}
+
 }  // namespace
 
 NmpcProblem::NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config,
@@ -66,6 +72,7 @@ NmpcProblem::NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config,
       shooting(shooting_problem(model, cfg, limits)),
       horizon(shooting.horizon),
       pause_ticks(ticks(cfg.wave_pause, period)),
-      steady_need(ticks(cfg.wave_steady, period)) {}
+      steady_need(ticks(cfg.wave_steady, period)),
+      history(static_cast<int>(ticks(checked_delay(cfg) + kMaxAge, period)) + 2) {}
 
 }  // namespace stickslip::control

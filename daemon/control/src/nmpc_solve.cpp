@@ -32,8 +32,70 @@ void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
 void start_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
                     double setpoint_in_force) {
   st.est.reset(setpoint_in_force, m.torque);
+  st.inputs.setConstant(setpoint_in_force);
   st.torque_mean = m.torque;
   st.steady_ticks = pb.steady_need;
+}
+
+// One tick on: the setpoints in force now and a period ago go to the front of the history.
+void shift_inputs(NmpcState& st, const AppliedSetpoints& in) {
+  const Eigen::Index n = st.inputs.size();
+  for (Eigen::Index i = n - 1; i >= 2; --i) st.inputs(i) = st.inputs(i - 1);
+  st.inputs(1) = in.previous;
+  st.inputs(0) = in.current;
+}
+
+// The setpoint in force `ticks` periods ago (fractional: linear between ticks, as the drive
+// ramps), clamped to the history kept.
+double input_ago(const NmpcState& st, double ticks) {
+  const double top = static_cast<double>(st.inputs.size() - 1);
+  const double x = std::clamp(ticks, 0.0, top);
+  const auto i = static_cast<Eigen::Index>(std::floor(x));
+  const double f = x - static_cast<double>(i);
+  return f > 0 ? st.inputs(i) + f * (st.inputs(i + 1) - st.inputs(i)) : st.inputs(i);
+}
+
+// The loop delay of this step: configured plus measured, within the history.
+double loop_delay(const NmpcProblem& pb, const Measurement& m) {
+  const double age = std::clamp(std::isfinite(m.measured_delay) ? m.measured_delay : 0.0, 0.0,
+                                NmpcProblem::kMaxAge);
+  return pb.cfg.delay + age;
+}
+
+// The estimator on measurement time: the plant a loop delay ago, driven by the setpoints in
+// force a loop delay before this period and the last.
+std::uint32_t update_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m) {
+  const double lag = st.delay / pb.period;
+  return st.est.update(input_ago(st, lag + 1), input_ago(st, lag), m);
+}
+
+// The estimate carried forward over the loop delay, through the setpoints in flight, to when
+// this step's setpoint takes effect (the start of the solve's prediction). RK4 steps of at most
+// the estimator's, split where the input's ramp turns (at each tick).
+void predict_over_delay(const NmpcProblem& pb, NmpcWorkspace& ws, const NmpcState& st) {
+  if (st.delay <= 0) {
+    ws.x0 = &st.est.x();
+    return;
+  }
+  ws.x_ahead = st.est.x();
+  const double h_max = 0.01;
+  double ago = st.delay / pb.period;  // ticks back of the input at the current prediction time
+  while (ago > 1e-12) {
+    const double next = std::ceil(ago - 1.0 - 1e-12) > 0 ? std::ceil(ago - 1.0 - 1e-12) : 0.0;
+    const double span = (ago - next) * pb.period;
+    const int n = std::max(1, static_cast<int>(std::ceil(span / h_max - 1e-9)));
+    const double h = span / n;
+    for (int k = 0; k < n; ++k) {
+      const double a0 = ago - (ago - next) * k / n, a1 = ago - (ago - next) * (k + 1.0) / n;
+      InputPoint u[3];
+      u[0].u = input_ago(st, a0);
+      u[2].u = input_ago(st, a1);
+      u[1].u = 0.5 * (u[0].u + u[2].u);
+      ws.ahead.step(ws.x_ahead, nullptr, h, st.est.disturbance(), u);
+    }
+    ago = next;
+  }
+  ws.x0 = &ws.x_ahead;
 }
 
 void project(const NmpcProblem& pb, double in_force, Eigen::VectorXd& p) {
@@ -154,6 +216,8 @@ double first_move(const NmpcProblem& pb, double in_force, double p0, std::uint32
 NmpcState::NmpcState(const NmpcProblem& pb, const EstimatorConfig& est_cfg)
     : est(pb.model, est_cfg, pb.period), ticks_since_target(pb.pause_ticks) {  // no pause running
   plan.setZero(pb.moves);
+  inputs.setZero(pb.history);
+  delay = pb.cfg.delay;
 }
 
 void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
@@ -176,7 +240,9 @@ void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
     st.started = true;
     st.command = setpoint_in_force;
   }
-  st.est.update(st.command, setpoint_in_force, m);
+  shift_inputs(st, {st.command, setpoint_in_force});
+  st.delay = loop_delay(pb, m);
+  update_estimate(pb, st, m);
   note_steadiness(pb, st, setpoint_in_force);
   follow_torque(pb, st, m.torque);
   st.command = setpoint_in_force;
@@ -198,7 +264,7 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
                      double in_force, const double* p, double* grad) {
   if (std::chrono::steady_clock::now() > ws.deadline) nlopt_force_stop(ws.opt);
   ShootingStart s;
-  s.x0 = &st.est.x();
+  s.x0 = ws.x0 ? ws.x0 : &st.est.x();
   s.disturbance = st.est.disturbance();
   s.bias = st.est.bias();
   s.target = target;
@@ -222,7 +288,10 @@ Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const
   if (!started) nmpc_reset(pb, st, m, m.top_drive_speed, target);
   // Before the first reset nothing was applied: the start is the state's own (from the reset).
   const AppliedSetpoints in = started ? applied : st.own();
-  c.flags |= st.est.update(in.previous, in.current, m);
+  shift_inputs(st, in);
+  st.delay = loop_delay(pb, m);
+  c.flags |= update_estimate(pb, st, m);
+  predict_over_delay(pb, ws, st);
   follow_torque(pb, st, m.torque);
   shift_plan(pb, st, in, ws.warm);
   note_steadiness(pb, st, in.current);

@@ -54,8 +54,10 @@ std::size_t arena_bytes(int n, int m) {
 
 NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
     : cost(make_shooting_cost(pb.model, pb.shooting, pb.cfg.kernel)),
-      arena(arena_bytes(pb.moves, 2 * pb.moves)) {
+      arena(arena_bytes(pb.moves, 2 * pb.moves)),
+      ahead(pb.model, 0) {
   const int m = pb.moves;
+  x_ahead.setZero(pb.model.order());
   const auto n = static_cast<unsigned>(m);
   warm.setZero(m);
   best.setZero(m);

@@ -45,6 +45,7 @@ struct Args {
   bool lockstep = false;
   double duration = 0;  // 0: the scenario's (or forever without a scenario)
   double lockstep_timeout = 5.0;
+  double sensor_delay_ms = -1, actuation_delay_ms = -1;  // < 0: the config's / scenario's
   int fifo = 0, cpu = -1;
   bool quiet = false;
 };
@@ -145,6 +146,10 @@ int run(const Args& a) {
     }
   }
 
+  if (a.sensor_delay_ms >= 0) sc.sensor_delay = 1e-3 * a.sensor_delay_ms;
+  if (a.actuation_delay_ms >= 0) sc.actuation_delay = 1e-3 * a.actuation_delay_ms;
+  if (sc.sensor_delay) plant::check_delay("--sensor-delay", *sc.sensor_delay);
+  if (sc.actuation_delay) plant::check_delay("--actuation-delay", *sc.actuation_delay);
   rig::Rig rig(model, sopt, rc, sc);
   proto::CanSocket sock;
   const uint32_t ids[] = {proto::SpeedSetpoint::kId, proto::ControllerStatus::kId,
@@ -161,9 +166,12 @@ int run(const Args& a) {
 
   TruthLog log(a.csv);
   runtime::LatencyHistogram late;
-  std::fprintf(stderr, "plant_sim: %s on %s, %s, %.0f Hz status, scenario '%s' (%.1f s)\n",
+  std::fprintf(stderr,
+               "plant_sim: %s on %s, %s, %.0f Hz status, delay sensor %g ms + actuation %g ms, "
+               "scenario '%s' (%.1f s)\n",
                model.name.c_str(), ifname.c_str(), lockstep ? "lockstep" : "real time",
-               rc.rate_hz, sc.name.c_str(), sc.duration);
+               rc.rate_hz, 1e3 * rig.delays().sensor, 1e3 * rig.delays().actuation,
+               sc.name.c_str(), sc.duration);
 
   can_frame out[rig::Rig::kMaxStatusFrames];
   auto publish = [&] {
@@ -287,6 +295,10 @@ int main(int argc, char** argv) {
   app.add_flag("--lockstep", a.lockstep, "advance one control period per controller tick");
   app.add_option("--duration", a.duration, "simulated seconds (default: the scenario's)");
   app.add_option("--lockstep-timeout", a.lockstep_timeout, "lockstep: give up after this silence [s]");
+  app.add_option("--sensor-delay", a.sensor_delay_ms,
+                 "status frames report the state this long before [ms] (overrides [rig] and the scenario)");
+  app.add_option("--actuation-delay", a.actuation_delay_ms,
+                 "a setpoint takes effect this long after it arrives [ms] (overrides [rig] and the scenario)");
   app.add_option("--csv", a.csv, "write simulator truth per step to this CSV");
   app.add_option("--log-dir", a.log_dir, "directory for the truth CSV (truth.csv) if --csv is not given");
   app.add_option("--bus-log", a.bus_log,
@@ -301,7 +313,9 @@ int main(int argc, char** argv) {
       "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/cure.toml \\\n"
       "      --lockstep --bus-log plant_sim.bus.log      # with stickslipd --lockstep\n"
       "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/faults.toml \\\n"
-      "      --controller softspeed --fifo 80 --cpu 1");
+      "      --controller softspeed --fifo 80 --cpu 1\n"
+      "  build/bin/plant_sim --config config/plant_sim.toml --scenario config/scenarios/cure.toml \\\n"
+      "      --lockstep --sensor-delay 20 --actuation-delay 20   # a 40 ms loop delay");
   CLI11_PARSE(app, argc, argv);
   if (a.csv.empty() && !a.log_dir.empty()) a.csv = (fs::path(a.log_dir) / "truth.csv").string();
   std::signal(SIGINT, on_signal);

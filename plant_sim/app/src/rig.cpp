@@ -1,5 +1,6 @@
 #include "stickslip/rig/rig.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "stickslip/common/config_reader.hpp"
@@ -18,6 +19,8 @@ RigConfig load_rig_config(const ConfigTable& root) {
     c.safe_speed = r->number_in_or("safe_speed", 0.0, 50.0, c.safe_speed);
     c.safe_ramp = r->number_in_or("safe_ramp", 1e-3, 100.0, c.safe_ramp);
     c.report_motor_torque = r->choice("report_torque", {"surface", "motor"}, "surface") == "motor";
+    c.delays.sensor = r->number_in_or("sensor_delay", 0.0, plant::kMaxLoopDelay, 0.0);
+    c.delays.actuation = r->number_in_or("actuation_delay", 0.0, plant::kMaxLoopDelay, 0.0);
     r->reject_unknown();
   }
   if (auto d = root.table("driller")) {
@@ -28,6 +31,23 @@ RigConfig load_rig_config(const ConfigTable& root) {
   return c;
 }
 
+plant::LoopDelays run_delays(const RigConfig& cfg, const Scenario& sc) {
+  plant::LoopDelays d = cfg.delays;
+  if (sc.sensor_delay) d.sensor = *sc.sensor_delay;
+  if (sc.actuation_delay) d.actuation = *sc.actuation_delay;
+  return d;
+}
+
+namespace {
+// The shortest plant step either mode takes (real time 1/rate_hz; lockstep the control period
+// cut into 1/rate_hz substeps), which sizes the sensor delay's buffer.
+double shortest_step(const RigConfig& c) {
+  const int sub = std::max(1, static_cast<int>(std::lround(c.control_period * c.rate_hz)));
+  return std::min(1.0 / c.rate_hz, c.control_period / sub);
+}
+constexpr double kMaxSetpointRate = 2000;  // [1/s] the actuation queue's size (a flood is faster; it drops its oldest)
+}  // namespace
+
 struct Rig::Rx {
   explicit Rx(proto::BusStats& s) : setpoint(s) {}
   proto::Receiver<proto::SpeedSetpoint> setpoint;
@@ -35,8 +55,11 @@ struct Rig::Rx {
 
 Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
          Scenario scenario)
-    : model_(model), cfg_(cfg), scenario_(std::move(scenario)), sim_(model, opts),
-      rx_(std::make_unique<Rx>(stats_)) {
+    : model_(model), cfg_(cfg), scenario_(std::move(scenario)),
+      delays_(run_delays(cfg_, scenario_)),
+      sensed_(delays_.sensor, shortest_step(cfg_)),
+      arriving_(delays_.actuation, kMaxSetpointRate),
+      sim_(model, opts), rx_(std::make_unique<Rx>(stats_)) {
   // A `delay` fault holds frames in a fixed queue: refuse one it cannot hold (it would turn
   // into loss). Status frames go out at rate_hz (real time) or every 1/rate_hz of plant time.
   for (const Event& e : scenario_.events)
@@ -52,6 +75,7 @@ Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConf
   else
     sim_.reset_steady(cmd_);
   apply_events();
+  sense();
   sample_ = RigSample{0, cmd_, sim_.command(), sim_.outputs().top_drive_speed,
                       sim_.outputs().motor_torque, sim_.outputs().surface_torque,
                       sim_.outputs().bit_speed, sim_.outputs().bit_torque, 0};
@@ -68,9 +92,8 @@ void Rig::on_frame(const can_frame& f) {
     if (fault_ == Fault::IgnoreSetpoints) return;
     const uint64_t now = static_cast<uint64_t>(std::llround(sim_.time() * 1e9));
     if (rx_->setpoint.on_frame(f, now) == proto::RxResult::Ok) {
-      setpoint_ = rx_->setpoint.latest().speed;
-      last_sp_t_ = sim_.time();
-      have_setpoint_ = true;
+      arriving_.push(sim_.time(), rx_->setpoint.latest().speed);
+      take_due_setpoints();  // at once when there is no actuation delay
       ++setpoints_;
     }
     return;
@@ -109,6 +132,21 @@ void Rig::apply_events() {
   if (fault_ != Fault::None && t >= fault_until_ - 1e-9) fault_ = Fault::None;
 }
 
+// Setpoints whose actuation delay has run out are the drive's (its watchdog counts from then).
+void Rig::take_due_setpoints() {
+  double v = 0, te = 0;
+  if (!arriving_.due(sim_.time(), v, te)) return;
+  setpoint_ = v;
+  last_sp_t_ = te;
+  have_setpoint_ = true;
+}
+
+// What the drive's sensors read now, for the status frames sensor_delay later.
+void Rig::sense() {
+  const auto& o = sim_.outputs();
+  sensed_.push(sim_.time(), {o.top_drive_speed, o.surface_torque, o.motor_torque});
+}
+
 double Rig::drive_command(double dt) {
   const double t = sim_.time();
   status_word_ = proto::TopDriveStatus::kStatusWordEnabled;
@@ -137,8 +175,10 @@ double Rig::drive_command(double dt) {
 
 bool Rig::advance(double dt) {
   apply_events();
+  take_due_setpoints();
   const double u = drive_command(dt);
   if (!sim_failed_ && sim_.step(dt, u) != plant::SimStatus::Ok) sim_failed_ = true;
+  sense();
   apply_events();  // events due at the new time are in force for what is published now
   if (sim_failed_) status_word_ |= proto::TopDriveStatus::kStatusWordFault;
   const auto& o = sim_.outputs();
@@ -169,13 +209,13 @@ int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
     held_valid_ = false;
   }
   if (fault_ != Fault::MuteStatus) {
+    const auto seen = sensed_.at(now);  // top-drive speed, surface torque, motor torque
     proto::TopDriveStatus s;
-    s.speed = clampv(o.top_drive_speed, -60, 60);
+    s.speed = clampv(seen[0], -60, 60);
     // The drive reports the torque into the string: its motor torque less its own inertia
     // term (the inertia-compensated torque drives report; `report_torque = "motor"` sends the
     // raw motor torque instead).
-    s.motor_torque = clampv(cfg_.report_motor_torque ? o.motor_torque : o.surface_torque,
-                            -100000, 100000);
+    s.motor_torque = clampv(cfg_.report_motor_torque ? seen[2] : seen[1], -100000, 100000);
     s.status_word = status_word_;
     const uint8_t ctr = fault_ == Fault::StaleCounter ? ctr_status_ : ctr_status_++;
     can_frame f;

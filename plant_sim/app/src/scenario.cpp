@@ -4,6 +4,7 @@
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/plant/delay_line.hpp"
 #include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::rig {
@@ -35,6 +36,9 @@ Scenario parse_scenario(const ConfigTable& root) {
   s.duration = root.number_in("duration", 1e-3, 1e6);
   s.start_rest = root.choice("start", {"steady", "rest"}, "steady") == "rest";
   s.start_speed = root.number_in_or("start_speed", 0.0, 50.0, 0.0);
+  if (root.has("sensor_delay")) s.sensor_delay = root.number_in("sensor_delay", 0.0, plant::kMaxLoopDelay);
+  if (root.has("actuation_delay"))
+    s.actuation_delay = root.number_in("actuation_delay", 0.0, plant::kMaxLoopDelay);
   double last_t = 0;
   for (const ConfigTable& e : root.tables("event")) {
     Event ev;

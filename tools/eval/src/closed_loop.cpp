@@ -1,5 +1,6 @@
 // The in-process closed loop (closed_loop.hpp): the plant steps at dt_plant, the controller runs
-// every `per` plant steps on the measured top-drive speed and (noisy) surface torque.
+// every `per` plant steps on the measured top-drive speed and (noisy) surface torque, delayed
+// as plant_sim's rig delays them (the spec's sensor and actuation delays, delay_line.hpp).
 #include "stickslip/eval/closed_loop.hpp"
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <ctime>
 #include <random>
 
+#include "stickslip/plant/delay_line.hpp"
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/simulator.hpp"
 
@@ -73,7 +75,10 @@ class ClosedLoop {
         Tc_(per_ * spec.dt_plant),
         rng_(spec.seed),
         noise_sd_(spec.noise_rel * std::abs(plant::steady_torque(model_, model_.nominal, spec.target_end()))),
+        sensed_(spec.sensor_delay, spec.dt_plant),
+        actuation_(spec.actuation_delay, 1.0 / spec.dt_plant),
         cmd_(spec.r0),                                // open-loop setpoint before switch-on
+        drive_cmd_(spec.r0),
         prev_cmd_(spec.start_at_rest ? 0.0 : spec.r0) {  // setpoint in force
     res_.scenario = spec.name;
     res_.controller = std::string(ctl_->name());
@@ -82,6 +87,7 @@ class ClosedLoop {
       sim_.reset_rest();
     else
       sim_.reset_steady(spec.r0);
+    sense(0.0);
   }
 
   RunResult run() {
@@ -91,10 +97,13 @@ class ClosedLoop {
       apply_wob_step(t);
       if (i % per_ == 0) control_period(t);
       if (i == steps) break;
-      if (sim_.step(spec_.dt_plant, cmd_) != plant::SimStatus::Ok) {
+      double v = 0, te = 0;
+      if (actuation_.due(t, v, te)) drive_cmd_ = v;
+      if (sim_.step(spec_.dt_plant, drive_cmd_) != plant::SimStatus::Ok) {
         res_.kpi.failed = true;
         break;
       }
+      sense(static_cast<double>(i + 1) * spec_.dt_plant);
     }
     finish_kpis(spec_, res_);
     return std::move(res_);
@@ -109,10 +118,16 @@ class ClosedLoop {
     wob_done_ = true;
   }
 
+  // What the drive's sensors read at plant time t (reported sensor_delay later).
+  void sense(double t) {
+    sensed_.push(t, {sim_.outputs().top_drive_speed, sim_.outputs().surface_torque});
+  }
+
   // One controller period: switch-on, then step (or track the open-loop setpoint), and a sample.
   void control_period(double t) {
     const auto& o = sim_.outputs();
-    Measurement m{o.top_drive_speed, o.surface_torque + noise_sd_ * gauss_(rng_)};
+    const auto seen = sensed_.at(t);
+    Measurement m{seen[0], seen[1] + noise_sd_ * gauss_(rng_)};
     const double r = (spec_.t_step >= 0 && t >= spec_.t_step - 1e-9) ? spec_.r1 : spec_.r0;
     const double in_force = sim_.command();
     if (!on_ && t >= spec_.t_on - 1e-9) {
@@ -125,6 +140,7 @@ class ClosedLoop {
     else
       ctl_->track(m, in_force, t);
     prev_cmd_ = on_ ? cmd_ : in_force;
+    actuation_.push(t, cmd_);  // takes effect actuation_delay from now
     record(t, o.bit_speed, o.top_drive_speed, o.surface_torque, r);
   }
 
@@ -170,7 +186,10 @@ class ClosedLoop {
   std::mt19937 rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};
   const double noise_sd_;
+  plant::SensorDelay<2> sensed_;  // top-drive speed, surface torque
+  plant::ActuationDelay actuation_;
   double cmd_;       // the setpoint sent to the plant
+  double drive_cmd_; // the setpoint the drive acts on (cmd_, actuation_delay later)
   double prev_cmd_;  // the setpoint in force before this period's command
   bool on_ = false, wob_done_ = false;
   RunResult res_;

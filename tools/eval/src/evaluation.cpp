@@ -17,6 +17,7 @@
 #include "stickslip/eval/trace_io.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/delay_line.hpp"
 
 namespace stickslip::eval {
 
@@ -49,6 +50,10 @@ Bench::Bench(const EvalOptions& o) {
   pm = plant::load_model(doc.root());
   so = plant::load_sim_options(doc.root());
   cs = control::load_controller_settings(o.controllers);
+  plant::check_delay("--sensor-delay", o.sensor_delay);
+  plant::check_delay("--actuation-delay", o.actuation_delay);
+  if (o.compensate && (o.sensor_delay > 0 || o.actuation_delay > 0))
+    cs.delay = o.sensor_delay + o.actuation_delay;
   if (!o.artifact.empty()) {
     std::filesystem::path p = o.artifact;
     if (std::filesystem::is_directory(p)) p /= model::kArtifactFileName;
@@ -74,10 +79,13 @@ std::string slug(std::string s) {
 // The runs' table on stdout, summary CSV and JSON, and the traces.
 class Summary {
  public:
-  Summary(const EvalOptions& o, const std::string& plant_name) : out_(o.out) {
+  Summary(const EvalOptions& o, const std::string& plant_name, const std::string& timing)
+      : out_(o.out) {
     if (!out_.empty()) std::filesystem::create_directories(out_ / "traces");
     js_.begin_object().field("config", o.config).field("controllers_config", o.controllers);
-    js_.field("artifact", o.artifact).field("plant", plant_name);
+    js_.field("artifact", o.artifact).field("plant", plant_name).field("timing", timing);
+    js_.field("sensor_delay_s", o.sensor_delay).field("actuation_delay_s", o.actuation_delay);
+    std::printf("timing: %s\n", timing.c_str());
     js_.key("runs").begin_array();
     std::printf("%-22s %5s %-11s %8s %7s %6s %7s %5s %6s %7s %8s\n", "scenario", "slew",
                 "controller", "settle_s", "sse_%", "SSI", "over_%", "viol", "flag%", "est_rms",
@@ -197,10 +205,33 @@ void Summary::phase_row(const std::string& name, const std::vector<double>& v) {
 
 }  // namespace
 
+std::string timing_mode(const EvalOptions& o, double compensated) {
+  char s[160];
+  const double ms = 1e3;
+  if (o.sensor_delay + o.actuation_delay <= 0)
+    std::snprintf(s, sizeof s, "in-process, no delay");
+  else
+    std::snprintf(s, sizeof s, "in-process, delay %g ms (sensor %g + actuation %g)",
+                  ms * (o.sensor_delay + o.actuation_delay), ms * o.sensor_delay,
+                  ms * o.actuation_delay);
+  std::string r = s;
+  if (compensated > 0) {
+    std::snprintf(s, sizeof s, ", MPCs compensate %g ms", ms * compensated);
+    r += s;
+  } else if (o.sensor_delay + o.actuation_delay > 0) {
+    r += ", no compensation";
+  }
+  return r;
+}
+
 void evaluate(const EvalOptions& o) {
   const Bench b(o);
-  const std::vector<ScenarioJob> jobs = scenario_jobs(o.scenarios);
-  Summary summary(o, b.pm.name);
+  std::vector<ScenarioJob> jobs = scenario_jobs(o.scenarios);
+  for (auto& job : jobs) {
+    job.spec.sensor_delay = o.sensor_delay;
+    job.spec.actuation_delay = o.actuation_delay;
+  }
+  Summary summary(o, b.pm.name, timing_mode(o, b.cs.delay));
   for (const auto& job : jobs)
     for (const auto& name : b.names) {
       auto factory = [&](const control::Limits& lim) {

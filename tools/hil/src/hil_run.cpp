@@ -25,6 +25,8 @@
 #include "stickslip/hil/rig_processes.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/delay_line.hpp"
+#include "stickslip/rig/rig.hpp"
 #include "stickslip/proto/bus_log_check.hpp"
 #include "stickslip/rig/scenario.hpp"
 
@@ -58,16 +60,30 @@ Models load_models(const HilOptions& o) {
   // in-process eval it is compared with does the same, so neither side depends on how busy the
   // machine was and the two differ only by what the bus does (quantisation, bumpless start).
   if (!o.realtime) m.cs.nmpc.max_time = m.cs.linear_mpc.max_time = 5.0;
+  // The loop delay the daemon's MPCs are given (its --loop-delay, --no-delay-compensation).
+  if (o.delay_ms >= 0) m.cs.delay = 1e-3 * o.delay_ms;
+  if (!o.compensate) m.cs.delay = 0;
   m.art = model::load_artifact(art_path, model::config_hash(m.pm));
   return m;
 }
 
+// The loop delays of a run: --delay, else the scenario's, else plant_sim.toml's [rig] ones.
+plant::LoopDelays run_delays(const HilOptions& o, const rig::Scenario& sc) {
+  if (o.delay_ms >= 0) return {0.5e-3 * o.delay_ms, 0.5e-3 * o.delay_ms};
+  const ConfigDoc pdoc = ConfigDoc::load(o.plant_config);
+  return rig::run_delays(rig::load_rig_config(pdoc.root()), sc);
+}
+
 // What the KPI code needs from a scenario file, read with plant_sim's validating parser;
 // `controller` gets the scenario's first one.
-eval::ScenarioSpec load_spec(const fs::path& file, double slew, std::string& controller) {
+eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double slew,
+                             std::string& controller) {
   const ConfigDoc doc = ConfigDoc::load(file);
   const rig::Scenario sc = rig::parse_scenario(doc.root());
   eval::ScenarioSpec s;
+  const plant::LoopDelays d = run_delays(o, sc);
+  s.sensor_delay = d.sensor;
+  s.actuation_delay = d.actuation;
   s.name = doc.root().has("name") ? sc.name : file.stem().string();
   s.t_end = sc.duration;
   s.start_at_rest = sc.start_rest;
@@ -153,6 +169,8 @@ RigSetup hil_setup(const HilOptions& o, const fs::path& dir) {
   // Each process also logs its own frames (--bus-log), checked against candump's after the run.
   s.daemon_bus_log = s.plant_bus_log = true;
   s.daemon_wrapper = split_words(o.wrap_daemon);
+  if (o.delay_ms >= 0 && o.compensate) s.daemon_extra = {"--loop-delay", std::to_string(o.delay_ms)};
+  if (!o.compensate) s.daemon_extra = {"--no-delay-compensation"};
   s.start_polls = o.wrap_daemon.empty() ? 600 : 6000;  // 30 s; 300 s under a wrapper
   return s;
 }
@@ -167,6 +185,10 @@ RunOut run_processes(const HilOptions& o, const fs::path& scenario_file, const s
   sleep_s(0.2);
   std::vector<std::string> extra;
   if (!controller.empty()) extra = {"--controller", controller};
+  if (o.delay_ms >= 0) {
+    const std::string half = std::to_string(0.5 * o.delay_ms);
+    extra.insert(extra.end(), {"--sensor-delay", half, "--actuation-delay", half});
+  }
   rig.start_plant(scenario_file, extra);
   const int prc = rig.wait_plant(o.timeout);
   int drc = rig.wait_daemon(10.0);
@@ -299,7 +321,17 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
   judge_against_eval(o, tr, ev, r);
 }
 
+// "lockstep, rig delay 40 ms, MPCs compensate": what every table of a run names.
+std::string timing_mode(const HilOptions& o) {
+  std::string s = o.realtime ? "real time" : "lockstep";
+  if (o.delay_ms >= 0) s += ", rig delay " + std::to_string(o.delay_ms).substr(0, 6) + " ms (half sensor, half actuation)";
+  else s += ", rig delays of the scenario / plant config";
+  s += o.compensate ? ", MPCs compensate" : ", no delay compensation";
+  return s;
+}
+
 void print_header(const HilOptions& o) {
+  std::printf("timing: %s\n", timing_mode(o).c_str());
   std::printf("%-14s %-11s %8s %7s %6s %7s %5s %7s %9s %9s %6s %s\n", "scenario", "controller",
               "settle_s", "sse_%", "SSI", "over_%", "viol", "misses", "late99_us", "solve99_us",
               "gaps", o.realtime ? "" : "max|dw| vs eval");
@@ -396,6 +428,8 @@ RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario
 
 void begin_json(const HilOptions& o, JsonWriter& js) {
   js.begin_object().field("mode", o.realtime ? "realtime" : "lockstep");
+  js.field("timing", timing_mode(o));
+  js.field("delay_ms", o.delay_ms).field("delay_compensation", o.compensate);
   js.field("host", o.host);
   js.field("daemon_config", o.daemon_config).field("plant_config", o.plant_config);
   js.field("tolerance_rad_s", o.tolerance);
@@ -423,7 +457,7 @@ bool run_hil(const HilOptions& o) {
   bool all_ok = true;
   for (const auto& sf : o.scenarios) {
     std::string scenario_controller;
-    const eval::ScenarioSpec spec = load_spec(sf, m.pm.drive.slew_limit, scenario_controller);
+    const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, scenario_controller);
     std::vector<std::string> ctls = o.controllers;
     if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
     for (const auto& c : ctls) {

@@ -31,6 +31,11 @@ struct DaemonConfig {
   runtime::RealtimeOptions rt;
   bool phase_lock = true;          // real time: wake phase_lock.margin after the plant's status
   supervisor::PhaseLockConfig phase;
+  // Real time: the loop delay the MPCs predict over is the controllers' configured [controller]
+  // delay (the rig's own) plus, measured at each tick, the status frame's age, plus
+  // drive_latency: from sending a setpoint to the drive acting on it. Off: neither is added.
+  bool delay_compensation = true;
+  double drive_latency = 0.0;      // [s]
   std::filesystem::path telemetry; // CSV per tick ("" = none)
   control::Limits limits;          // omega_max, torque_max from the settings; slew here
   double omega_min = 0.0;

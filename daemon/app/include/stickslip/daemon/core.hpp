@@ -43,6 +43,9 @@ class Bus {
   virtual void flush() noexcept {}
   // From the arrival of the last TopDriveStatus to the last SpeedSetpoint sent (0 if unknown).
   virtual int64_t setpoint_latency_ns() const noexcept { return 0; }
+  // The newest TopDriveStatus's age now, from its receive time (0 if unknown, and in lockstep,
+  // where the plant waits for the tick).
+  virtual int64_t status_age_ns() const noexcept { return 0; }
 };
 
 struct EventRecord {
@@ -61,6 +64,7 @@ struct TickInput {
   control::Measurement m;     // torque compensated for the drive's acceleration if configured
   double motor_torque = 0;    // as received
   uint16_t status_word = 0;
+  int64_t status_age_ns = 0;  // the newest TopDriveStatus's age (Bus::status_age_ns)
   supervisor::Mode mode = supervisor::Mode::Standby;
   bool plant_fresh = false;
 };

@@ -14,6 +14,10 @@
   X(int64_t, lateness_ns, "lateness_us", "%.1f", ns_to_us)                                        \
   X(int64_t, solve_ns, "solve_us", "%.1f", ns_to_us)                                              \
   X(int64_t, latency_ns, "latency_us", "%.1f", ns_to_us)                                          \
+  /* the newest TopDriveStatus's age at the tick, from its receive time (real time; else 0) */    \
+  X(int64_t, status_age_ns, "status_age_us", "%.1f", ns_to_us)                                    \
+  /* the loop delay the MPCs predicted over: configured + measured [s] */                         \
+  X(double, loop_delay, "loop_delay_ms", "%.3f", s_to_ms)                                         \
   X(double, top_drive_speed, "top_drive_speed", "%.6g", as_is)                                    \
   X(double, motor_torque, "motor_torque", "%.6g", as_is)                                          \
   X(double, torque, "torque", "%.6g", as_is)                                                      \

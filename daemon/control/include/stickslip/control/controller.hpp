@@ -22,6 +22,11 @@ namespace stickslip::control {
 struct Measurement {
   double top_drive_speed = 0;  // [rad/s]
   double torque = 0;           // surface (top-of-string) torque [N m]
+  // The part of the loop delay measured at this tick [s], added to the one the controller is
+  // configured with: in real time the status frame's age at the tick (from its receive time)
+  // plus the drive's latency; 0 in process and in lockstep. Delay-aware controllers (the MPCs)
+  // predict over the sum.
+  double measured_delay = 0;
 };
 
 // Numeric status of a step (bit flags; 0 = nominal). Never an exception on the real-time path.

@@ -21,6 +21,7 @@ struct ControllerSettings {
   double period = 0.02;       // [s] every controller's period
   double omega_max = 25.0;    // [rad/s]
   double torque_max = 6000.0; // soft torque limit of the MPCs [N m]
+  double delay = 0.0;         // loop delay the MPCs predict over [s] (NmpcConfig::delay)
   SoftSpeedConfig softspeed;  // impedance/inertia/period filled from the plant when 0
   ImpedanceConfig impedance;
   EstimatorConfig estimator;

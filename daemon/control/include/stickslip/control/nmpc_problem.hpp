@@ -38,6 +38,11 @@ struct NmpcConfig {
   // already optimal (cost ~1e-21), spent 25 evaluations on two line searches in rounding noise.
   double stop_cost = 1e-12;
   double feas_tol = 1e-9;     // [rad/s] tolerance of the constraint check on NLopt's x
+  // The loop delay [s]: from the moment the plant was in the state a measurement reports to the
+  // moment a setpoint sent at that tick takes effect (sensor delay + actuation delay, the
+  // part measured at each step added, Measurement::measured_delay). The estimator runs on measurement
+  // time and the prediction starts over the delay with the setpoints in flight (nmpc.hpp).
+  double delay = 0;
   KernelChoice kernel = KernelChoice::kAuto;  // fixed-size cost kernel where one exists
 };
 
@@ -56,6 +61,8 @@ struct NmpcProblem {
   double horizon = 0;         // blocks plus hold [s]
   long pause_ticks = 0;       // wave_pause in control periods
   long steady_need = 0;       // wave_steady in control periods
+  int history = 0;            // setpoints kept for the delay: covers delay + kMaxAge, 2 periods more
+  static constexpr double kMaxAge = 0.1;  // [s] largest Measurement::measured_delay taken (longer: clamped)
 };
 
 }  // namespace stickslip::control

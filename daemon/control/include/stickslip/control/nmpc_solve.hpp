@@ -20,6 +20,7 @@
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/nmpc_problem.hpp"
+#include "stickslip/control/predictor.hpp"
 #include "stickslip/control/shooting.hpp"
 
 struct nlopt_opt_s;
@@ -49,7 +50,12 @@ struct NmpcState {
   // otherwise (Controller::step).
   AppliedSetpoints own() const { return {plan_start, command}; }
 
-  Ekf est;                        // refers to the problem's model
+  Ekf est;                        // refers to the problem's model; on measurement time
+  // The setpoints in force at the last problem.history ticks, newest first: inputs(0) now,
+  // inputs(i) i periods ago. The estimator's input comes from here a loop delay back, and the
+  // prediction runs through the ones still in flight.
+  Eigen::VectorXd inputs;
+  double delay = 0;               // the loop delay of the last step [s] (config + age)
   Eigen::VectorXd plan;           // the knots p_0..p_{m-1}
   double plan_start = 0;          // the setpoint in force when the plan was solved (its start)
   double command = 0;             // the last command (after reset or track: the setpoint in force)
@@ -94,6 +100,9 @@ class NmpcWorkspace {
   double best_cost = 0;
   SlewData slew;
   std::vector<double> slew_tol;
+  Predictor ahead;                // the estimate carried over the loop delay
+  Eigen::VectorXd x_ahead;        // ... to when this step's setpoint takes effect
+  const Eigen::VectorXd* x0 = nullptr;  // where the solve's prediction starts
   std::chrono::steady_clock::time_point deadline;
   SolveContext ctx;
 };

@@ -8,6 +8,10 @@
 // to `safe_speed` at `safe_ramp` (RAMP_TO_SAFE). A fresh setpoint takes over again at once.
 // Until the first setpoint, and in between, the drive runs at the driller's top-drive speed
 // (scenario `top_drive`).
+//
+// Loop delays (plant/delay_line.hpp, the same as `stickslip eval`'s): TopDriveStatus reports the
+// drive's speed and torque of `sensor_delay` before (SimTruth is never delayed), and a setpoint
+// takes effect, watchdog included, `actuation_delay` after it arrives.
 #include <linux/can.h>
 
 #include <cstdint>
@@ -15,6 +19,7 @@
 #include <memory>
 
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/delay_line.hpp"
 #include "stickslip/plant/simulator.hpp"
 #include "stickslip/proto/bus_stats.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -31,10 +36,13 @@ struct RigConfig {
   bool report_motor_torque = false; // TopDriveStatus.MotorTorque: surface torque (default) or raw
   bool driller_panel = true;      // send DrillerCommand frames from the scenario
   double driller_period = 0.1;    // s
+  plant::LoopDelays delays;       // [rig] sensor_delay, actuation_delay [s]
 };
 
 // Loads [rig] and [driller] (validated, unknown keys refused).
 RigConfig load_rig_config(const ConfigTable& root);
+// The delays a run has: the scenario's where it sets them, else the config's.
+plant::LoopDelays run_delays(const RigConfig& cfg, const Scenario& sc);
 
 struct RigSample {  // one row of truth for telemetry / KPIs
   double t, setpoint, command, top_drive_speed, motor_torque, surface_torque, bit_speed,
@@ -67,6 +75,7 @@ class Rig {
   bool finished() const { return time() >= scenario_.duration - 1e-9; }
   const RigSample& sample() const { return sample_; }
   const Scenario& scenario() const { return scenario_; }
+  const plant::LoopDelays& delays() const { return delays_; }
   const RigConfig& config() const { return cfg_; }
   proto::BusStats& stats() { return stats_; }
   uint64_t setpoints_used() const { return setpoints_; }
@@ -79,9 +88,14 @@ class Rig {
   struct Rx;
   void apply_events();
   double drive_command(double dt);
+  void take_due_setpoints();
+  void sense();
   const plant::Model& model_;
   RigConfig cfg_;
   Scenario scenario_;
+  plant::LoopDelays delays_;
+  plant::SensorDelay<3> sensed_;   // top-drive speed, surface torque, motor torque
+  plant::ActuationDelay arriving_; // setpoints received, not yet in effect
   plant::Simulator sim_;
   std::unique_ptr<Rx> rx_;
   proto::BusStats stats_;

@@ -5,6 +5,8 @@
 //   duration = 40.0            # s
 //   start = "steady"           # "steady" (string turning at start_speed) or "rest"
 //   start_speed = 7.0          # rad/s, also the drive's command until a setpoint arrives
+//   sensor_delay = 0.02        # s: the rig's loop delays for this scenario, in place of
+//   actuation_delay = 0.02     #    plant_sim.toml's [rig] ones (plant/delay_line.hpp)
 //   [[event]]                  # any number, in time order
 //   t = 0.0
 //   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true)
@@ -66,6 +68,7 @@ struct Scenario {
   double duration = 10;
   bool start_rest = false;
   double start_speed = 0;
+  std::optional<double> sensor_delay, actuation_delay;  // [s]; unset: the rig config's
   std::vector<Event> events;
 };
 

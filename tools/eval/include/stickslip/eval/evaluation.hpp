@@ -16,7 +16,15 @@ struct EvalOptions {
   std::string json;         // file for the JSON summary; empty: none
   std::vector<std::string> only;  // controllers to run; empty: all, in controller_order()
   SetOptions scenarios;
+  // The rig's loop delays [s] in every run (plant/delay_line.hpp), and whether the MPCs are told
+  // their sum (their configured [controller] delay is replaced by it) or left at the config's.
+  double sensor_delay = 0, actuation_delay = 0;
+  bool compensate = true;
 };
+
+// "in-process, no delay" or "in-process, delay 40 ms (sensor 20 + actuation 20), MPCs
+// compensate 40 ms": the timing every table of `stickslip eval` names.
+std::string timing_mode(const EvalOptions& o, double compensated_delay);
 
 // Throws InputError / ConfigError on bad input (before any run).
 void evaluate(const EvalOptions& o);

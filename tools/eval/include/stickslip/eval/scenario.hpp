@@ -19,6 +19,9 @@ struct ScenarioSpec {
   double noise_rel = 0;       // torque noise std relative to its mean
   unsigned seed = 1;
   double dt_plant = 0.01;
+  // The rig's loop delays [s] (plant/delay_line.hpp): the measurement a controller gets is the
+  // plant's this long before, and its setpoint takes effect this long after it is sent.
+  double sensor_delay = 0, actuation_delay = 0;
   // The time KPIs count from: the step if any, else the WOB step if any, else switch-on.
   double t_ref() const { return t_step >= 0 ? t_step : (wob_step != 0 ? t_wob : t_on); }
   double target_end() const { return t_step >= 0 ? r1 : r0; }

@@ -18,6 +18,10 @@ struct HilOptions {
   double timeout = 1800;
   std::string wrap_daemon;  // e.g. "valgrind --error-exitcode=99": stickslipd runs under it
   std::string host;         // the machine's description, for the report
+  // The rig's loop delay [ms], half sensor and half actuation (plant_sim --sensor-delay,
+  // --actuation-delay), and the MPCs told it (stickslipd --loop-delay); < 0: the configs' own.
+  double delay_ms = -1;
+  bool compensate = true;   // false: stickslipd --no-delay-compensation
 };
 
 // Refuses contradicting options (InputError).
