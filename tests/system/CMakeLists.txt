@@ -42,6 +42,17 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+  # Lockstep HIL with a 40 ms rig delay (20 ms sensor, 20 ms actuation), NMPC through the cure:
+  # the goal (issue 21) is a cure within 1.5 s with the delay compensated, and the bit-speed trace
+  # within 0.05 rad/s of eval run with the same delays. Without the compensation the cure takes
+  # 2.00 s (eval, thesis preset commissioned 12-20) and this test fails.
+  add_test(NAME daemon_hil_lockstep_delay
+    COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/cure.toml
+            --controller nmpc --delay 40 --max-settle 1.5 --trace-only
+            --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
+            --out ${DAEMON_TEST_DIR}/hil-delay --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
+  set_tests_properties(daemon_hil_lockstep_delay PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
+    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Fault tests (issue 7) on a real vcan: plant-side bus faults in lockstep, then link down/up,
   # cangen floods and SIGKILL/restart of both processes in real time; every fault's reaction,
   # detection and recovery against its expectation, and the setpoint invariant on the bus.

@@ -85,6 +85,8 @@ void setup(CLI::App& app) {
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
   sub->add_flag("!--no-compare", o.compare, "skip the in-process eval comparison");
   sub->add_option("--timeout", o.timeout, "per run [s]");
+  sub->add_option("--max-settle", o.max_settle,
+                  "fail a run that settles later than this [s] after its switch-on or step (or never)");
   sub->add_option("--delay", o.delay_ms,
                   "rig loop delay [ms], half sensor, half actuation; the MPCs are told it");
   sub->add_flag("!--no-delay-compensation", o.compensate,

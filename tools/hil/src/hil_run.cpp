@@ -421,6 +421,9 @@ RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario
   r.controller = controller;
   eval::Trace tr;
   if (r.ok) tr = read_run(o, m, spec, controller, dir, out / "traces" / (stem + ".csv"), r);
+  if (r.ok && o.max_settle >= 0 && !(r.kpi.settle >= 0 && r.kpi.settle <= o.max_settle))
+    r.fail("settled " + (r.kpi.settle < 0 ? std::string("never") : eval::format_settle(r.kpi.settle) + " s") +
+           ", over --max-settle " + eval::format_settle(o.max_settle) + " s");
   if (r.ok && !o.realtime && o.compare)
     compare_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
   return r;

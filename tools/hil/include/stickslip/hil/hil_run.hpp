@@ -22,6 +22,7 @@ struct HilOptions {
   // --actuation-delay), and the MPCs told it (stickslipd --loop-delay); < 0: the configs' own.
   double delay_ms = -1;
   bool compensate = true;   // false: stickslipd --no-delay-compensation
+  double max_settle = -1;   // s: a run that settles later (or never) fails; < 0: not checked
 };
 
 // Refuses contradicting options (InputError).
