@@ -440,3 +440,44 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases", "
   CHECK(max_n <= 3.3);
   CHECK(sum_n < sum_i);  // never worse than the best baseline, on average over the phase
 }
+
+// Loop delay (issue 21): the rig's status frames report the state half the delay late and its
+// setpoints take effect half the delay after they are sent (plant/delay_line.hpp, as plant_sim
+// does). The goals, on the model a user commissions from the preset today: cure within 1.5 s at
+// 20 and at 40 ms, at 20 ms no more than 10 % slower than at 0 ms, steps within 2 s. Measured
+// 12-20: cure 1.16 / 1.16 / 1.18 s at 0 / 20 / 40 ms; steps 0.62 / 0.70 s at 40 ms. Without the
+// compensation the cure takes 2.00 s at 40 ms.
+TEST_CASE("loop delay: the delay-aware NMPC on the preset commissioned now meets the goals",
+          "[scenario][delay]") {
+  auto& f = fx();
+  const auto com =
+      reduction::commission(std::string(STICKSLIP_SOURCE_DIR) + "/config/thesis-1200m.toml", nullptr);
+  REQUIRE(com.artifact.config_hash == model::config_hash(f.pm));
+  const InternalModels im{&com.artifact.nonlinear, &com.artifact.linear};
+  auto run = [&](ScenarioSpec spec, double delay, bool compensate) {
+    spec.sensor_delay = spec.actuation_delay = 0.5 * delay;
+    ControllerSettings cs = f.cs;
+    cs.delay = compensate ? delay : 0.0;
+    const auto r = run_scenario(
+        f.pm, f.so, spec, [&](const Limits& l) { return make_controller("nmpc", cs, f.pm, im, l); },
+        cs.omega_max);
+    INFO(spec.name << " at " << 1e3 * delay << " ms" << (compensate ? "" : " uncompensated")
+                   << ": settle " << r.kpi.settle << " s");
+    common_checks(r);
+    return r;
+  };
+  const auto c0 = run(cure_scenario(10), 0.0, true);
+  const auto c20 = run(cure_scenario(10), 0.02, true);
+  const auto c40 = run(cure_scenario(10), 0.04, true);
+  check_settle(c0, 1.5);
+  check_settle(c20, 1.5);
+  check_settle(c40, 1.5);
+  CHECK(c20.kpi.settle <= 1.10 * c0.kpi.settle);
+  for (double delay : {0.02, 0.04}) {
+    check_settle(run(step_scenario(7, 10, 10), delay, true), 2.0);
+    check_settle(run(step_scenario(10, 15, 10), delay, true), 2.0);
+  }
+  // The compensation is what meets them: without it the 40 ms cure is slower.
+  const auto n40 = run(cure_scenario(10), 0.04, false);
+  CHECK((n40.kpi.settle < 0 || n40.kpi.settle > c40.kpi.settle));
+}
