@@ -126,6 +126,26 @@ TEST_CASE("NMPC step allocates nothing: NLopt's work arrays come from its arena"
   }
 }
 
+TEST_CASE("NMPC step with a loop delay allocates nothing (history, prediction over the delay)",
+          "[alloc][delay]") {
+  if (!hook_present()) return;
+  const auto m = control::test::small_model();
+  NmpcConfig cfg;
+  cfg.delay = 0.05;  // 2.5 periods: fractional ticks, a split ramp
+  Nmpc n(m, EstimatorConfig{}, cfg, 0.02, Limits{});
+  n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
+  n.step(Measurement{7.0, 1700.0}, 0.0);
+  AllocGuard g;
+  for (int i = 1; i <= 20; ++i) {
+    Measurement meas{7.0 + 0.01 * i, 1700.0 + 20.0 * i};
+    meas.measured_delay = 0.003 * (i % 4);  // the daemon's per-tick part varies
+    const Command c = n.step(meas, 0.02 * i);
+    CHECK(c.setpoint > 0);
+    n.track(meas, c.setpoint, 0.02 * i);
+  }
+  CHECK(g.count() == 0);
+}
+
 TEST_CASE("the same solve outside the arena allocates from the system heap", "[alloc]") {
   // What the test above would see without the NMPC's scope: NLopt mallocs in every solve.
   if (!hook_present()) return;

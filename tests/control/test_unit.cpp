@@ -235,6 +235,45 @@ TEST_CASE("NMPC starts from the setpoints the drive got, not its own commands (a
   }
 }
 
+// The loop delay (nmpc.hpp, docs/controllers.md "Loop delay"): configured and measured parts
+// add up; with a delay the estimate is carried through the setpoints in flight, so the plan
+// differs from the undelayed one once those differ from the one in force.
+TEST_CASE("NMPC's loop delay: configured plus measured, predicted through the setpoints in flight",
+          "[nmpc][delay]") {
+  Limits lim;
+  lim.slew = 10.0;
+  lim.omega_max = 25.0;
+  auto run = [&](double configured, double measured) {
+    NmpcConfig cfg = small_cfg(3);
+    cfg.delay = configured;
+    Nmpc n(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
+    n.reset(Measurement{7.0, 1700.0}, 7.0, 12.0);  // a target step: the setpoints ramp
+    std::vector<double> u;
+    for (int i = 0; i < 15; ++i) {
+      Measurement m{7.0 + 0.05 * i, 1700.0 + 10.0 * i};
+      m.measured_delay = measured;
+      u.push_back(n.step(m, 0.02 * i).setpoint);
+    }
+    return u;
+  };
+  const auto none = run(0.0, 0.0), cfg40 = run(0.04, 0.0), split = run(0.025, 0.015);
+  for (std::size_t i = 0; i < none.size(); ++i) CHECK(split[i] == Approx(cfg40[i]).margin(1e-12));
+  double diff = 0;
+  for (std::size_t i = 0; i < none.size(); ++i) diff = std::max(diff, std::abs(cfg40[i] - none[i]));
+  INFO("largest difference of the 40 ms plan's commands from the undelayed one " << diff);
+  CHECK(diff > 1e-6);
+  // A measured part beyond kMaxAge is clamped, not taken (the history holds delay + kMaxAge).
+  const auto huge = run(0.04, 5.0), capped = run(0.04, NmpcProblem::kMaxAge);
+  for (std::size_t i = 0; i < huge.size(); ++i) CHECK(huge[i] == Approx(capped[i]).margin(1e-12));
+}
+
+TEST_CASE("NMPC's loop delay is refused outside [0, 1] s, naming it", "[nmpc][delay]") {
+  NmpcConfig cfg = small_cfg(3);
+  cfg.delay = -0.01;
+  CHECK_THROWS_WITH(Nmpc(test::small_model(), EstimatorConfig{}, cfg, 0.02, Limits{}),
+                    Catch::Contains("delay"));
+}
+
 TEST_CASE("NMPC: its own commands applied are step(m, t); nothing applied before a start", "[nmpc]") {
   Limits lim;
   lim.slew = 10.0;
