@@ -48,6 +48,8 @@ class MemBus final : public daemon::Bus {
     }
   }
   void push(const can_frame& f) noexcept { rx[rx_n++ % rx.size()] = f; }
+  int64_t status_age_ns() const noexcept override { return age_ns; }
+  int64_t age_ns = 0;
   std::array<can_frame, 1024> rx{};
   std::size_t rx_head = 0, rx_n = 0;
   double last_setpoint = -1;
@@ -61,9 +63,11 @@ struct FakeSolver final {
   std::atomic<int> mode{0};  // 0 ok, 1 hang, 2 garbage
   std::atomic<bool> release{false};
   std::mt19937_64 rng{3};
+  std::atomic<double> measured_delay{-1};  // of the last job
   void solve(const daemon::SolveJob& j, daemon::SolveAnswer& a,
              const daemon::supervisor::SolveContext&) noexcept {
     a = daemon::SolveAnswer{};
+    measured_delay = j.m.measured_delay;
     if (mode == 1)
       while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     a.plan.length = 4;
@@ -93,7 +97,9 @@ struct Rig {
   std::unique_ptr<Core> core;
   uint8_t c_status = 0, c_drill = 0;
   int64_t now = 1'000'000'000;
-  explicit Rig(int controller) {
+  explicit Rig(int controller, double drive_latency = 0, bool delay_compensation = true) {
+    cfg.drive_latency = drive_latency;
+    cfg.delay_compensation = delay_compensation;
     cfg.settings.period = 0.02;
     cfg.limits.omega_max = 25;
     cfg.limits.slew = 10;
@@ -165,6 +171,30 @@ TEST_CASE("core: STANDBY -> ACTIVE on the driller's enable, setpoints only when 
   r.status(7.0, 1800);
   r.tick();
   CHECK(r.bus.setpoints == n);
+}
+
+// The loop delay's measured part (config.hpp): the status frame's age at the tick plus the
+// drive latency, handed to the optimizer with the measurement; nothing when compensation is off.
+TEST_CASE("core: the optimizer gets the measured loop delay: status age + drive latency", "[daemon][delay]") {
+  const int nmpc = static_cast<int>(proto::ControllerKind::Nmpc);
+  for (const bool comp : {true, false}) {
+    Rig r(nmpc, 0.007, comp);
+    r.bus.age_ns = 3 * runtime::kNsPerMs;
+    for (int k = 0; k < 10; ++k) {
+      r.status(7.0, 1800);
+      if (k % 5 == 0) r.driller(true, nmpc, 7.0);
+      r.tick();
+    }
+    INFO("compensation " << comp);
+    REQUIRE(r.core->mode() == Mode::Active);
+    CHECK(r.solver->measured_delay.load() == Approx(comp ? 0.010 : 0.0).margin(1e-12));
+    daemon::TelemetryRow row;
+    bool any = false;
+    while (r.core->telemetry().try_pop(row)) any = true;
+    REQUIRE(any);
+    CHECK(row.status_age_ns == 3 * runtime::kNsPerMs);
+    CHECK(row.loop_delay == Approx(comp ? 0.010 : 0.0).margin(1e-12));
+  }
 }
 
 TEST_CASE("core: plant frames lost -> FAULT within 3 periods, back to STANDBY then ACTIVE", "[daemon]") {
