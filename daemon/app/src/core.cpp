@@ -322,6 +322,8 @@ void CoreBase::push_telemetry(const TickInput& in, Source src, int64_t now_ns,
   row.out_of_range = b.out_of_range;
   row.lost_frames = b.lost_frames;
   row.counter_jumps = b.counter_jumps;
+  row.solver_failures = stats_.solver_failures;
+  row.solver_busy = stats_.busy;
   telemetry_->try_push(row);
 }
 

@@ -35,7 +35,11 @@
   X(uint64_t, dlc_errors, "dlc_errors", "%llu", as_ull)                                           \
   X(uint64_t, out_of_range, "out_of_range", "%llu", as_ull)                                       \
   X(uint64_t, lost_frames, "lost_frames", "%llu", as_ull)                                         \
-  X(uint64_t, counter_jumps, "counter_jumps", "%llu", as_ull)
+  X(uint64_t, counter_jumps, "counter_jumps", "%llu", as_ull)                                     \
+  /* run totals of the optimizer's exchanges that brought no plan: an answer with a failed     \
+     status (refused), and a job not posted because the worker still ran the last one */       \
+  X(uint64_t, solver_failures, "solver_failures", "%llu", as_ull)                                 \
+  X(uint64_t, solver_busy, "solver_busy", "%llu", as_ull)
 
 namespace stickslip::daemon {
 
