@@ -65,7 +65,7 @@ void Rig::on_frame(const can_frame& f) {
   ++stats_.rx_frames;
   const uint32_t id = f.can_id & CAN_SFF_MASK;
   if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 && id == proto::SpeedSetpoint::kId) {
-    if (fault_ == Fault::IgnoreSetpoints) return;
+    if (fault_ == Fault::IgnoreSetpoints || driller_drives_) return;
     const uint64_t now = static_cast<uint64_t>(std::llround(sim_.time() * 1e9));
     if (rx_->setpoint.on_frame(f, now) == proto::RxResult::Ok) {
       setpoint_ = rx_->setpoint.latest().speed;
@@ -90,6 +90,9 @@ void Rig::apply_events() {
     const Event& e = scenario_.events[next_event_++];
     if (e.enable || e.controller || e.target) driller_dirty_ = true;
     if (e.enable) enable_ = *e.enable;
+    // Disabling the law hands the drive back to the driller's own speed until it is enabled.
+    if (e.enable) driller_drives_ = !*e.enable;
+    if (driller_drives_) have_setpoint_ = false;
     if (e.controller) controller_ = *e.controller;
     if (e.target) target_ = *e.target;
     if (e.top_drive) top_drive_ = *e.top_drive;

@@ -88,6 +88,7 @@ class Rig {
   std::size_t next_event_ = 0;
   // driller panel state
   bool enable_ = false;
+  bool driller_drives_ = false;  // the panel disabled the law: its top_drive speed, no setpoints
   int controller_ = 0;
   double target_ = 0, top_drive_ = 0;
   // drive watchdog

@@ -7,7 +7,9 @@
 //   start_speed = 7.0          # rad/s, also the drive's command until a setpoint arrives
 //   [[event]]                  # any number, in time order
 //   t = 0.0
-//   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true)
+//   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true);
+//                              #   false hands the drive back to the driller: it runs at
+//                              #   top_drive and takes no controller setpoint until enabled
 //   controller = "nmpc"        # nmpc | softspeed | impedance | linear-mpc | stiff-pi
 //   target = 7.0               # target bit speed [rad/s]
 //   top_drive = 7.0            # the driller's own top-drive speed (what the drive runs at
