@@ -50,20 +50,26 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/faults --bin-dir ${PROJECT_BINARY_DIR}/bin --timeout 400)
   set_tests_properties(daemon_faults PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 480
     LABELS "daemon;vcan;faults" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
-  # Real-time soak, NMPC at the default 50 Hz for 2 minutes: a setpoint on every engaged tick,
-  # and at most 300 solver misses in 6000 ticks (5 %: a gross-regression check, since a test
+  # Real-time soak, NMPC at the default 50 Hz for 2 minutes of the soak's cycle (two 60 s cycles
+  # of the driller panel: law disabled and stick-slip, enabled and cured; targets 7 -> 10 -> 15 ->
+  # 5 -> 7; WOB +30 %). Fails on a safety guarantee whatever the machine did: an engaged tick
+  # without a setpoint, a setpoint in STANDBY or FAULT, a FAULT not explained by plant_sim going
+  # silent on the bus; on an episode not settled within 4 s of plant time (docs/daemon.md "Soak"
+  # for the measured spread); on any solver failure (a refused answer: 0 in every run measured).
+  # And at most 300 solver misses in 6000 ticks (5 %: a gross-regression check, since a test
   # asserts behaviour, not speed; the goal is 0, not met in UML on this shared host: measured
   # 2, 3 and 12 in quiet 2-minute runs, 106 and 184 in fresh-clone CI runs on a loaded host,
   # 2148 in 1 hour). It waits for the load of the tests before it to fade (RUN_SERIAL: nothing
-  # else runs meanwhile) and skips only if the machine stays busy with something else.
+  # else runs meanwhile); if the machine stays busy with something else, over-limit misses are
+  # a skip, never the guarantees or the episodes.
   # SCHED_FIFO as a rig would run it: user-mode linux is one virtual CPU shared with plant_sim's
   # integration and candump, and at normal priority the solver thread waits behind them (20
-  # misses in 6000 ticks, measured). The miss limit (not the setpoint guarantee) is skipped when
+  # misses in 6000 ticks, measured). The miss limit (not the guarantees) is skipped when
   # the VM itself stalled: plant_sim's p99.9 lateness over 50 ms (healthy runs: max 12-27 ms;
   # a 12-16 run: 218 ms, plant_sim up to 1.07 s late, 184 misses).
   add_test(NAME daemon_soak_short
     COMMAND $<TARGET_FILE:stickslip> soak --duration 120 --controller nmpc --max-misses 300
-            --skip-if-loaded --wait-for-idle 120 --skip-if-stalled 50 --fifo 40
+            --max-solver-failures 0 --max-cure 4 --skip-if-loaded --wait-for-idle 120 --skip-if-stalled 50 --fifo 40
             --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml --out ${DAEMON_TEST_DIR}/soak
             --bin-dir ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(daemon_soak_short PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600

@@ -1,8 +1,8 @@
-// `stickslip soak --duration D`: plant_sim and stickslipd in real time on vcan for D, then the
-// timing figures: deadline misses, loop lateness, solve time and status-to-setpoint latency
-// percentiles with histograms, frames lost (alive-counter gaps in the candump log), worst
-// lateness; plant_sim's own lateness too. `--max-misses N` makes it a pass/fail check. The
-// harness is tools/hil.
+// `stickslip soak --duration D`: plant_sim and stickslipd in real time on vcan for D, the driller
+// panel cycling the controller through its work (disable/stick-slip/cure, target steps, a WOB
+// step), then per-episode KPIs, the safety guarantees, misses by cause, FAULT episodes with their
+// reason and the timing figures (tools/hil/include/stickslip/hil/soak.hpp). `--max-misses N`
+// makes the misses a pass/fail check too. The harness is tools/hil.
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
@@ -16,6 +16,8 @@
 namespace stickslip::cli {
 namespace {
 
+constexpr const char* kLoadedEnv = "STICKSLIP_SOAK_LOADED";
+
 struct Args {
   hil::SoakOptions o;
   bool skip_if_loaded = false;
@@ -23,16 +25,23 @@ struct Args {
 };
 
 void run(Args a) {
-  if (!(a.o.duration > 0)) throw InputError("--duration", "must be > 0");
-  // A deadline check means nothing on a machine that is already saturated: skip (exit 77,
-  // ctest's SKIP_RETURN_CODE) instead of failing.
-  if (a.skip_if_loaded && !hil::inside_vcan() && !hil::wait_until_idle(a.wait_for_idle)) std::exit(77);
+  if (!(a.o.duration >= hil::kSoakMinDuration))
+    throw InputError("--duration", "must be at least " + std::to_string(static_cast<int>(hil::kSoakMinDuration)) +
+                                       " s (the first episode of the cycle, the cure, ends 15 s in)");
+  if (!(a.o.max_cure_s > 0)) throw InputError("--max-cure", "must be > 0 s");
+  // A deadline check means nothing on a machine that is already saturated: the soak runs all the
+  // same and judges the guarantees and the episodes, but over-limit misses are a skip (exit 77,
+  // ctest's SKIP_RETURN_CODE) instead of a failure. Inside vcan the flag comes from outside.
+  if (a.skip_if_loaded && !hil::inside_vcan() && !hil::wait_until_idle(a.wait_for_idle))
+    setenv(kLoadedEnv, "1", 1);
   if (!hil::inside_vcan()) {
     const int rc = hil::reexec_in_vcan(a.o.duration + 180, describe_host());
     if (rc != 0) throw std::runtime_error("soak failed (status " + std::to_string(rc) + ")");
     return;
   }
   a.o.host = describe_host();
+  const char* loaded = std::getenv(kLoadedEnv);
+  a.o.loaded = a.skip_if_loaded && loaded && std::string(loaded) == "1";
   if (hil::run_soak(a.o) == hil::SoakOutcome::Skipped) std::exit(77);
 }
 
@@ -42,15 +51,22 @@ void setup(CLI::App& app) {
   hil::SoakOptions& o = a->o;
   sub->add_option("--duration", o.duration, "seconds of real time")->required();
   sub->add_option("--controller", o.controller, "controller (default nmpc)");
-  sub->add_option("--speed", o.speed, "target and start speed [rad/s] (default 7)");
   sub->add_option("--max-misses", o.max_misses, "fail if more deadline misses than this");
+  sub->add_option("--max-solver-failures", o.max_solver_failures,
+                  "fail if the solver answered with a failed status more often (default 0; -1: report only)");
+  sub->add_option("--max-cure", o.max_cure_s,
+                  "fail if an episode (cure, target step, WOB step) is not settled within this many "
+                  "seconds of plant time (default 4)");
   sub->add_flag("--skip-if-loaded", a->skip_if_loaded,
-                "exit 77 (skipped) if the 1-minute load average is above 0.75 per CPU");
+                "if the 1-minute load average is above 0.75 per CPU, over-limit misses exit 77 "
+                "(skipped) instead of failing; the guarantees and episodes are judged all the same");
   sub->add_option("--wait-for-idle", a->wait_for_idle,
                   "with --skip-if-loaded: wait up to this many seconds for the load to fall first");
   sub->add_option("--skip-if-stalled", o.skip_if_stalled_ms,
                   "with --max-misses: exit 77 (skipped) instead of failing on misses if plant_sim's "
                   "p99.9 loop lateness was over this many ms (the VM stalled)");
+  sub->add_option("--inject-solver", o.inject_solver,
+                  "test only: stickslipd --inject-solver KIND@T (hang|nan|slow|fail|...), to see the soak fail");
   sub->add_option("--fifo", o.fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", o.daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", o.plant_config, "plant_sim config")->check(CLI::ExistingFile);
@@ -58,13 +74,20 @@ void setup(CLI::App& app) {
   sub->add_option("--json", o.json, "also write the JSON here");
   sub->add_option("--bin-dir", o.bin_dir, "where stickslipd and plant_sim are");
   sub->footer(
-      "Runs inside tools/vcan-run for the duration plus start-up; the report has the percentiles\n"
-      "and histograms of loop lateness, solve time and status-to-setpoint latency.\n\n"
+      "Runs inside tools/vcan-run for the duration plus start-up. The driller panel (plant_sim)\n"
+      "repeats a 60 s cycle: the law disabled (the driller's speed 3 then 7 rad/s: stick-slip\n"
+      "builds), enabled (cure at 7), targets 7 -> 10 -> 15 -> 5 -> 7, WOB +30 %; its scenario is\n"
+      "OUT/soak_scenario.toml. The\n"
+      "report has each kind of episode's settle times and the worst episode, the safety guarantees,\n"
+      "misses by cause, FAULT episodes with their reason, and the percentiles and histograms of\n"
+      "loop lateness, solve time and status-to-setpoint latency.\n\n"
       "Examples (from the repository root, after `stickslip commission` wrote the model):\n"
-      "  build/tools/stickslip soak --duration 60 --out out/soak\n"
-      "  build/tools/stickslip soak --duration 120 --controller nmpc --max-misses 300 \\\n"
+      "  build/tools/stickslip soak --duration 120 --out out/soak\n"
+      "  build/tools/stickslip soak --duration 120 --controller nmpc --max-misses 300 --fifo 40 \\\n"
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin\n"
-      "  build/tools/stickslip soak --duration 3600 --controller softspeed --speed 10 --json soak.json");
+      "  build/tools/stickslip soak --duration 3600 --controller nmpc --fifo 40 --json soak.json\n"
+      "  build/tools/stickslip soak --duration 120 --fifo 40 --inject-solver fail@0   # must fail\n"
+      "  build/tools/stickslip soak --duration 600 --controller softspeed --out out/soak-softspeed");
   sub->callback([a] { run(*a); });
 }
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -16,8 +17,13 @@
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/json_writer.hpp"
+#include "faults/checks.hpp"
+#include "soak_cycle.hpp"
+#include "stickslip/eval/trace_io.hpp"
 #include "stickslip/hil/logs.hpp"
 #include "stickslip/hil/rig_processes.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/proto/rig_messages.hpp"
 
 namespace stickslip::hil {
 namespace {
@@ -124,21 +130,23 @@ double load_average() {
   return load;
 }
 
-// A scenario that runs the controller from the start at a constant target for the duration.
-fs::path write_soak_scenario(const SoakOptions& o, const fs::path& out) {
-  const fs::path scen = out / "soak_scenario.toml";
-  std::ostringstream s;
-  s << "name = \"soak\"\nduration = " << o.duration + 3.0 << "\nstart = \"steady\"\n"
-    << "start_speed = " << o.speed << "\n\n[[event]]\nt = 0.0\nenable = true\ncontroller = \""
-    << o.controller << "\"\ntarget = " << o.speed << "\ntop_drive = " << o.speed << "\n";
-  write_file_atomic(scen, s.str());
-  return scen;
+// The soak's cycle for the duration as a plant_sim scenario (soak_cycle.hpp).
+soak::Schedule write_soak_scenario(const SoakOptions& o, const fs::path& out) {
+  const ConfigDoc pdoc = ConfigDoc::load(o.plant_config);
+  fs::path well = pdoc.root().string("well");
+  if (well.is_relative()) well = fs::path(o.plant_config).parent_path() / well;
+  const ConfigDoc wdoc = ConfigDoc::load(well);
+  const plant::Model pm = plant::load_model(wdoc.root());
+  soak::Schedule sc = soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal);
+  write_file_atomic(out / "soak_scenario.toml", sc.scenario);
+  return sc;
 }
 
 RigSetup soak_setup(const SoakOptions& o, const fs::path& out) {
   RigSetup s = rig_setup(out, o.daemon_config, o.plant_config, o.bin_dir);
   s.daemon_extra = {"--duration", std::to_string(o.duration)};
   if (o.fifo > 0) s.daemon_extra.insert(s.daemon_extra.end(), {"--fifo", std::to_string(o.fifo), "--lock-memory"});
+  if (!o.inject_solver.empty()) s.daemon_extra.insert(s.daemon_extra.end(), {"--inject-solver", o.inject_solver});
   return s;
 }
 
@@ -161,18 +169,19 @@ int wait_with_progress(const SoakOptions& o, const RigProcesses& rig) {
   return drc;
 }
 
-void run_processes(const SoakOptions& o, const fs::path& out) {
-  const fs::path scen = write_soak_scenario(o, out);
+soak::Schedule run_processes(const SoakOptions& o, const fs::path& out) {
+  soak::Schedule sc = write_soak_scenario(o, out);
   RigProcesses rig(soak_setup(o, out));
   rig.start_candump();
   rig.start_daemon();
-  rig.start_plant(scen);
+  rig.start_plant(out / "soak_scenario.toml");
   int drc = wait_with_progress(o, rig);
   if (drc == -1) drc = rig.stop_daemon(3.0);
   rig.stop_plant(3.0);
   rig.stop_candump();
   if (drc != 0) throw std::runtime_error("stickslipd exited with " + std::to_string(drc) +
                                          " (see " + rig.daemon_log().string() + ")");
+  return sc;
 }
 
 double budget_ms(const std::string& daemon_config) {
@@ -181,17 +190,49 @@ double budget_ms(const std::string& daemon_config) {
   return dt ? dt->number_or("budget_ms", 10.0) : 10.0;
 }
 
+// Why the solver's plan did not drive an engaged tick. An ACTIVE tick on the shifted plan (or
+// on SoftSpeed once the plan ran out) has one cause, in this order: the solver answered with a
+// failed status (refused); the tick woke after its own deadline (no time left to wait); the
+// solve did not answer by the deadline, or the worker was still on the last job (over
+// budget). Ticks in FALLBACK (SoftSpeed drives, the optimizer only tracks) are counted apart.
+struct Causes {
+  long failure = 0, late_wakeup = 0, over_budget = 0, other = 0;
+  long fallback_mode = 0;  // ticks in FALLBACK
+  long exhausted = 0;      // ACTIVE ticks on SoftSpeed (the shifted plan ran out), of the above
+  long total() const { return failure + late_wakeup + over_budget + other; }
+};
+
+// A run of FAULT ticks and what started it (the bus counters that rose on its first tick,
+// checked against candump's log of plant_sim's TopDriveStatus frames).
+struct FaultEpisode {
+  double unix_t = 0, plant_t = std::nan("");
+  long ticks = 0;
+  std::string reason;
+  bool explained = false;
+  double silent_ms = std::nan("");  // plant_sim's TopDriveStatus gap on the bus around it
+};
+
 struct SoakStats {
-  std::size_t ticks = 0, active = 0, fallback = 0, gaps = 0, woke_late = 0;
-  long misses = 0;
+  std::size_t ticks = 0, active = 0, fallback = 0, gaps = 0, woke_late = 0, engaged = 0,
+              on_solver = 0, sent_disengaged = 0, fault_ticks = 0;
+  long misses = 0, solver_failures = 0, solver_busy = 0;
   double budget_ms = 10;
+  Causes causes;
+  std::vector<FaultEpisode> faults;
+  std::vector<soak::EpisodeResult> episodes;
+  std::map<std::string, long> transitions;  // stickslipd's state changes by kind
   Dist late, solve, latency, plant_late;
   std::vector<double> lateness_us, solve_us, latency_us;  // for the histograms
   uint64_t frames = 0, lost = 0;
   SolverHeap heap;
+  std::size_t unexplained() const {
+    return static_cast<std::size_t>(std::count_if(faults.begin(), faults.end(), [](const FaultEpisode& f) { return !f.explained; }));
+  }
 };
 
-// Per tick of the telemetry: mode counts, the setpoint guarantee, the timings.
+bool engaged_mode(const std::string& m) { return m == "ACTIVE" || m == "FALLBACK"; }
+
+// Per tick of the telemetry: mode counts, the setpoint guarantees, the misses by cause, timings.
 void count_ticks(const Csv& t, SoakStats& s) {
   const auto& mode = t.txt("mode");
   const auto& source = t.txt("source");
@@ -199,28 +240,156 @@ void count_ticks(const Csv& t, SoakStats& s) {
   const auto& lat = t.col("latency_us");
   const auto& sent = t.col("sent");
   const auto& lateness = t.col("lateness_us");
+  const auto& misses = t.col("misses");
+  const auto& failures = t.col("solver_failures");
+  const auto& busy = t.col("solver_busy");
   s.ticks = t.rows();
   for (std::size_t i = 0; i < t.rows(); ++i) {
+    const bool engaged = engaged_mode(mode[i]);
+    s.engaged += engaged;
     if (mode[i] == "ACTIVE") ++s.active;
-    // The guarantee: an engaged tick always sends a setpoint (solver, shifted plan or fallback).
-    if ((mode[i] == "ACTIVE" || mode[i] == "FALLBACK") && sent[i] != 1) ++s.gaps;
+    if (mode[i] == "FAULT") ++s.fault_ticks;
+    // The guarantees: an engaged tick always sends a setpoint (solver, shifted plan or
+    // fallback); STANDBY and FAULT never do (the drive's own watchdog holds).
+    if (engaged && sent[i] != 1) ++s.gaps;
+    if (!engaged && sent[i] == 1) ++s.sent_disengaged;
     // A tick that woke after its own deadline cannot have put its setpoint out in time.
-    if (lateness[i] > 1e3 * s.budget_ms) ++s.woke_late;
+    const bool late = lateness[i] > 1e3 * s.budget_ms;
+    if (late) ++s.woke_late;
     if (mode[i] == "FALLBACK" || source[i] == "fallback") ++s.fallback;
-    if (source[i] == "solver" && solve[i] > 0) s.solve_us.push_back(solve[i]);
+    if (engaged && source[i] == "solver" && solve[i] > 0) s.solve_us.push_back(solve[i]);
     if (sent[i] == 1 && lat[i] > 0) s.latency_us.push_back(lat[i]);
+    if (engaged && source[i] == "solver") ++s.on_solver;
+    if (mode[i] == "FALLBACK") ++s.causes.fallback_mode;
+    if (mode[i] != "ACTIVE" || source[i] == "solver") continue;
+    auto rose = [&](const std::vector<double>& c) { return i > 0 && c[i] > c[i - 1]; };
+    if (source[i] == "fallback") ++s.causes.exhausted;
+    if (rose(failures)) ++s.causes.failure;
+    else if (late) ++s.causes.late_wakeup;
+    else if (rose(misses) || rose(busy)) ++s.causes.over_budget;
+    else ++s.causes.other;
   }
   s.lateness_us = lateness;
+  if (t.rows() > 0) {
+    s.misses = static_cast<long>(misses.back());
+    s.solver_failures = static_cast<long>(failures.back());
+    s.solver_busy = static_cast<long>(busy.back());
+  }
 }
 
-SoakStats read_stats(const SoakOptions& o, const fs::path& out) {
+// The plant time of a unix time, from the truth's rows (each step's due time).
+double plant_time_at(const Csv& truth, double unix_t) {
+  const auto& ut = truth.col("unix_time");
+  const auto& t = truth.col("t");
+  const auto it = std::upper_bound(ut.begin(), ut.end(), unix_t);
+  if (it == ut.begin()) return ut.empty() ? std::nan("") : t.front();
+  return t[static_cast<std::size_t>(it - ut.begin() - 1)];
+}
+
+// The FAULT episodes of the telemetry, each with its reason: the bus counters that rose on its
+// first tick. A status timeout is explained only if candump saw plant_sim's TopDriveStatus
+// frames stop for longer than their timeout around it (the plant, not stickslipd, went
+// silent); a start before plant_sim's first frame is the start-up.
+void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& status_times, SoakStats& s) {
+  static const char* kCounters[] = {"timeouts", "crc_errors", "repeats", "dlc_errors",
+                                    "out_of_range", "lost_frames", "counter_jumps"};
+  const auto& mode = t.txt("mode");
+  const auto& ut = t.col("unix_time");
+  const double timeout_s = 1e-9 * static_cast<double>(proto::TopDriveStatus::kTimeoutNs);
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (mode[i] != "FAULT") continue;
+    if (i > 0 && mode[i - 1] == "FAULT") {
+      ++s.faults.back().ticks;
+      continue;
+    }
+    FaultEpisode f;
+    f.unix_t = ut[i];
+    f.plant_t = plant_time_at(truth, ut[i]);
+    f.ticks = 1;
+    // Frames of plant_sim before it on the bus: the last one, and the first one after.
+    const auto after = std::upper_bound(status_times.begin(), status_times.end(), ut[i]);
+    if (after == status_times.begin()) {
+      f.reason = "start-up: no plant frame yet";
+      f.explained = i == 0;
+      if (!f.explained) f.reason += " (but not on the first tick)";
+      s.faults.push_back(f);
+      continue;
+    }
+    const double last = *(after - 1);
+    const double next = after == status_times.end() ? INFINITY : *after;
+    f.silent_ms = 1e3 * (next - last);
+    for (const char* c : kCounters) {
+      const auto& v = t.col(c);
+      if (i > 0 && v[i] > v[i - 1])
+        f.reason += std::string(f.reason.empty() ? "" : ", ") + c + " +" + std::to_string(static_cast<long>(v[i] - v[i - 1]));
+    }
+    const bool timeout = f.reason.find("timeouts") != std::string::npos;
+    const bool bad_frames = !f.reason.empty() && !(timeout && f.reason.find(',') == std::string::npos);
+    // 2 ms: the telemetry's CLOCK_REALTIME offset is sampled once, candump's time is the kernel's.
+    const bool plant_silent = ut[i] - last >= timeout_s - 2e-3;
+    if (timeout) {
+      char b[96];
+      std::snprintf(b, sizeof b, " (plant_sim silent %.0f ms on the bus)", f.silent_ms);
+      f.reason += b;
+    }
+    f.explained = (timeout && plant_silent) || bad_frames;
+    if (f.reason.empty()) f.reason = "no bus counter rose";
+    else if (timeout && !plant_silent) f.reason += " but its frames were on the bus";
+    s.faults.push_back(f);
+  }
+}
+
+// Per episode: ticks in FAULT and on the solver (telemetry rows mapped to plant time).
+void episode_ticks(const Csv& t, const Csv& truth, SoakStats& s) {
+  const auto& mode = t.txt("mode");
+  const auto& source = t.txt("source");
+  const auto& ut = t.col("unix_time");
+  std::size_t e = 0;
+  for (std::size_t i = 0; i < t.rows() && !s.episodes.empty(); ++i) {
+    const double pt = plant_time_at(truth, ut[i]);
+    if (!std::isfinite(pt)) continue;
+    while (e + 1 < s.episodes.size() && pt >= s.episodes[e].e.end - 1e-9) ++e;
+    soak::EpisodeResult& r = s.episodes[e];
+    if (pt < r.e.t - 1e-9 || pt >= r.e.end - 1e-9) continue;
+    if (mode[i] == "FAULT") ++r.fault_ticks;
+    if (engaged_mode(mode[i])) {
+      ++r.ticks;
+      r.on_solver += source[i] == "solver";
+    }
+  }
+}
+
+// stickslipd's state changes by kind, from its log ("stickslipd: t=6.503 s ACTIVE -> FALLBACK
+// (estimator diverged)").
+std::map<std::string, long> transitions(const fs::path& daemon_log) {
+  std::map<std::string, long> m;
+  std::ifstream in(daemon_log);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("stickslipd: t=", 0) != 0 || line.find(" -> ") == std::string::npos) continue;
+    const auto at = line.find(" s ");
+    if (at != std::string::npos) ++m[line.substr(at + 3)];
+  }
+  return m;
+}
+
+std::vector<double> status_frame_times(const fs::path& bus_log) {
+  std::vector<double> v;
+  for (const faults::Frame& f : faults::read_bus(bus_log).all)
+    if (f.id == proto::TopDriveStatus::kId) v.push_back(f.t);
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::path& out) {
   SoakStats s;
   s.budget_ms = budget_ms(o.daemon_config);
   const Csv t = read_csv(out / "telemetry.csv");
   const Csv tr = read_csv(out / "truth.csv");
   count_ticks(t, s);
-  const auto& misses = t.col("misses");
-  s.misses = misses.empty() ? 0 : static_cast<long>(misses.back());
+  fault_episodes(t, tr, status_frame_times(out / "bus.log"), s);
+  s.episodes = soak::episode_kpis(sc, tr);
+  episode_ticks(t, tr, s);
   s.late = dist(s.lateness_us);
   s.solve = dist(s.solve_us);
   s.latency = dist(s.latency_us);
@@ -229,16 +398,92 @@ SoakStats read_stats(const SoakOptions& o, const fs::path& out) {
   s.frames = bl.total_frames();
   s.lost = bl.total_gaps();
   s.heap = read_solver_heap(out / "stickslipd.log");
+  s.transitions = transitions(out / "stickslipd.log");
   return s;
 }
 
+// The episodes of one kind (all kinds: nullptr): how many ran, were judged and cured, their
+// settle times, the worst.
+struct KindFigures {
+  std::size_t run = 0, judged = 0, interrupted = 0, cured = 0;
+  std::vector<double> settle;
+  double overshoot_max = -1;
+  const soak::EpisodeResult* worst = nullptr;
+};
+KindFigures kind_figures(const SoakStats& s, const soak::Kind* k, double bound) {
+  KindFigures f;
+  for (const auto& r : s.episodes) {
+    if ((k && r.e.kind != *k) || !r.complete) continue;
+    ++f.run;
+    if (!r.judged()) {
+      ++f.interrupted;
+      continue;
+    }
+    ++f.judged;
+    f.cured += r.cured(bound);
+    f.settle.push_back(r.kpi.settle >= 0 ? r.kpi.settle : INFINITY);
+    f.overshoot_max = std::max(f.overshoot_max, r.kpi.overshoot_percent);
+    // The worst: the longest settle time, never settling worst of all.
+    auto badness = [](const soak::EpisodeResult& e) { return e.kpi.settle >= 0 ? e.kpi.settle : INFINITY; };
+    if (!f.worst || badness(r) > badness(*f.worst)) f.worst = &r;
+  }
+  return f;
+}
+
+std::string settle_text(double v) { return std::isfinite(v) && v >= 0 ? eval::format_settle(v) + " s" : "never"; }
+
+void print_episodes(const SoakOptions& o, const SoakStats& s) {
+  std::printf("  episodes (plant time; cured = settled within +-5 %% for the rest of the episode, within %.1f s):\n", o.max_cure_s);
+  const soak::Kind kinds[] = {soak::Kind::Cure, soak::Kind::Step, soak::Kind::Wob};
+  const char* names[] = {"cure (disabled, stick-slip, enabled)", "target steps", "WOB +30 %"};
+  for (int i = 0; i < 3; ++i) {
+    const KindFigures f = kind_figures(s, &kinds[i], o.max_cure_s);
+    std::vector<double> st = f.settle;
+    std::sort(st.begin(), st.end());
+    std::printf("    %-38s %3zu run, %3zu judged (%zu with FAULT ticks not), %3zu cured; settle p50 %s, max %s",
+                names[i], f.run, f.judged, f.interrupted, f.cured,
+                settle_text(st.empty() ? -1 : st[st.size() / 2]).c_str(), settle_text(st.empty() ? -1 : st.back()).c_str());
+    if (f.overshoot_max >= 0) std::printf(", overshoot max %.1f %%", f.overshoot_max);
+    std::printf("\n");
+  }
+  const KindFigures all = kind_figures(s, nullptr, o.max_cure_s);
+  if (all.worst)
+    std::printf("    worst episode: %s (cycle %d, plant t %.1f s): settle %s, %ld of %ld engaged ticks on the solver\n",
+                all.worst->e.label.c_str(), all.worst->e.cycle + 1, all.worst->e.t, settle_text(all.worst->kpi.settle).c_str(),
+                all.worst->on_solver, all.worst->ticks);
+  for (const auto& r : s.episodes)
+    if (r.judged() && !r.cured(o.max_cure_s))
+      std::printf("    NOT CURED: %s (cycle %d, plant t %.1f s): settle %s\n", r.e.label.c_str(), r.e.cycle + 1, r.e.t,
+                  settle_text(r.kpi.settle).c_str());
+}
+
 void print_report(const SoakOptions& o, const SoakStats& s) {
-  std::printf("soak: %.0f s real time, controller %s at %.1f rad/s, %zu ticks (%zu ACTIVE, %zu fallback)\n",
-              o.duration, o.controller.c_str(), o.speed, s.ticks, s.active, s.fallback);
-  std::printf("  host                       %s\n", o.host.c_str());
-  std::printf("  deadline misses            %ld (solver answers not in by due + %.0f ms: shifted plan sent)\n",
-              s.misses, s.budget_ms);
-  std::printf("  engaged ticks w/o setpoint %zu; ticks woken after their deadline %zu\n", s.gaps, s.woke_late);
+  std::printf("soak: %.0f s real time, controller %s, the cycle (%.0f s: disable/cure at 7, 7->10->15->5->7, WOB +30 %%), %zu ticks (%zu ACTIVE, %zu fallback)\n",
+              o.duration, o.controller.c_str(), soak::cycle_seconds(), s.ticks, s.active, s.fallback);
+  std::printf("  host                       %s%s\n", o.host.c_str(), o.loaded ? " (loaded: timing figures not judged)" : "");
+  if (!o.inject_solver.empty()) std::printf("  injected solver fault      --inject-solver %s\n", o.inject_solver.c_str());
+  print_episodes(o, s);
+  std::printf("  engaged ticks w/o setpoint %zu; setpoints while not engaged %zu; ticks woken after their deadline %zu\n",
+              s.gaps, s.sent_disengaged, s.woke_late);
+  std::printf("  engaged ticks              %zu, %zu on the solver's plan (%.1f %%)\n", s.engaged, s.on_solver,
+              s.engaged ? 100.0 * static_cast<double>(s.on_solver) / static_cast<double>(s.engaged) : 0.0);
+  std::printf("  deadline misses            %ld (solver answers not in by due + %.0f ms; the tick counter)\n", s.misses, s.budget_ms);
+  std::printf("  solver failures            %ld (answers with a failed status, refused)%s\n", s.solver_failures,
+              o.max_solver_failures >= 0 ? (", allowed " + std::to_string(o.max_solver_failures)).c_str() : "");
+  std::printf("  ACTIVE ticks w/o the plan  %ld: late wake-up %ld, solve over budget %ld, solver failure %ld, other %ld (%ld of them on SoftSpeed: plan exhausted)\n",
+              s.causes.total(), s.causes.late_wakeup, s.causes.over_budget, s.causes.failure, s.causes.other, s.causes.exhausted);
+  std::printf("  fallback ticks (FALLBACK)  %ld\n", s.causes.fallback_mode);
+  std::printf("  FAULT                      %zu ticks in %zu episodes, %zu unexplained\n", s.fault_ticks, s.faults.size(), s.unexplained());
+  std::map<std::string, std::size_t> by_reason;
+  for (const auto& f : s.faults) {
+    std::string key = f.reason;
+    const auto p = key.find(" (plant_sim silent");
+    if (p != std::string::npos && f.explained) key = key.substr(0, p) + " (plant_sim silent on the bus)";
+    ++by_reason[(f.explained ? "" : "UNEXPLAINED: ") + key];
+  }
+  for (const auto& [k, n] : by_reason) std::printf("    %4zu x %s\n", n, k.c_str());
+  std::printf("  state changes (stickslipd.log):\n");
+  for (const auto& [k, n] : s.transitions) std::printf("    %4ld x %s\n", n, k.c_str());
   std::printf("  frames on the bus          %llu, lost (alive-counter gaps) %llu\n",
               static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.lost));
   if (s.heap.reported)
@@ -255,17 +500,53 @@ void print_report(const SoakOptions& o, const SoakStats& s) {
   std::printf("  worst stickslipd lateness  %.0f us\n", s.late.max);
 }
 
+void put_kind(JsonWriter& js, const char* k, const KindFigures& f) {
+  std::vector<double> st = f.settle;
+  js.key(k).begin_object().field("run", static_cast<long>(f.run)).field("judged", static_cast<long>(f.judged))
+      .field("with_fault_ticks", static_cast<long>(f.interrupted)).field("cured", static_cast<long>(f.cured))
+      .field("settle_p50_s", eval::percentile(st, 0.5)).field("settle_max_s", st.empty() ? 0.0 : *std::max_element(st.begin(), st.end()))
+      .field("overshoot_max_percent", f.overshoot_max).end_object();
+}
+
 void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
   JsonWriter js;
   js.begin_object().field("duration_s", o.duration).field("controller", o.controller)
-      .field("host", o.host)
+      .field("host", o.host).field("loaded", o.loaded).field("inject_solver", o.inject_solver)
+      .field("cycle_s", soak::cycle_seconds()).field("max_cure_s", o.max_cure_s)
       .field("ticks", static_cast<long>(s.ticks)).field("active_ticks", static_cast<long>(s.active))
       .field("fallback_ticks", static_cast<long>(s.fallback)).field("deadline_misses", s.misses)
+      .field("solver_failures", s.solver_failures).field("solver_busy", s.solver_busy)
+      .field("engaged_ticks", static_cast<long>(s.engaged)).field("solver_ticks", static_cast<long>(s.on_solver))
       .field("engaged_ticks_without_setpoint", static_cast<long>(s.gaps))
+      .field("setpoints_while_not_engaged", static_cast<long>(s.sent_disengaged))
       .field("ticks_woken_after_deadline", static_cast<long>(s.woke_late))
       .field("frames", static_cast<long>(s.frames)).field("lost_frames", static_cast<long>(s.lost))
       .field("solver_heap_served", static_cast<long>(s.heap.served))
       .field("solver_heap_fallbacks", static_cast<long>(s.heap.fallbacks));
+  js.key("misses_by_cause").begin_object().field("late_wakeup", s.causes.late_wakeup)
+      .field("solve_over_budget", s.causes.over_budget).field("solver_failure", s.causes.failure)
+      .field("other", s.causes.other).field("plan_exhausted_softspeed", s.causes.exhausted)
+      .field("fallback_mode_ticks", s.causes.fallback_mode).end_object();
+  js.field("fault_ticks", static_cast<long>(s.fault_ticks)).key("faults").begin_array();
+  for (const auto& f : s.faults)
+    js.begin_object().field("unix_time", f.unix_t).field("plant_t", f.plant_t).field("ticks", f.ticks)
+        .field("reason", f.reason).field("explained", f.explained).end_object();
+  js.end_array().key("state_changes").begin_object();
+  for (const auto& [k, n] : s.transitions) js.field(k.c_str(), n);
+  js.end_object();
+  const soak::Kind kinds[] = {soak::Kind::Cure, soak::Kind::Step, soak::Kind::Wob};
+  js.key("episode_kinds").begin_object();
+  for (const soak::Kind k : kinds) put_kind(js, soak::to_string(k), kind_figures(s, &k, o.max_cure_s));
+  js.end_object().key("episodes").begin_array();
+  for (const auto& r : s.episodes) {
+    if (!r.complete) continue;
+    js.begin_object().field("label", r.e.label).field("kind", soak::to_string(r.e.kind)).field("cycle", static_cast<long>(r.e.cycle + 1))
+        .field("t", r.e.t).field("end", r.e.end).field("judged", r.judged()).field("cured", r.cured(o.max_cure_s))
+        .field("fault_ticks", r.fault_ticks).field("engaged_ticks", r.ticks).field("solver_ticks", r.on_solver);
+    eval::write_kpi_fields(js, r.kpi);
+    js.field("max_torque", r.kpi.max_torque).end_object();
+  }
+  js.end_array();
   put(js, "lateness", s.late);
   put(js, "solve_time", s.solve);
   put(js, "status_to_setpoint", s.latency);
@@ -273,23 +554,48 @@ void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
   js.end_object();
   write_file_atomic(out / "soak.json", js.str() + "\n");
   if (!o.json.empty()) write_file_atomic(o.json, js.str() + "\n");
-  std::printf("wrote %s/soak.json, telemetry.csv, truth.csv, bus.log\n", out.string().c_str());
+  std::printf("wrote %s/soak.json, soak_scenario.toml, telemetry.csv, truth.csv, bus.log\n", out.string().c_str());
 }
 
 SoakOutcome judge(const SoakOptions& o, const SoakStats& s) {
-  // The setpoint guarantee is checked whatever the machine did.
-  if (s.active == 0) throw std::runtime_error("soak: the controller never became ACTIVE");
-  if (s.gaps > 0)
-    throw std::runtime_error("soak: " + std::to_string(s.gaps) + " engaged ticks sent no setpoint");
-  const std::string hp = solver_heap_problem(s.heap, is_mpc(o.controller), false);
-  if (!hp.empty()) throw std::runtime_error("soak: " + hp);
+  // The safety guarantees and the behaviour are checked whatever the machine did.
+  std::vector<std::string> bad;
+  if (s.active == 0) bad.push_back("the controller never became ACTIVE");
+  if (s.gaps > 0) bad.push_back(std::to_string(s.gaps) + " engaged ticks sent no setpoint");
+  if (s.sent_disengaged > 0) bad.push_back(std::to_string(s.sent_disengaged) + " setpoints sent in STANDBY or FAULT");
+  if (s.unexplained() > 0) bad.push_back(std::to_string(s.unexplained()) + " unexplained FAULT episodes");
+  if (o.max_solver_failures >= 0 && s.solver_failures > o.max_solver_failures)
+    bad.push_back(std::to_string(s.solver_failures) + " solver failures (allowed " + std::to_string(o.max_solver_failures) + ")");
+  const KindFigures all = kind_figures(s, nullptr, o.max_cure_s);
+  if (all.judged == 0) bad.push_back("no episode ran to its end without FAULT ticks");
+  if (all.cured < all.judged) {
+    char b[160];
+    std::snprintf(b, sizeof b, "%zu of %zu episodes not cured within %.1f s (worst: %s, settle %s)", all.judged - all.cured,
+                  all.judged, o.max_cure_s, all.worst->e.label.c_str(), settle_text(all.worst->kpi.settle).c_str());
+    bad.push_back(b);
+  }
+  // An injected solver fault answers without solving: only the fallbacks are checked then.
+  const std::string hp = solver_heap_problem(s.heap, is_mpc(o.controller), !o.inject_solver.empty());
+  if (!hp.empty()) bad.push_back(hp);
+  if (!bad.empty()) {
+    std::string why = "soak: ";
+    for (std::size_t i = 0; i < bad.size(); ++i) why += (i ? "; " : "") + bad[i];
+    throw std::runtime_error(why);
+  }
   if (o.max_misses < 0 || s.misses <= o.max_misses) return SoakOutcome::Passed;
-  // plant_sim does no solving: when its own loop runs hundreds of ms late the VM stalled, and
-  // the daemon's misses measure the VM, not the daemon. Skip then, saying so.
+  // Timing only from here. plant_sim does no solving: when its own loop runs hundreds of ms
+  // late the VM stalled, and the daemon's misses measure the VM, not the daemon. Skip then,
+  // saying so; likewise on a machine that was already loaded when the soak began.
   if (o.skip_if_stalled_ms > 0 && s.plant_late.p999 > o.skip_if_stalled_ms * 1e3) {
     std::printf("soak: skipped: the VM stalled (plant_sim p99.9 lateness %.0f ms > %.0f ms); %ld "
-                "deadline misses (allowed %ld) say nothing about stickslipd\n",
+                "deadline misses (allowed %ld) say nothing about stickslipd (the guarantees held)\n",
                 s.plant_late.p999 / 1e3, o.skip_if_stalled_ms, s.misses, o.max_misses);
+    std::fflush(stdout);
+    return SoakOutcome::Skipped;
+  }
+  if (o.loaded) {
+    std::printf("soak: skipped: the machine was loaded when the soak began; %ld deadline misses "
+                "(allowed %ld) are not judged (the guarantees held)\n", s.misses, o.max_misses);
     std::fflush(stdout);
     return SoakOutcome::Skipped;
   }
@@ -322,8 +628,8 @@ bool wait_until_idle(double wait_s) {
 SoakOutcome run_soak(const SoakOptions& o) {
   const fs::path out = o.out;
   fs::create_directories(out);
-  run_processes(o, out);
-  const SoakStats s = read_stats(o, out);
+  const soak::Schedule sc = run_processes(o, out);
+  const SoakStats s = read_stats(o, sc, out);
   print_report(o, s);
   write_json(o, s, out);
   return judge(o, s);

@@ -1,8 +1,12 @@
 #pragma once
-// `stickslip soak`: plant_sim and stickslipd in real time on vcan0 for a duration, then the
+// `stickslip soak`: plant_sim and stickslipd in real time on vcan0 for a duration, with the
+// driller panel cycling the controller through its work (tools/hil/src/soak_cycle.hpp: disable
+// and stick-slip, enable and cure, target steps 7 -> 10 -> 15 -> 5 -> 7, a WOB step, over and
+// over). Then per-episode KPIs from plant_sim's truth (cure time distribution, worst episode),
+// the safety guarantees per tick, misses by cause, FAULT episodes with their reason, and the
 // timing figures: deadline misses, loop lateness, solve time and status-to-setpoint latency
-// percentiles with histograms, frames lost (alive-counter gaps in the candump log), worst
-// lateness; plant_sim's own lateness too.
+// percentiles with histograms, frames lost (alive-counter gaps in the candump log), plant_sim's
+// own lateness too.
 #include <string>
 
 namespace stickslip::hil {
@@ -12,21 +16,29 @@ struct SoakOptions {
   std::string controller = "nmpc", out = "out/soak", json, bin_dir;
   std::string daemon_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/stickslipd.toml";
   std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
-  double speed = 7.0;
   long max_misses = -1;           // < 0: misses are reported, not judged
+  long max_solver_failures = 0;   // < 0: reported, not judged
+  double max_cure_s = 4.0;        // an episode's settle time bound [s of plant time]
   int fifo = 0;                   // SCHED_FIFO priority for stickslipd (0: none)
   double skip_if_stalled_ms = 0;  // 0: off
+  bool loaded = false;            // the machine was busy (--skip-if-loaded): timing not judged
+  std::string inject_solver;      // test only: stickslipd --inject-solver KIND@T
   std::string host;               // the machine's description, for the report
 };
 
 enum class SoakOutcome { Passed, Skipped };
 
+// The shortest soak with an episode to judge: the first cure ends 15 s into the cycle.
+inline constexpr double kSoakMinDuration = 16.0;
+
 // A deadline check means nothing on a machine that is already saturated. Waits up to wait_s for
 // the 1-minute load average to fall below 0.75 per CPU; false (saying so) if it does not.
 bool wait_until_idle(double wait_s);
 // Inside vcan: the run, the report on stdout and OUT/soak.json. Throws std::runtime_error when
-// the setpoint guarantee, the solver heap or --max-misses fails; Skipped when the misses are
-// the VM's (it stalled), not stickslipd's.
+// a safety guarantee fails (an engaged tick without a setpoint, a setpoint while not engaged, an
+// unexplained FAULT), an episode is not cured within max_cure_s, the solver failed more than
+// max_solver_failures times, the solver heap or --max-misses fails; Skipped when only the misses
+// fail and they are the VM's (it stalled) or the machine's (loaded), not stickslipd's.
 SoakOutcome run_soak(const SoakOptions& o);
 
 }  // namespace stickslip::hil

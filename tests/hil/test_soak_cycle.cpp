@@ -1,0 +1,107 @@
+// The soak's cycle (tools/hil/src/soak_cycle.hpp): the schedule it writes for a duration, the
+// scenario plant_sim reads from it, and the episodes' KPIs from a truth CSV.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "soak_cycle.hpp"
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/rig/scenario.hpp"
+
+using namespace stickslip;
+using namespace stickslip::hil;
+
+namespace {
+
+constexpr double kWob = 163333.3333;
+
+// A truth CSV of plant_sim's columns, 100 Hz, with the bit speed bit(t).
+template <class F>
+Csv truth(double until, F bit) {
+  Csv c;
+  c.header = {"t", "bit_speed", "top_drive_speed", "surface_torque", "command"};
+  c.cols.resize(c.header.size());
+  c.text.resize(c.header.size());
+  for (long k = 0; static_cast<double>(k) * 0.01 <= until + 1e-9; ++k) {
+    const double t = static_cast<double>(k) * 0.01;
+    const double v[] = {t, bit(t), bit(t), 1000.0, bit(t)};
+    for (std::size_t i = 0; i < c.header.size(); ++i) {
+      c.cols[i].push_back(v[i]);
+      c.text[i].emplace_back();
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("soak cycle: the episodes of two minutes, in order, and a scenario plant_sim accepts") {
+  const soak::Schedule s = soak::make_schedule(120, "nmpc", kWob);
+  const char* labels[] = {"cure at 7", "7 -> 10", "10 -> 15", "15 -> 5", "5 -> 7", "WOB +30 % at 7"};
+  REQUIRE(s.episodes.size() == 12);
+  for (std::size_t i = 0; i < s.episodes.size(); ++i) {
+    const soak::Episode& e = s.episodes[i];
+    CAPTURE(i, e.label);
+    CHECK(e.label == labels[i % 6]);
+    CHECK(e.cycle == static_cast<int>(i / 6));
+    const double t = 60.0 * static_cast<double>(i / 6) + soak::kBuild + soak::kHold * static_cast<double>(i % 6);
+    CHECK(e.t == Approx(t));
+    // Each ends at the next event: the next episode, or the next cycle's disable.
+    CHECK(e.end == Approx(i == 11 ? 123.0 : t + soak::kHold));
+  }
+  CHECK(s.episodes[3].r0 == 15.0);
+  CHECK(s.episodes[3].r == 5.0);
+  CHECK(s.episodes[0].kind == soak::Kind::Cure);
+  CHECK(s.episodes[5].kind == soak::Kind::Wob);
+
+  const ConfigDoc doc = ConfigDoc::parse(s.scenario, "soak_scenario.toml");
+  const rig::Scenario sc = rig::parse_scenario(doc.root());
+  CHECK(sc.duration == Approx(123.0));
+  CHECK_FALSE(sc.start_rest);
+  // Per cycle: disable (driller at 3 rad/s), back to 7, enable, 4 targets, WOB.
+  REQUIRE(sc.events.size() == 16);
+  CHECK(sc.events[0].enable == false);
+  CHECK(*sc.events[0].top_drive == 3.0);
+  CHECK(*sc.events[0].weight_on_bit == Approx(kWob));
+  CHECK(*sc.events[1].top_drive == 7.0);
+  CHECK(*sc.events[2].enable == true);
+  CHECK(*sc.events[7].weight_on_bit == Approx(1.3 * kWob));
+  CHECK(sc.events[8].t == Approx(60.0));
+  CHECK(sc.events[8].enable == false);
+}
+
+TEST_CASE("soak cycle: a short soak has only the episodes that start before its end") {
+  const soak::Schedule s = soak::make_schedule(16, "softspeed", kWob);
+  REQUIRE(s.episodes.size() == 2);
+  CHECK(s.episodes[0].end == Approx(15.0));
+  CHECK(s.scenario.find("controller = \"softspeed\"") != std::string::npos);
+}
+
+TEST_CASE("soak cycle: episode KPIs from the truth, and incomplete episodes") {
+  const soak::Schedule s = soak::make_schedule(60, "nmpc", kWob);
+  // Stick-slip until 1.2 s after the enable, then at each episode's target from 0.5 s after
+  // its event on; the 15 -> 5 step never settles (oscillates around 5).
+  const Csv tr = truth(55.0, [&](double t) {
+    if (t < soak::kBuild + 1.2) return 7.0 + 6.0 * std::sin(6.0 * t);
+    for (auto it = s.episodes.rbegin(); it != s.episodes.rend(); ++it)
+      if (t >= it->t) {
+        if (it->label == "15 -> 5") return 5.0 + std::sin(6.0 * t);
+        return t < it->t + 0.5 ? it->r0 : it->r;
+      }
+    return 7.0;
+  });
+  const auto r = soak::episode_kpis(s, tr);
+  REQUIRE(r.size() == 6);
+  CHECK(r[0].complete);
+  CHECK(r[0].kpi.settle == Approx(1.2).margin(0.011));
+  CHECK(r[0].cured(4.0));
+  CHECK_FALSE(r[0].cured(1.0));
+  CHECK(r[1].kpi.settle == Approx(0.5).margin(0.011));
+  CHECK(r[3].kpi.settle < 0);
+  CHECK_FALSE(r[3].cured(4.0));
+  CHECK(r[4].complete);
+  // The truth ends at 55 s, inside the WOB episode (51-60 s): not complete, not judged.
+  CHECK_FALSE(r[5].complete);
+  CHECK_FALSE(r[5].judged());
+}

@@ -1,0 +1,63 @@
+#pragma once
+// The soak's work (soak.cpp): a cycle of the driller panel's events repeated for the duration,
+// written as a plant_sim scenario, and the episodes it makes, each judged from plant_sim's truth
+// with eval's KPIs (compute_kpis: settle, overshoot, SSI, peak torque).
+//
+// One cycle (kBuild + 6 kHold = 60 s of plant time):
+//   the panel disables the law: the drive runs at the driller's own speed, 3 rad/s for kKick s
+//   and then 7 rad/s, with the nominal WOB; stick-slip builds (fully within about 1 s of the
+//   return to 7: at 7 rad/s the steady state of this plant is unstable but, left alone, grows
+//   by only ~0.01 rad/s in 30 s, so the driller's speed change is the kick). At kBuild the law
+//   is enabled with a 7 rad/s target and cures it                                "cure at 7"
+//   target 7 -> 10, 10 -> 15, 15 -> 5, 5 -> 7, each held kHold s                  "7 -> 10" ...
+//   weight on bit +30 % at 7 rad/s (as eval's WOB scenario), held kHold s          "WOB +30 % at 7"
+#include <string>
+#include <vector>
+
+#include "stickslip/eval/kpis.hpp"
+#include "stickslip/hil/logs.hpp"
+#include "stickslip/hil/soak.hpp"
+
+namespace stickslip::hil::soak {
+
+// Seconds of plant time and rad/s. kBuild: disabled long enough for full stick-slip (measured
+// with `stickslip sim --start steady --top-drive-speed 0:7,0.1:3,1:7`: bit speed 0.2..13 rad/s
+// from the second second on); kHold: a settle time within the bound (4 s) plus the 5 s in the
+// +-5 % band that eval's settle time asks for at the end of its trace.
+inline constexpr double kBuild = 6.0, kKick = 1.0, kKickSpeed = 3.0, kHold = 9.0, kWobStep = 0.3,
+                        kCycleSpeed = 7.0;
+inline constexpr double cycle_seconds() { return kBuild + 6 * kHold; }
+
+enum class Kind { Cure, Step, Wob };
+const char* to_string(Kind k);
+
+struct Episode {
+  Kind kind = Kind::Cure;
+  std::string label;      // "cure at 7", "7 -> 10", "WOB +30 % at 7"
+  double t = 0, end = 0;  // plant time of its event and of the next one
+  double r0 = 0, r = 0;   // target before and after [rad/s]
+  int cycle = 0;
+};
+
+struct Schedule {
+  std::vector<Episode> episodes;
+  std::string scenario;  // the plant_sim scenario (TOML)
+};
+// The cycle repeated until `duration` (the last event before it), for `controller`;
+// `wob_nominal` [N] is the well's weight on bit.
+Schedule make_schedule(double duration, const std::string& controller, double wob_nominal);
+
+// One episode as it ran: its KPIs from the truth, and whether it can be judged.
+struct EpisodeResult {
+  Episode e;
+  eval::Kpis kpi;
+  bool complete = false;      // the truth covers the whole episode
+  long fault_ticks = 0;       // stickslipd ticks in FAULT during it (the plant stalled)
+  long ticks = 0, on_solver = 0;  // engaged ticks during it, and those the solver's plan drove
+  bool judged() const { return complete && fault_ticks == 0; }
+  bool cured(double bound) const { return kpi.settle >= 0 && kpi.settle <= bound + 1e-9; }
+};
+// KPIs of every episode from plant_sim's truth (plant time); the rest is filled by the caller.
+std::vector<EpisodeResult> episode_kpis(const Schedule& s, const Csv& truth);
+
+}  // namespace stickslip::hil::soak
