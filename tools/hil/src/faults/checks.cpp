@@ -28,6 +28,11 @@ void precondition_if(Verdict& r, bool bad, const std::string& why) {
   if (bad) r.precondition_failed = true;
 }
 
+void guarantee_if(Verdict& r, bool bad, const std::string& why) {
+  fail_if(r, bad, why);
+  if (bad) r.guarantee_broken = true;
+}
+
 bool not_active(const std::string& m) { return m != "ACTIVE"; }
 bool is_active(const std::string& m) { return m == "ACTIVE"; }
 bool is_fault(const std::string& m) { return m == "FAULT"; }
@@ -53,6 +58,34 @@ std::size_t sent_in_fault(const Csv& tele, const std::vector<double>& t, double 
   for (std::size_t i = 0; i < t.size(); ++i)
     if (t[i] >= from && t[i] <= until && mode[i] == "FAULT" && sent[i] == 1) ++n;
   return n;
+}
+
+Verdict judge_run_guarantees(const std::vector<fs::path>& telemetries, const std::string& run) {
+  Verdict r;
+  r.fault = "safety guarantees over the " + run + " run";
+  r.expect = "a setpoint on every engaged tick (ACTIVE, FALLBACK), none in STANDBY or FAULT";
+  std::size_t engaged = 0, missing = 0, idle = 0, sent_idle = 0;
+  for (const fs::path& p : telemetries) {
+    const Csv t = read_csv(p);
+    const auto& mode = t.txt("mode");
+    const auto& sent = t.col("sent");
+    const auto& last = t.text.back();  // empty in the row a SIGKILL cut short
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      if (last[i].empty()) continue;
+      const bool on = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
+      engaged += on;
+      idle += !on;
+      if (on && sent[i] != 1) ++missing;
+      if (!on && sent[i] == 1) ++sent_idle;
+    }
+  }
+  r.reaction = std::to_string(engaged - missing) + "/" + std::to_string(engaged) +
+               " engaged ticks with a setpoint, " + std::to_string(sent_idle) + "/" + std::to_string(idle) +
+               " STANDBY/FAULT ticks with one";
+  fail_if(r, engaged == 0, "never engaged");
+  guarantee_if(r, missing > 0, std::to_string(missing) + " engaged ticks without a setpoint");
+  guarantee_if(r, sent_idle > 0, std::to_string(sent_idle) + " setpoints sent in STANDBY or FAULT");
+  return r;
 }
 
 long counter_delta(const Csv& tele, const std::vector<double>& tt, const std::string& col, double t0, double t1) {

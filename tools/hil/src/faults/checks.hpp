@@ -21,9 +21,13 @@ struct Verdict {
   double detect_ms = std::nan(""), recover_ms = std::nan(""), bound_ms = std::nan("");
   bool ok = true;
   bool precondition_failed = false;  // the fault met a state it was not meant for (retried)
+  bool guarantee_broken = false;     // a safety guarantee failed: no retry hides it
   std::string why;
 };
 void fail_if(Verdict& r, bool bad, const std::string& why);
+// A broken safety guarantee (an engaged tick without a setpoint, a setpoint in FAULT): fails the
+// verdict, and the run is not repeated even if a precondition also failed.
+void guarantee_if(Verdict& r, bool bad, const std::string& why);
 // A real-time fault injected while stickslipd was not ACTIVE tests nothing: on this shared VM a
 // stall of plant_sim just before it can trip a status timeout (a 12-16 CI run: a 66 ms gap in
 // its frames 140 ms before the link went down). The suite repeats such a run once.
@@ -42,6 +46,9 @@ double first_row(const std::vector<double>& t, const std::vector<std::string>& m
 std::string mode_before(const std::vector<double>& t, const std::vector<std::string>& mode, double at);
 // Rows in FAULT within [from, until] that still sent a setpoint (must be none).
 std::size_t sent_in_fault(const Csv& tele, const std::vector<double>& t, double from, double until);
+// The safety guarantees over every tick of a run (each start's telemetry): an engaged tick
+// (ACTIVE, FALLBACK) always sends a setpoint, STANDBY and FAULT never do. `run` names the run.
+Verdict judge_run_guarantees(const std::vector<fs::path>& telemetries, const std::string& run);
 // The growth of one of stickslipd's bus counters (a telemetry column: run totals per tick)
 // from the last tick before t0 to the last tick at or before t1.
 long counter_delta(const Csv& tele, const std::vector<double>& tt, const std::string& col, double t0, double t1);

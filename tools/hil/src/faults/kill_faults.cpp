@@ -43,7 +43,7 @@ Verdict judge_plant_kill(const Kills& k, const Bus& b, const Csv& tele) {
   const double on = last_before(b, proto::TopDriveStatus::kId, k.plant_killed + 0.001);
   const double trip = first_row(ut, mode, on, rp, is_fault);
   precondition_if(r, mode_before(ut, mode, on) != "ACTIVE", "not ACTIVE when plant_sim was killed");
-  fail_if(r, sent_in_fault(tele, ut, on, rp) > 0, "setpoints sent in FAULT");
+  guarantee_if(r, sent_in_fault(tele, ut, on, rp) > 0, "setpoints sent in FAULT");
   auto bus_not_active = [](int m) { return m != static_cast<int>(proto::ControllerMode::Active); };
   const double wall = first_status(b, on, rp, bus_not_active);
   const double first_new = first_after(b, proto::TopDriveStatus::kId, rp);
@@ -103,7 +103,8 @@ std::vector<Verdict> kill_faults(Suite& s, const fs::path& dir) {
   s.run_errors += finish(rig, kRtKillDuration + 30);
   s.add_logs(rig);
   const Bus b = read_bus(rig.bus_log());
-  return {judge_plant_kill(k, b, read_csv(rig.telemetries().at(0))), judge_daemon_kill(k, b, read_csv(rig.truth()))};
+  return {judge_plant_kill(k, b, read_csv(rig.telemetries().at(0))), judge_daemon_kill(k, b, read_csv(rig.truth())),
+          judge_run_guarantees(rig.telemetries(), "SIGKILL")};
 }
 
 }  // namespace stickslip::hil::faults

@@ -44,7 +44,7 @@ Verdict judge_link_down(const LinkDown& l, const RigProcesses& rig, const Csv& t
   const double trip = first_row(ut, mode, last, l.up_at + 0.5, is_fault);
   const double back = first_row(ut, mode, l.up_at, l.up_at + 2.0, is_active);
   precondition_if(r, mode_before(ut, mode, last) != "ACTIVE", "not ACTIVE when the link went down");
-  fail_if(r, sent_in_fault(tele, ut, last, l.up_at + 2.0) > 0, "setpoints sent in FAULT");
+  guarantee_if(r, sent_in_fault(tele, ut, last, l.up_at + 2.0) > 0, "setpoints sent in FAULT");
   r.bound_ms = 60;
   r.detect_ms = 1e3 * (trip - last);
   r.recover_ms = 1e3 * (back - l.up_at);
@@ -78,6 +78,7 @@ std::vector<Verdict> link_and_flood_faults(Suite& s, const fs::path& dir) {
   const auto counters = daemon_counters(rig.daemon_logs());
   std::vector<Verdict> results{judge_link_down(link, rig, tele, counters)};
   for (const Flood& f : floods) results.push_back(judge_flood(f, b, tele.col("unix_time"), tele.txt("mode"), counters));
+  results.push_back(judge_run_guarantees(rig.telemetries(), "link-down and flood"));
   return results;
 }
 

@@ -15,10 +15,17 @@ namespace {
 using SuiteFn = std::vector<Verdict> (*)(Suite&, const fs::path&);
 
 // The suite; once more if a fault met stickslipd outside ACTIVE (precondition_if). The
-// setpoint invariant covers both attempts.
+// setpoint invariant covers both attempts. A first attempt that broke a safety guarantee (a
+// setpoint in FAULT, an engaged tick without one) is not repeated: its failure stands, whatever
+// the state was.
 std::vector<Verdict> with_retry(Suite& s, SuiteFn fn, const fs::path& dir) {
   std::vector<Verdict> rs = fn(s, dir);
   if (std::none_of(rs.begin(), rs.end(), [](const Verdict& r) { return r.precondition_failed; })) return rs;
+  if (std::any_of(rs.begin(), rs.end(), [](const Verdict& r) { return r.guarantee_broken; })) {
+    std::fprintf(stderr, "faults: %s: a safety guarantee broke in the first attempt; not run again\n",
+                 dir.filename().c_str());
+    return rs;
+  }
   std::string why;
   for (const auto& r : rs)
     if (r.precondition_failed) why += (why.empty() ? "" : "; ") + r.fault + ": " + r.why;
