@@ -9,7 +9,9 @@
 //   actuation_delay = 0.02     #    plant_sim.toml's [rig] ones (plant/delay_line.hpp)
 //   [[event]]                  # any number, in time order
 //   t = 0.0
-//   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true)
+//   enable = true              # driller panel: Enable (and ModeRequest ACTIVE when true);
+//                              #   false hands the drive back to the driller: it runs at
+//                              #   top_drive and takes no controller setpoint until enabled
 //   controller = "nmpc"        # nmpc | softspeed | impedance | linear-mpc | stiff-pi
 //   target = 7.0               # target bit speed [rad/s]
 //   top_drive = 7.0            # the driller's own top-drive speed (what the drive runs at
