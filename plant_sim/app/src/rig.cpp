@@ -138,7 +138,7 @@ void Rig::apply_events() {
 // Setpoints whose actuation delay has run out are the drive's (its watchdog counts from then).
 void Rig::take_due_setpoints() {
   double v = 0, te = 0;
-  if (!arriving_.due(sim_.time(), v, te)) return;
+  if (!arriving_.due(sim_.time(), v, te) || driller_drives_) return;  // in flight when disabled: dropped
   setpoint_ = v;
   last_sp_t_ = te;
   have_setpoint_ = true;
