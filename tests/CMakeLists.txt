@@ -30,7 +30,7 @@ else()
   set(STICKSLIP_VCAN_TEST_ENV "")
 endif()
 
-foreach(dir rt plant proto reduction control eval daemon hil system fuzz)
+foreach(dir rt plant proto reduction control eval tune daemon hil system fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

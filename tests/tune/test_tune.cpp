@@ -1,0 +1,83 @@
+// `stickslip tune` (tools/tune): what it may change, how it scores a run, what it writes, and
+// that its search improves on a shipped baseline.
+#include <catch2/catch.hpp>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/plant/config.hpp"
+#include "stickslip/tune/tune.hpp"
+
+using namespace stickslip;
+
+namespace {
+const std::string kWell = std::string(STICKSLIP_SOURCE_DIR) + "/config/thesis-1200m.toml";
+const std::string kControllers = std::string(STICKSLIP_SOURCE_DIR) + "/config/controllers.toml";
+}  // namespace
+
+TEST_CASE("tune: the search spaces, from the well where physical; others refused by name", "[tune]") {
+  const ConfigDoc doc = ConfigDoc::load(kWell);
+  const plant::Model pm = plant::load_model(doc.root());
+  const auto cs = control::load_controller_settings(kControllers);
+  const auto sp = tune::search_space("softspeed", cs, pm);
+  REQUIRE(sp.params.size() == 3);
+  CHECK(sp.params[1].start == pm.drive.inertia);  // the shipped 0: the drive's inertia
+  CHECK(sp.params[2].start > sp.params[2].lo);    // the shipped 0: the first fixed-top mode
+  CHECK(sp.params[2].start < sp.params[2].hi);
+  const auto s2 = tune::with_params(sp, cs, {2.0, 1000.0, 1.5});
+  CHECK(s2.softspeed.a == 2.0);
+  CHECK(s2.softspeed.inertia == 1000.0);
+  CHECK(s2.softspeed.period == 1.5);
+  CHECK_THROWS_WITH(tune::search_space("nmpc", cs, pm), Catch::Contains("softspeed, impedance"));
+}
+
+TEST_CASE("tune: a settled run costs its settle time, an unsettled one more than any settled", "[tune]") {
+  eval::ScenarioSpec spec;  // t_end 40, t_ref = t_on 10
+  eval::Kpis k;
+  k.settle = 2.5;
+  CHECK(tune::run_cost(spec, k) == 2.5);
+  k.settle = -1;
+  k.ssi = 0.4;
+  CHECK(tune::run_cost(spec, k) == Approx(30.0 + 2.0));
+  k.ssi = 9;
+  CHECK(tune::run_cost(spec, k) == Approx(30.0 + 10.0));
+}
+
+TEST_CASE("tune: the tuned TOML changes the section's keys and keeps everything else", "[tune]") {
+  tune::TuneResult r;
+  r.space.controller = "impedance";
+  r.space.section = "impedance";
+  r.space.params = {{"alpha", 0.1, 2, 1}, {"tau_hp", 0.2, 6, 1}, {"tau_lp", 0, 0.2, 0.04}};
+  r.best.x = {0.8, 2.0, 0.05};
+  const std::string in =
+      "# top\n[softspeed]\na = 1.0   # kp\n[impedance]\nalpha = 1.0  # gain\ntau_hp = 1.0\n\n[nmpc]\nq = 1.0\n";
+  const std::string out = tune::tuned_toml(in, r);
+  CHECK(out.find("# top\n[softspeed]\na = 1.0   # kp\n") == 0);
+  CHECK(out.find("alpha = 0.8   # stickslip tune (shipped: 1.0)") != std::string::npos);
+  CHECK(out.find("tau_hp = 2.0") != std::string::npos);
+  CHECK(out.find("tau_lp = 0.05   # set by stickslip tune\n") != std::string::npos);  // was missing
+  CHECK(out.find("[nmpc]\nq = 1.0\n") != std::string::npos);
+  CHECK(out.find("tau_lp") < out.find("[nmpc]"));  // added inside its own table
+  CHECK_THROWS_WITH(tune::tuned_toml("[nmpc]\nq = 1\n", r), Catch::Contains("[impedance]"));
+}
+
+// A short search (14 evaluations of the three main runs, the period fixed): SoftSpeed as
+// shipped cures nothing at 10 rad/s^2; the search must find one that cures the stick-slip.
+// (Measured 12-20: cost 113.9 shipped; after 13 evaluations 56.9, every run settled.)
+TEST_CASE("tune: a short search finds a SoftSpeed that cures at 10 rad/s^2", "[tune][search]") {
+  tune::TuneOptions o;
+  o.controller = "softspeed";
+  o.config = kWell;
+  o.controllers = kControllers;
+  o.scenarios.slews = {10};
+  o.global_evals = 10;
+  o.local_evals = 3;
+  o.try_estimated_period = false;
+  const tune::TuneResult r = tune::tune(o);
+  INFO("shipped " << r.start.cost << ", tuned " << r.best.cost);
+  REQUIRE(r.start_runs.size() == 3);
+  REQUIRE(r.best_runs.size() == 3);
+  CHECK(r.start_runs[0].scenario == "cure");
+  CHECK(r.start_runs[0].kpi.settle < 0);  // shipped: never
+  CHECK(r.best_runs[0].kpi.settle >= 0);  // tuned: cures
+  CHECK(r.best.cost < r.start.cost);
+}

@@ -1,0 +1,61 @@
+#pragma once
+// `stickslip tune CONTROLLER CONFIG`: the baseline's parameters (search_space.hpp) searched over
+// eval's main scenario set (cure, 7->10, 10->15 at the given slew limits) with NLopt's DIRECT-L
+// (global, deterministic, in the box) and then BOBYQA from its best point; for SoftSpeed once
+// with the period fixed and once estimated online, keeping the better. The objective, per run:
+//   settle time                                  if the run settles,
+//   time left in the run + 5 * min(SSI, 2)       if it never does,
+// summed over the runs: any settled run is better than any unsettled one, and among unsettled
+// ones the one with less stick-slip is better (a slope for the search where no setting settles).
+#include <string>
+#include <vector>
+
+#include "stickslip/eval/kpis.hpp"
+#include "stickslip/eval/scenario_sets.hpp"
+#include "stickslip/tune/search_space.hpp"
+
+namespace stickslip::tune {
+
+struct TuneOptions {
+  std::string controller, config, controllers, out;
+  eval::SetOptions scenarios;  // sets {"main"}, slews {10}
+  int global_evals = 60, local_evals = 25;
+  bool try_estimated_period = true;  // SoftSpeed: search again with the period estimated online
+  double sensor_delay = 0, actuation_delay = 0;  // [s] the rig's, as `eval --delay`
+  std::string host;  // the machine, for the report
+};
+
+// One evaluation of the objective.
+struct Sample {
+  std::vector<double> x;
+  bool estimate_period = false;
+  double cost = 0;
+  std::string phase;  // "start", "global", "local"
+};
+
+struct RunKpis {
+  std::string scenario;
+  double slew = 0;
+  eval::Kpis kpi;
+};
+
+struct TuneResult {
+  SearchSpace space;
+  std::vector<Sample> history;
+  Sample start, best;
+  std::vector<RunKpis> start_runs, best_runs;
+};
+
+// The objective's term for one run (the header's formula).
+double run_cost(const eval::ScenarioSpec& spec, const eval::Kpis& k);
+
+// Throws InputError on a bad controller or config before any run; prints progress on stderr.
+TuneResult tune(const TuneOptions& o);
+
+// The controllers TOML text with the tuned keys of `r` set in their section (comments and every
+// other line kept). Throws InputError if the text has no such section.
+std::string tuned_toml(const std::string& controllers_text, const TuneResult& r);
+// Markdown: the objective, the box, the shipped and the tuned settings with their KPIs.
+std::string report_markdown(const TuneOptions& o, const TuneResult& r);
+
+}  // namespace stickslip::tune
