@@ -44,7 +44,7 @@ void plot_scenarios(const hil::HilOptions& o) {
 void run(hil::HilOptions o, bool plots) {
   hil::check_hil_options(o);
   if (!hil::inside_vcan()) {
-    const int rc = hil::reexec_in_vcan(o.timeout + 120, describe_host());
+    const int rc = hil::reexec_in_vcan(o.timeout * o.repeat + 120, describe_host());
     if (rc != 0) throw std::runtime_error("hil run failed inside tools/vcan-run (status " + std::to_string(rc) + ")");
     return;
   }
@@ -77,7 +77,14 @@ void setup(CLI::App& app) {
   sub->add_option("--out", o.out, "output directory (default out/hil)");
   sub->add_option("--json", o.json, "also write the JSON summary here");
   sub->add_option("--bin-dir", o.bin_dir, "where stickslipd and plant_sim are (default: the build's bin/)");
-  sub->add_flag("--realtime", o.realtime, "real time instead of lockstep (no eval comparison)");
+  sub->add_flag("--realtime", o.realtime,
+                "real time instead of lockstep; reports the loop delay measured (plant time, p50/p99)");
+  sub->add_flag("--compare-lockstep", o.compare_lockstep,
+                "real time: also run eval in process given the measured loop delay; fail if the settle "
+                "times differ by more than --settle-tolerance");
+  sub->add_option("--settle-tolerance", o.settle_tolerance,
+                  "with --compare-lockstep: max |settle (real time) - settle (eval)| [s] (default 0.25)");
+  sub->add_option("--repeat", o.repeat, "run each scenario and controller this many times (runs/<run>_rN)");
   sub->add_option("--tolerance", o.tolerance,
                   "lockstep: max |bit speed HIL - eval| allowed [rad/s] (default 0.05)");
   sub->add_flag("--trace-only", o.trace_only,

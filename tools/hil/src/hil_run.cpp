@@ -21,6 +21,7 @@
 #include "stickslip/eval/kpis.hpp"
 #include "stickslip/eval/trace_io.hpp"
 #include "stickslip/hil/logs.hpp"
+#include "stickslip/hil/loop_delay.hpp"
 #include "stickslip/hil/process.hpp"
 #include "stickslip/hil/rig_processes.hpp"
 #include "stickslip/model/artifact.hpp"
@@ -109,14 +110,18 @@ eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double s
 
 // Trace at the control period from the HIL run: truth (plant_sim, per plant step) sampled at
 // each controller tick, with the controller's setpoint and estimate (stickslipd telemetry).
-eval::Trace hil_trace(const Csv& truth, const Csv& tele, double period, double target0) {
+// tel_t: each telemetry row's time on the plant's clock (lockstep: its t; real time: the plant
+// time of the status frame its tick used, loop_delay.hpp; NaN where none).
+eval::Trace hil_trace(const Csv& truth, const Csv& tele, std::vector<double> tel_t, double period,
+                      double target0) {
   eval::Trace tr;
   const auto& tt = truth.col("t");
   const auto& bit = truth.col("bit_speed");
   const auto& td = truth.col("top_drive_speed");
   const auto& tq = truth.col("surface_torque");
   const auto& cmd = truth.col("command");
-  const auto& tel_t = tele.col("t");
+  double last = -1e9;
+  for (double& v : tel_t) v = std::isfinite(v) ? (last = v) : last;
   const auto& tel_sp = tele.col("setpoint");
   const auto& tel_est = tele.col("bit_estimate");
   const auto& tel_tg = tele.col("target");
@@ -126,7 +131,8 @@ eval::Trace hil_trace(const Csv& truth, const Csv& tele, double period, double t
     const double k = t / period;
     if (std::abs(k - std::round(k)) > 1e-6) continue;  // keep the control-period samples
     while (j + 1 < tel_t.size() && tel_t[j + 1] <= t + 1e-9) ++j;
-    const bool have = !tel_t.empty() && std::abs(tel_t[j] - t) < 0.5 * period;
+    // (a real-time tick may sit on the odd plant step: up to half a period plus one step back)
+    const bool have = !tel_t.empty() && std::abs(tel_t[j] - t) < 0.75 * period;
     tr.t.push_back(t);
     tr.bit.push_back(bit[i]);
     tr.bit_est.push_back(have ? tel_est[j] : std::nan(""));
@@ -148,6 +154,16 @@ struct RunOut {
   bool within = true, kpi_within = true;
   std::optional<eval::Kpis> eval_kpi;
   uint64_t misses = 0, setpoints = 0, lost = 0, frames = 0, own_log_frames = 0;
+  uint64_t engaged = 0, unsent = 0;  // engaged ticks, and those that sent no setpoint
+  // Real time: the loop delay measured (loop_delay.hpp) in plant time, the status frame's age at
+  // the tick (stickslipd's clock), and the delay the daemon's MPCs predicted over [ms].
+  std::size_t delay_n = 0, delay_unmatched = 0, status_unfound = 0;
+  double delay_p50_ms = -1, delay_p99_ms = -1, delay_min_ms = -1, delay_max_ms = -1;
+  double age_p50_ms = -1, age_p99_ms = -1;
+  double predicted_p50_ms = -1, delay_mean_ms = -1;
+  double first_engaged_t = -1;  // plant time of the status the first engaged tick used
+  // Real time with --compare-lockstep: the eval given that delay, and the settle difference.
+  double eval_sensor_ms = -1, eval_actuation_ms = -1, eval_predicted_ms = -1, settle_diff = -1;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
   SolverHeap heap;
   void fail(const std::string& reason) {
@@ -203,13 +219,19 @@ RunOut run_processes(const HilOptions& o, const fs::path& scenario_file, const s
   return r;
 }
 
-// The setpoint invariant over the run (sent setpoints only): inside [0, omega_max] and within
-// the slew limit of the one sent on the tick before.
+// The setpoint invariant over the run: a setpoint on every engaged tick (ACTIVE or FALLBACK);
+// each sent one inside [0, omega_max] and within the slew limit of the one sent the tick before.
 void check_setpoints(const Csv& tele, const control::ControllerSettings& cs, double slew, RunOut& r) {
   const auto& sp = tele.col("setpoint");
   const auto& sent = tele.col("sent");
+  const auto& mode = tele.txt("mode");
   double prev = std::nan("");
   for (std::size_t i = 0; i < sp.size(); ++i) {
+    // The guarantee: an engaged tick always sends one (solver, shifted plan or fallback).
+    if (mode[i] == "ACTIVE" || mode[i] == "FALLBACK") {
+      ++r.engaged;
+      if (sent[i] != 1) ++r.unsent;
+    }
     if (sent[i] != 1) {
       prev = std::nan("");
       continue;
@@ -260,6 +282,35 @@ void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::stri
   }
 }
 
+// Real time: the measured loop delay's percentiles, and what the daemon's MPCs predicted over.
+void summarize_delay(const LoopDelay& d, const Csv& tele, RunOut& r) {
+  r.delay_n = d.plant_ms.size();
+  r.delay_unmatched = d.unmatched;
+  r.status_unfound = d.unfound;
+  if (!d.plant_ms.empty()) {
+    r.delay_p50_ms = percentile(d.plant_ms, 50);
+    r.delay_p99_ms = percentile(d.plant_ms, 99);
+    r.delay_min_ms = *std::min_element(d.plant_ms.begin(), d.plant_ms.end());
+    r.delay_max_ms = *std::max_element(d.plant_ms.begin(), d.plant_ms.end());
+    double sum = 0;
+    for (double v : d.plant_ms) sum += v;
+    r.delay_mean_ms = sum / static_cast<double>(d.plant_ms.size());
+  }
+  if (!d.age_ms.empty()) {
+    r.age_p50_ms = percentile(d.age_ms, 50);
+    r.age_p99_ms = percentile(d.age_ms, 99);
+  }
+  const auto& ld = tele.col("loop_delay_ms");
+  const auto& sent = tele.col("sent");
+  const auto& mode = tele.txt("mode");
+  for (std::size_t i = 0; i < mode.size() && r.first_engaged_t < 0; ++i)
+    if ((mode[i] == "ACTIVE" || mode[i] == "FALLBACK") && std::isfinite(d.status_t[i])) r.first_engaged_t = d.status_t[i];
+  std::vector<double> used;
+  for (std::size_t i = 0; i < ld.size(); ++i)
+    if (sent[i] == 1) used.push_back(ld[i]);
+  if (!used.empty()) r.predicted_p50_ms = percentile(used, 50);
+}
+
 // The run's CSVs and logs into KPIs and checks; its trace written to trace_file.
 eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
                         const std::string& controller, const fs::path& dir, const fs::path& trace_file,
@@ -268,7 +319,14 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
   try {
     const Csv truth = read_csv(dir / "truth.csv");
     const Csv tele = read_csv(dir / "telemetry.csv");
-    tr = hil_trace(truth, tele, m.cs.period, spec.r0);
+    if (o.realtime) {
+      const bool motor = rig::load_rig_config(ConfigDoc::load(o.plant_config).root()).report_motor_torque;
+      const LoopDelay d = measure_loop_delay(truth, tele, motor ? "motor_torque" : "surface_torque");
+      summarize_delay(d, tele, r);
+      tr = hil_trace(truth, tele, d.status_t, m.cs.period, spec.r0);
+    } else {
+      tr = hil_trace(truth, tele, tele.col("t"), m.cs.period, spec.r0);
+    }
     r.kpi = eval::compute_kpis(spec, tr);
     check_setpoints(tele, m.cs, spec.slew, r);
     read_timing(tele, dir, r);
@@ -321,6 +379,56 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
   judge_against_eval(o, tr, ev, r);
 }
 
+// Real time: the same scenario and controller in process (eval, as lockstep: no solve cut short)
+// given the loop delay the run measured: the rig's sensor delay as configured, the rest of the
+// measured median as actuation delay, and the MPCs predicting over the median delay the daemon's
+// did (telemetry loop_delay_ms). Judged on the settle time (a trace in and out of stick-slip
+// diverges with the real-time jitter; the bit-speed difference is reported, not judged).
+void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
+                                const std::string& controller, const eval::Trace& tr,
+                                const fs::path& trace_file, RunOut& r) {
+  if (r.delay_n == 0) {
+    r.fail("--compare-lockstep: no setpoint change found in the truth to measure the loop delay by");
+    return;
+  }
+  eval::ScenarioSpec s = spec;
+  s.actuation_delay = std::max(0.0, 1e-3 * r.delay_p50_ms - spec.sensor_delay);
+  control::ControllerSettings cs = m.cs;
+  cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
+  cs.delay = std::max(0.0, 1e-3 * r.predicted_p50_ms);
+  r.eval_sensor_ms = 1e3 * s.sensor_delay;
+  r.eval_actuation_ms = 1e3 * s.actuation_delay;
+  r.eval_predicted_ms = 1e3 * cs.delay;
+  const control::InternalModels im = m.internal();
+  auto factory = [&](const control::Limits& lim) {
+    return control::make_controller(controller, cs, m.pm, im, lim);
+  };
+  const eval::RunResult ev = eval::run_scenario(m.pm, m.so, s, factory, cs.omega_max);
+  r.eval_kpi = ev.kpi;
+  eval::write_trace_csv(trace_file, ev.trace);
+  double mx = 0, ss = 0;
+  std::size_t n = 0;
+  // Sample by sample on the same times from the switch-on or step (a real-time truth has no t = 0).
+  for (std::size_t i = 0, j = 0; i < tr.t.size(); ++i) {
+    while (j < ev.trace.t.size() && ev.trace.t[j] < tr.t[i] - 1e-6) ++j;
+    if (j == ev.trace.t.size()) break;
+    if (std::abs(tr.t[i] - ev.trace.t[j]) > 1e-6 || tr.t[i] < spec.t_ref() - 1e-9) continue;
+    const double d = tr.bit[i] - ev.trace.bit[j];
+    mx = std::max(mx, std::abs(d));
+    ss += d * d;
+    ++n;
+  }
+  r.max_diff = n ? mx : -1;
+  r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
+  const double es = ev.kpi.settle, hs = r.kpi.settle;
+  r.settle_diff = (es >= 0 && hs >= 0) ? hs - es : -1;
+  r.kpi_within = r.within = (es < 0 && hs < 0) || (es >= 0 && hs >= 0 && std::abs(hs - es) <= o.settle_tolerance);
+  if (!r.within)
+    r.fail("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval given the measured delay " +
+           (es < 0 ? std::string("never") : eval::format_settle(es) + " s") + ": more than --settle-tolerance " +
+           eval::format_settle(o.settle_tolerance) + " s apart");
+}
+
 // "lockstep, rig delay 40 ms, MPCs compensate": what every table of a run names.
 std::string timing_mode(const HilOptions& o) {
   std::string s = o.realtime ? "real time" : "lockstep";
@@ -334,7 +442,9 @@ void print_header(const HilOptions& o) {
   std::printf("timing: %s\n", timing_mode(o).c_str());
   std::printf("%-14s %-11s %8s %7s %6s %7s %5s %7s %9s %9s %6s %s\n", "scenario", "controller",
               "settle_s", "sse_%", "SSI", "over_%", "viol", "misses", "late99_us", "solve99_us",
-              "gaps", o.realtime ? "" : "max|dw| vs eval");
+              "gaps", !o.realtime ? "max|dw| vs eval"
+                      : o.compare_lockstep ? "delay p50/p99 ms  settle vs eval (max|dw|)"
+                                           : "delay p50/p99 ms");
 }
 
 // The table row; false if the run fails.
@@ -347,35 +457,46 @@ bool print_row(const HilOptions& o, const RunOut& r) {
   const auto& k = r.kpi;
   char over[16], diff[48];
   std::snprintf(over, sizeof over, k.overshoot_percent < 0 ? "-" : "%.1f", k.overshoot_percent);
-  if (r.max_diff >= 0)
-    std::snprintf(diff, sizeof diff, "%.4f %s", r.max_diff,
+  char diff2[96];
+  if (o.realtime) {
+    std::snprintf(diff, sizeof diff, "%.1f/%.1f", r.delay_p50_ms, r.delay_p99_ms);
+    if (o.compare_lockstep && r.eval_kpi)
+      std::snprintf(diff2, sizeof diff2, "%-17s %s / %s (%.3f) %s", diff, eval::format_settle(k.settle).c_str(),
+                    eval::format_settle(r.eval_kpi->settle).c_str(), r.max_diff, r.within ? "ok" : "OUT (!)");
+    else
+      std::snprintf(diff2, sizeof diff2, "%s", diff);
+  } else if (r.max_diff >= 0) {
+    std::snprintf(diff2, sizeof diff2, "%.4f %s", r.max_diff,
                   r.max_diff <= o.tolerance ? "trace ok" : (r.within ? "KPIs ok" : "OUT (!)"));
-  else
-    diff[0] = 0;
+  } else {
+    diff2[0] = 0;
+  }
   std::printf("%-14s %-11s %8s %7.2f %6.3f %7s %5ld %7llu %9.0f %9.0f %6llu %s\n",
               r.scenario.c_str(), r.controller.c_str(), eval::format_settle(k.settle).c_str(),
               k.sse_percent, k.ssi, over, k.violations, static_cast<unsigned long long>(r.misses),
-              r.lateness_p99_us, r.solve_p99_us, static_cast<unsigned long long>(r.lost), diff);
+              r.lateness_p99_us, r.solve_p99_us, static_cast<unsigned long long>(r.lost), diff2);
   std::fflush(stdout);
-  return !(k.violations > 0 || (!o.realtime && o.compare && !r.within));
+  return !(k.violations > 0 || r.unsent > 0 || (!o.realtime && o.compare && !r.within));
 }
 
 const char* kCsvHeader =
     "scenario,controller,settle_s,sse_percent,ssi,overshoot_percent,violations,misses,"
     "lateness_p99_us,solve_p99_us,latency_p99_us,frames_logged,log_gaps,max_diff_vs_eval,"
-    "rms_diff_vs_eval,eval_settle_s,eval_ssi\n";
+    "rms_diff_vs_eval,eval_settle_s,eval_ssi,engaged_ticks_without_setpoint,loop_delay_p50_ms,"
+    "loop_delay_p99_ms\n";
 
 std::string csv_row(const RunOut& r) {
   const auto& k = r.kpi;
-  char line[512];
+  char line[640];
   std::snprintf(line, sizeof line,
-                "%s,%s,%.4f,%.4f,%.4f,%.3f,%ld,%llu,%.1f,%.1f,%.1f,%llu,%llu,%.5f,%.5f,%.4f,%.4f\n",
+                "%s,%s,%.4f,%.4f,%.4f,%.3f,%ld,%llu,%.1f,%.1f,%.1f,%llu,%llu,%.5f,%.5f,%.4f,%.4f,%llu,%.2f,%.2f\n",
                 r.scenario.c_str(), r.controller.c_str(), k.settle, k.sse_percent, k.ssi,
                 k.overshoot_percent, k.violations, static_cast<unsigned long long>(r.misses),
                 r.lateness_p99_us, r.solve_p99_us, r.latency_p99_us,
                 static_cast<unsigned long long>(r.frames), static_cast<unsigned long long>(r.lost),
                 r.max_diff, r.rms_diff, r.eval_kpi ? r.eval_kpi->settle : std::nan(""),
-                r.eval_kpi ? r.eval_kpi->ssi : std::nan(""));
+                r.eval_kpi ? r.eval_kpi->ssi : std::nan(""), static_cast<unsigned long long>(r.unsent),
+                r.delay_p50_ms, r.delay_p99_ms);
   return line;
 }
 
@@ -390,6 +511,8 @@ void json_row(JsonWriter& js, const RunOut& r) {
   js.field("max_torque", k.max_torque)
       .field("deadline_misses", static_cast<long>(r.misses))
       .field("setpoints", static_cast<long>(r.setpoints))
+      .field("engaged_ticks", static_cast<long>(r.engaged))
+      .field("engaged_ticks_without_setpoint", static_cast<long>(r.unsent))
       .field("lateness_p99_us", r.lateness_p99_us)
       .field("solve_p99_us", r.solve_p99_us)
       .field("status_to_setpoint_p99_us", r.latency_p99_us)
@@ -403,6 +526,21 @@ void json_row(JsonWriter& js, const RunOut& r) {
       .field("solver_heap_hooked", r.heap.hooked)
       .field("solver_heap_served", static_cast<long>(r.heap.served))
       .field("solver_heap_fallbacks", static_cast<long>(r.heap.fallbacks));
+  if (r.delay_n > 0 || r.delay_p50_ms >= 0 || r.age_p50_ms >= 0) {
+    js.key("loop_delay_ms").begin_object()
+        .field("measured_setpoints", static_cast<long>(r.delay_n))
+        .field("unmatched_setpoints", static_cast<long>(r.delay_unmatched))
+        .field("plant_time_p50", r.delay_p50_ms).field("plant_time_p99", r.delay_p99_ms)
+        .field("plant_time_min", r.delay_min_ms).field("plant_time_max", r.delay_max_ms)
+        .field("plant_time_mean", r.delay_mean_ms).field("first_engaged_status_t", r.first_engaged_t)
+        .field("ticks_status_not_found", static_cast<long>(r.status_unfound))
+        .field("status_age_p50", r.age_p50_ms).field("status_age_p99", r.age_p99_ms)
+        .field("predicted_p50", r.predicted_p50_ms)
+        .end_object();
+  }
+  if (r.eval_sensor_ms >= 0)
+    js.field("eval_sensor_delay_ms", r.eval_sensor_ms).field("eval_actuation_delay_ms", r.eval_actuation_ms)
+        .field("eval_predicted_delay_ms", r.eval_predicted_ms).field("settle_diff_vs_eval_s", r.settle_diff);
   if (r.eval_kpi)
     js.field("eval_settle_s", r.eval_kpi->settle).field("eval_ssi", r.eval_kpi->ssi)
         .field("eval_sse_percent", r.eval_kpi->sse_percent);
@@ -411,9 +549,10 @@ void json_row(JsonWriter& js, const RunOut& r) {
 
 // One scenario with one controller, from the processes to the verdicts.
 RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario_file,
-               const eval::ScenarioSpec& spec, const std::string& controller) {
+               const eval::ScenarioSpec& spec, const std::string& controller, int rep) {
   const fs::path out = o.out;
-  const std::string stem = fs::path(scenario_file).stem().string() + "_" + controller;
+  const std::string stem = fs::path(scenario_file).stem().string() + "_" + controller +
+                           (o.repeat > 1 ? "_r" + std::to_string(rep + 1) : "");
   const fs::path dir = out / "runs" / stem;
   std::fprintf(stderr, "hil: %s with %s ...\n", spec.name.c_str(), controller.c_str());
   RunOut r = run_processes(o, scenario_file, controller, dir);
@@ -421,11 +560,15 @@ RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario
   r.controller = controller;
   eval::Trace tr;
   if (r.ok) tr = read_run(o, m, spec, controller, dir, out / "traces" / (stem + ".csv"), r);
+  if (r.ok && r.unsent > 0)
+    r.fail(std::to_string(r.unsent) + " of " + std::to_string(r.engaged) + " engaged ticks sent no setpoint");
   if (r.ok && o.max_settle >= 0 && !(r.kpi.settle >= 0 && r.kpi.settle <= o.max_settle))
     r.fail("settled " + (r.kpi.settle < 0 ? std::string("never") : eval::format_settle(r.kpi.settle) + " s") +
            ", over --max-settle " + eval::format_settle(o.max_settle) + " s");
   if (r.ok && !o.realtime && o.compare)
     compare_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
+  if (r.ok && o.realtime && o.compare_lockstep)
+    compare_realtime_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
   return r;
 }
 
@@ -436,6 +579,7 @@ void begin_json(const HilOptions& o, JsonWriter& js) {
   js.field("host", o.host);
   js.field("daemon_config", o.daemon_config).field("plant_config", o.plant_config);
   js.field("tolerance_rad_s", o.tolerance);
+  if (o.realtime && o.compare_lockstep) js.field("settle_tolerance_s", o.settle_tolerance);
   js.key("runs").begin_array();
 }
 
@@ -446,6 +590,12 @@ void check_hil_options(const HilOptions& o) {
     throw InputError("--wrap-daemon", "only in lockstep: under a tool like valgrind no deadline can be kept");
   if (o.trace_only && (o.realtime || !o.compare))
     throw InputError("--trace-only", "needs the lockstep comparison with eval (not --realtime or --no-compare)");
+  if (o.compare_lockstep && !o.realtime)
+    throw InputError("--compare-lockstep", "only with --realtime (a lockstep run is compared with eval anyway)");
+  if (o.repeat < 1 || o.repeat > 1000)
+    throw InputError("--repeat", std::to_string(o.repeat) + " runs; give 1 to 1000");
+  if (!(o.settle_tolerance > 0 && o.settle_tolerance < 60))
+    throw InputError("--settle-tolerance", std::to_string(o.settle_tolerance) + " s; give a value in (0, 60)");
 }
 
 bool run_hil(const HilOptions& o) {
@@ -463,12 +613,13 @@ bool run_hil(const HilOptions& o) {
     const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, scenario_controller);
     std::vector<std::string> ctls = o.controllers;
     if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
-    for (const auto& c : ctls) {
-      const RunOut r = hil_one(o, m, sf, spec, c);
-      all_ok = print_row(o, r) && all_ok;
-      csv << csv_row(r);
-      json_row(js, r);
-    }
+    for (const auto& c : ctls)
+      for (int rep = 0; rep < o.repeat; ++rep) {
+        const RunOut r = hil_one(o, m, sf, spec, c, rep);
+        all_ok = print_row(o, r) && all_ok;
+        csv << csv_row(r);
+        json_row(js, r);
+      }
   }
   js.end_array().end_object();
   const fs::path out = o.out;

@@ -23,6 +23,11 @@ struct HilOptions {
   double delay_ms = -1;
   bool compensate = true;   // false: stickslipd --no-delay-compensation
   double max_settle = -1;   // s: a run that settles later (or never) fails; < 0: not checked
+  // Real time: also run eval in process given the loop delay the run measured (loop_delay.hpp),
+  // and fail if the settle times are further apart than settle_tolerance (or one never settles).
+  bool compare_lockstep = false;
+  double settle_tolerance = 0.25;  // s
+  int repeat = 1;                  // runs of each scenario and controller
 };
 
 // Refuses contradicting options (InputError).

@@ -1,0 +1,73 @@
+#include "stickslip/hil/loop_delay.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stickslip::hil {
+namespace {
+constexpr double kSpeedQuantum = 2e-3;     // TopDriveStatus speed resolution [rad/s]
+constexpr double kTorqueQuantum = 1.0;     // TopDriveStatus torque resolution [N m]
+constexpr double kSetpointQuantum = 1e-3;  // SpeedSetpoint resolution [rad/s]
+}  // namespace
+
+LoopDelay measure_loop_delay(const Csv& truth, const Csv& tele, const std::string& torque_column) {
+  const auto& tt = truth.col("t");
+  const auto& tsp = truth.col("setpoint");
+  const auto& tdue = truth.col("unix_time");
+  const auto& tlate = truth.col("lateness_us");
+  const auto& tspeed = truth.col("top_drive_speed");
+  const auto& ttq = truth.col(torque_column);
+  const auto& ut = tele.col("unix_time");
+  const auto& age = tele.col("status_age_us");
+  const auto& speed = tele.col("top_drive_speed");
+  const auto& tq = tele.col("motor_torque");
+  const auto& sp = tele.col("setpoint");
+  const auto& sent = tele.col("sent");
+  const auto& mode = tele.txt("mode");
+  const std::size_t n = tt.size();
+  std::vector<double> wake(n);  // each plant step's wake-up on the wall clock
+  for (std::size_t i = 0; i < n; ++i) wake[i] = tdue[i] + 1e-6 * tlate[i];
+
+  LoopDelay d;
+  d.status_t.assign(ut.size(), std::nan(""));
+  double prev_sent = std::nan("");
+  std::size_t lo = 0;  // first candidate step (the ticks' due times only grow)
+  for (std::size_t k = 0; k < ut.size(); ++k) {
+    const bool engaged = mode[k] == "ACTIVE" || mode[k] == "FALLBACK";
+    if (!(std::isfinite(ut[k]) && std::isfinite(age[k]) && age[k] > 0)) continue;
+    // The status frame: the step within the window whose state decodes to what the tick read.
+    while (lo < n && wake[lo] < ut[k] - 0.040) ++lo;
+    std::size_t best = n;
+    double best_score = 1e300;
+    for (std::size_t i = lo; i < n && wake[i] <= ut[k] + 0.015; ++i) {
+      const double ds = std::abs(tspeed[i] - speed[k]), dq = std::abs(ttq[i] - tq[k]);
+      if (ds > 1.05 * kSpeedQuantum || dq > 1.05 * kTorqueQuantum) continue;
+      const double score = ds / kSpeedQuantum + dq / kTorqueQuantum;
+      if (score < best_score) best_score = score, best = i;
+    }
+    if (best == n) {
+      if (engaged) ++d.unfound;
+      continue;
+    }
+    const std::size_t i = best;
+    d.status_t[k] = tt[i];
+    if (!engaged || sent[k] != 1) continue;
+    ++d.sent;
+    d.age_ms.push_back(1e-3 * age[k]);
+    const double v = sp[k];
+    const bool changed = !std::isfinite(prev_sent) || std::abs(v - prev_sent) > 2.5 * kSetpointQuantum;
+    prev_sent = v;
+    // Found only if the drive's setpoint in force was another one when the status was taken.
+    if (!changed || std::abs(tsp[i] - v) <= 0.75 * kSetpointQuantum) continue;
+    std::size_t j = i + 1;
+    while (j < n && tt[j] - tt[i] <= 0.5 && std::abs(tsp[j] - v) > 0.75 * kSetpointQuantum) ++j;
+    if (j >= n || tt[j] - tt[i] > 0.5) {
+      ++d.unmatched;
+      continue;
+    }
+    d.plant_ms.push_back(1e3 * (tt[j - 1] - tt[i]));  // the step that ended at tt[j] began at tt[j - 1]
+  }
+  return d;
+}
+
+}  // namespace stickslip::hil
