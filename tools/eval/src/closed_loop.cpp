@@ -72,6 +72,7 @@ class ClosedLoop {
         omega_max_(omega_max),
         ctl_(make(scenario_limits(spec, omega_max))),
         per_(std::max(1, static_cast<int>(std::lround(ctl_->period() / spec.dt_plant)))),
+        offset_(((spec.control_offset % per_) + per_) % per_),
         Tc_(per_ * spec.dt_plant),
         rng_(spec.seed),
         noise_sd_(spec.noise_rel * std::abs(plant::steady_torque(model_, model_.nominal, spec.target_end()))),
@@ -95,7 +96,7 @@ class ClosedLoop {
     for (long i = 0; i <= steps; ++i) {
       const double t = static_cast<double>(i) * spec_.dt_plant;
       apply_wob_step(t);
-      if (i % per_ == 0) control_period(t);
+      if (i % per_ == offset_) control_period(t);
       if (i == steps) break;
       double v = 0, te = 0;
       if (actuation_.due(t, v, te)) drive_cmd_ = v;
@@ -182,6 +183,7 @@ class ClosedLoop {
   const double omega_max_;
   std::unique_ptr<control::Controller> ctl_;
   const int per_;     // plant steps per control period
+  const int offset_;  // the controller's ticks: the plant steps i with i % per_ == offset_
   const double Tc_;   // control period [s]
   std::mt19937 rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};

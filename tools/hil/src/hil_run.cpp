@@ -112,8 +112,9 @@ eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double s
 // each controller tick, with the controller's setpoint and estimate (stickslipd telemetry).
 // tel_t: each telemetry row's time on the plant's clock (lockstep: its t; real time: the plant
 // time of the status frame its tick used, loop_delay.hpp; NaN where none).
+// phase: where the ticks sit after the control-period grid (real time: 0 or one plant step) [s].
 eval::Trace hil_trace(const Csv& truth, const Csv& tele, std::vector<double> tel_t, double period,
-                      double target0) {
+                      double target0, double phase = 0) {
   eval::Trace tr;
   const auto& tt = truth.col("t");
   const auto& bit = truth.col("bit_speed");
@@ -128,7 +129,7 @@ eval::Trace hil_trace(const Csv& truth, const Csv& tele, std::vector<double> tel
   std::size_t j = 0;
   for (std::size_t i = 0; i < tt.size(); ++i) {
     const double t = tt[i];
-    const double k = t / period;
+    const double k = (t - phase) / period;
     if (std::abs(k - std::round(k)) > 1e-6) continue;  // keep the control-period samples
     while (j + 1 < tel_t.size() && tel_t[j + 1] <= t + 1e-9) ++j;
     // (a real-time tick may sit on the odd plant step: up to half a period plus one step back)
@@ -162,6 +163,10 @@ struct RunOut {
   double age_p50_ms = -1, age_p99_ms = -1;
   double predicted_p50_ms = -1, delay_mean_ms = -1;
   double first_engaged_t = -1;  // plant time of the status the first engaged tick used
+  // The plant steps the engaged ticks sat after the control-period grid (most of them), and the
+  // share of engaged ticks there.
+  int phase_steps = 0;
+  double phase_share = 1;
   // Real time with --compare-lockstep: the eval given that delay, and the settle difference.
   double eval_sensor_ms = -1, eval_actuation_ms = -1, eval_predicted_ms = -1, settle_diff = -1;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
@@ -283,7 +288,7 @@ void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::stri
 }
 
 // Real time: the measured loop delay's percentiles, and what the daemon's MPCs predicted over.
-void summarize_delay(const LoopDelay& d, const Csv& tele, RunOut& r) {
+void summarize_delay(const LoopDelay& d, const Csv& tele, double period, double dt_plant, RunOut& r) {
   r.delay_n = d.plant_ms.size();
   r.delay_unmatched = d.unmatched;
   r.status_unfound = d.unfound;
@@ -305,6 +310,17 @@ void summarize_delay(const LoopDelay& d, const Csv& tele, RunOut& r) {
   const auto& mode = tele.txt("mode");
   for (std::size_t i = 0; i < mode.size() && r.first_engaged_t < 0; ++i)
     if ((mode[i] == "ACTIVE" || mode[i] == "FALLBACK") && std::isfinite(d.status_t[i])) r.first_engaged_t = d.status_t[i];
+  const int per = std::max(1, static_cast<int>(std::lround(period / dt_plant)));
+  std::vector<long> on(static_cast<std::size_t>(per), 0);
+  long engaged = 0;
+  for (std::size_t i = 0; i < mode.size(); ++i)
+    if ((mode[i] == "ACTIVE" || mode[i] == "FALLBACK") && std::isfinite(d.status_t[i])) {
+      ++on[static_cast<std::size_t>(((std::lround(d.status_t[i] / dt_plant) % per) + per) % per)];
+      ++engaged;
+    }
+  const auto most = std::max_element(on.begin(), on.end());
+  r.phase_steps = static_cast<int>(most - on.begin());
+  r.phase_share = engaged ? static_cast<double>(*most) / static_cast<double>(engaged) : 1;
   std::vector<double> used;
   for (std::size_t i = 0; i < ld.size(); ++i)
     if (sent[i] == 1) used.push_back(ld[i]);
@@ -322,8 +338,8 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
     if (o.realtime) {
       const bool motor = rig::load_rig_config(ConfigDoc::load(o.plant_config).root()).report_motor_torque;
       const LoopDelay d = measure_loop_delay(truth, tele, motor ? "motor_torque" : "surface_torque");
-      summarize_delay(d, tele, r);
-      tr = hil_trace(truth, tele, d.status_t, m.cs.period, spec.r0);
+      summarize_delay(d, tele, m.cs.period, spec.dt_plant, r);
+      tr = hil_trace(truth, tele, d.status_t, m.cs.period, spec.r0, r.phase_steps * spec.dt_plant);
     } else {
       tr = hil_trace(truth, tele, tele.col("t"), m.cs.period, spec.r0);
     }
@@ -381,8 +397,9 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
 
 // Real time: the same scenario and controller in process (eval, as lockstep: no solve cut short)
 // given the loop delay the run measured: the rig's sensor delay as configured, the rest of the
-// measured median as actuation delay, and the MPCs predicting over the median delay the daemon's
-// did (telemetry loop_delay_ms). Judged on the settle time (a trace in and out of stick-slip
+// measured median as actuation delay, the MPCs predicting over the median delay the daemon's
+// did (telemetry loop_delay_ms), and the ticks on the plant steps the daemon's locked to (its
+// phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step). Judged on the settle time (a trace in and out of stick-slip
 // diverges with the real-time jitter; the bit-speed difference is reported, not judged).
 void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
                                 const std::string& controller, const eval::Trace& tr,
@@ -392,6 +409,7 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
     return;
   }
   eval::ScenarioSpec s = spec;
+  s.control_offset = r.phase_steps;  // the ticks on the plant steps the daemon locked to
   s.actuation_delay = std::max(0.0, 1e-3 * r.delay_p50_ms - spec.sensor_delay);
   control::ControllerSettings cs = m.cs;
   cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
@@ -533,6 +551,7 @@ void json_row(JsonWriter& js, const RunOut& r) {
         .field("plant_time_p50", r.delay_p50_ms).field("plant_time_p99", r.delay_p99_ms)
         .field("plant_time_min", r.delay_min_ms).field("plant_time_max", r.delay_max_ms)
         .field("plant_time_mean", r.delay_mean_ms).field("first_engaged_status_t", r.first_engaged_t)
+        .field("tick_phase_steps", static_cast<long>(r.phase_steps)).field("tick_phase_share", r.phase_share)
         .field("ticks_status_not_found", static_cast<long>(r.status_unfound))
         .field("status_age_p50", r.age_p50_ms).field("status_age_p99", r.age_p99_ms)
         .field("predicted_p50", r.predicted_p50_ms)

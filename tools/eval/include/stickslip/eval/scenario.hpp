@@ -22,6 +22,10 @@ struct ScenarioSpec {
   // The rig's loop delays [s] (plant/delay_line.hpp): the measurement a controller gets is the
   // plant's this long before, and its setpoint takes effect this long after it is sent.
   double sensor_delay = 0, actuation_delay = 0;
+  // Plant steps the controller's ticks sit after the plant's control-period grid (0: on it, at
+  // t = 0, per, 2 per, ...). A real-time daemon locks to whichever status frame it sees first, so
+  // its ticks may fall on the odd 10 ms step (`stickslip hil --realtime --compare-lockstep`).
+  int control_offset = 0;
   // The time KPIs count from: the step if any, else the WOB step if any, else switch-on.
   double t_ref() const { return t_step >= 0 ? t_step : (wob_step != 0 ? t_wob : t_on); }
   double target_end() const { return t_step >= 0 ? r1 : r0; }
