@@ -53,6 +53,21 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/hil-delay --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep_delay PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+  # Real-time HIL (issue 21), NMPC, inside user-mode linux: the cure (on at 10 s, 8 s after it)
+  # and the 7 -> 10 step (at 2 s, 8 s after it), scenarios cut short to keep the test at ~1.5
+  # minutes. Fails on an engaged tick without a setpoint, a setpoint outside the bounds or the
+  # slew, a settle later than the goal of 1.5 s (measured: 1.19 s or 1.46 s, by the tick phase
+  # the daemon locks to, in 10 of 10 quiet runs, docs/daemon.md "Real-time HIL"), and a bit-speed
+  # trace further than 0.05 rad/s from eval given the loop delay and tick phase the run measured
+  # (measured 0.004-0.014 rad/s in 20 quiet runs; 0.13 rad/s when eval is given the other phase).
+  add_test(NAME daemon_hil_realtime
+    COMMAND $<TARGET_FILE:stickslip> hil ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/cure-short.toml
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/step-7-10-short.toml
+            --controller nmpc --realtime --compare-lockstep --tolerance 0.05
+            --max-settle 1.5 --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
+            --out ${DAEMON_TEST_DIR}/hil-rt --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 120)
+  set_tests_properties(daemon_hil_realtime PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 400
+    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Fault tests (issue 7) on a real vcan: plant-side bus faults in lockstep, then link down/up,
   # cangen floods and SIGKILL/restart of both processes in real time; every fault's reaction,
   # detection and recovery against its expectation, and the setpoint invariant on the bus.

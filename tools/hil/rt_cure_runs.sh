@@ -27,7 +27,7 @@ for mode in on off; do
   # A failed run (settled never, ...) is data here, not an error: the table shows it. Each run is
   # also compared with eval given its measured loop delay, reported and not judged here.
   "$build/tools/stickslip" hil "$scenario" --controller nmpc --realtime --repeat "$n" "${extra[@]}" \
-      --compare-lockstep --settle-tolerance 59 \
+      --compare-lockstep \
       --daemon-config "$cfg" --bin-dir "$build/bin" --no-plots --timeout 120 \
       --out "$out/$mode" --json "$out/$mode.json" > "$out/$mode.log" 2>&1 || true
   [[ -f $out/$mode.json ]] || { echo "rt_cure_runs.sh: no $out/$mode.json (see $out/$mode.log)" >&2; exit 1; }

@@ -80,13 +80,16 @@ void setup(CLI::App& app) {
   sub->add_flag("--realtime", o.realtime,
                 "real time instead of lockstep; reports the loop delay measured (plant time, p50/p99)");
   sub->add_flag("--compare-lockstep", o.compare_lockstep,
-                "real time: also run eval in process given the measured loop delay; fail if the settle "
-                "times differ by more than --settle-tolerance");
+                "real time: also run eval in process given the measured loop delay and tick phase; fail if "
+                "the bit speed is further than --tolerance from it (and, if given, the settle times by more "
+                "than --settle-tolerance)");
   sub->add_option("--settle-tolerance", o.settle_tolerance,
-                  "with --compare-lockstep: max |settle (real time) - settle (eval)| [s] (default 0.25)");
+                  "with --compare-lockstep: also fail if |settle (real time) - settle (eval)| exceeds this [s] "
+                  "(default: not judged)");
   sub->add_option("--repeat", o.repeat, "run each scenario and controller this many times (runs/<run>_rN)");
   sub->add_option("--tolerance", o.tolerance,
-                  "lockstep: max |bit speed HIL - eval| allowed [rad/s] (default 0.05)");
+                  "max |bit speed HIL - eval| allowed [rad/s] (default 0.05; lockstep, and real time with "
+                  "--compare-lockstep)");
   sub->add_flag("--trace-only", o.trace_only,
                 "lockstep: fail unless the bit-speed trace is within --tolerance (no KPI fallback)");
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
@@ -110,6 +113,13 @@ void setup(CLI::App& app) {
       "(lockstep with a 40 ms rig delay)\n"
       "  build/tools/stickslip hil config/scenarios/cure.toml --controller nmpc --realtime "
       "--no-delay-compensation\n"
+      "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --controller nmpc --realtime \\\n"
+      "      --compare-lockstep --max-settle 1.5   (real time against eval given the measured delay; ctest "
+      "daemon_hil_realtime)\n"
+      "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --controller nmpc --realtime "
+      "--repeat 10 --json rt.json\n"
+      "  tools/hil/rt_cure_runs.sh 10   (the cure 10 times with, 10 without the delay compensation: "
+      "the table of docs/daemon.md)\n"
       "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller softspeed,nmpc \\\n"
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin --no-plots");
   sub->callback([a] { run(a->o, a->plots); });

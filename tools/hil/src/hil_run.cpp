@@ -399,8 +399,13 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
 // given the loop delay the run measured: the rig's sensor delay as configured, the rest of the
 // measured median as actuation delay, the MPCs predicting over the median delay the daemon's
 // did (telemetry loop_delay_ms), and the ticks on the plant steps the daemon's locked to (its
-// phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step). Judged on the settle time (a trace in and out of stick-slip
-// diverges with the real-time jitter; the bit-speed difference is reported, not judged).
+// phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step).
+// Judged on the bit-speed trace from the switch-on (or step): within --tolerance; with
+// --settle-tolerance also the settle times (or both never). Measured (docs/daemon.md, "Real-time
+// HIL"): given the phase and the delay, a quiet run's trace is within 0.004-0.014 rad/s of eval's;
+// given the wrong phase the cure's is 0.13 rad/s off. The cure's settle time is no good verdict:
+// a run 0.004 rad/s from eval's trace settled at 1.46 s against eval's 1.16 s (the last exit from
+// the band flips on a few mrad/s).
 void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
                                 const std::string& controller, const eval::Trace& tr,
                                 const fs::path& trace_file, RunOut& r) {
@@ -440,8 +445,14 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
   const double es = ev.kpi.settle, hs = r.kpi.settle;
   r.settle_diff = (es >= 0 && hs >= 0) ? hs - es : -1;
-  r.kpi_within = r.within = (es < 0 && hs < 0) || (es >= 0 && hs >= 0 && std::abs(hs - es) <= o.settle_tolerance);
-  if (!r.within)
+  r.kpi_within = o.settle_tolerance < 0 || (es < 0 && hs < 0) ||
+                 (es >= 0 && hs >= 0 && std::abs(hs - es) <= o.settle_tolerance);
+  const bool trace_ok = n > 0 && mx <= o.tolerance;
+  r.within = r.kpi_within && trace_ok;
+  if (!trace_ok)
+    r.fail("bit speed up to " + std::to_string(mx).substr(0, 6) + " rad/s from eval given the measured delay, over --tolerance " +
+           std::to_string(o.tolerance).substr(0, 6) + " rad/s");
+  if (!r.kpi_within)
     r.fail("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval given the measured delay " +
            (es < 0 ? std::string("never") : eval::format_settle(es) + " s") + ": more than --settle-tolerance " +
            eval::format_settle(o.settle_tolerance) + " s apart");
@@ -598,7 +609,7 @@ void begin_json(const HilOptions& o, JsonWriter& js) {
   js.field("host", o.host);
   js.field("daemon_config", o.daemon_config).field("plant_config", o.plant_config);
   js.field("tolerance_rad_s", o.tolerance);
-  if (o.realtime && o.compare_lockstep) js.field("settle_tolerance_s", o.settle_tolerance);
+  if (o.realtime && o.compare_lockstep) js.field("settle_tolerance_s", o.settle_tolerance);  // -1: not judged
   js.key("runs").begin_array();
 }
 
@@ -613,7 +624,7 @@ void check_hil_options(const HilOptions& o) {
     throw InputError("--compare-lockstep", "only with --realtime (a lockstep run is compared with eval anyway)");
   if (o.repeat < 1 || o.repeat > 1000)
     throw InputError("--repeat", std::to_string(o.repeat) + " runs; give 1 to 1000");
-  if (!(o.settle_tolerance > 0 && o.settle_tolerance < 60))
+  if (o.settle_tolerance != -1 && !(o.settle_tolerance > 0 && o.settle_tolerance < 60))
     throw InputError("--settle-tolerance", std::to_string(o.settle_tolerance) + " s; give a value in (0, 60)");
 }
 

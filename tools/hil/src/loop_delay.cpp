@@ -42,7 +42,9 @@ LoopDelay measure_loop_delay(const Csv& truth, const Csv& tele, const std::strin
     for (std::size_t i = lo; i < n && wake[i] <= ut[k] + 0.015; ++i) {
       const double ds = std::abs(tspeed[i] - speed[k]), dq = std::abs(ttq[i] - tq[k]);
       if (ds > 1.05 * kSpeedQuantum || dq > 1.05 * kTorqueQuantum) continue;
-      const double score = ds / kSpeedQuantum + dq / kTorqueQuantum;
+      // Ties (a settled drive reads the same for several steps): the step nearest to where the
+      // phase lock puts it, published ~3 ms before the tick's due time.
+      const double score = ds / kSpeedQuantum + dq / kTorqueQuantum + 0.01 * std::abs(wake[i] - (ut[k] - 0.003)) / 0.01;
       if (score < best_score) best_score = score, best = i;
     }
     if (best == n) {

@@ -23,10 +23,11 @@ struct HilOptions {
   double delay_ms = -1;
   bool compensate = true;   // false: stickslipd --no-delay-compensation
   double max_settle = -1;   // s: a run that settles later (or never) fails; < 0: not checked
-  // Real time: also run eval in process given the loop delay the run measured (loop_delay.hpp),
-  // and fail if the settle times are further apart than settle_tolerance (or one never settles).
+  // Real time: also run eval in process given the loop delay and tick phase the run measured
+  // (loop_delay.hpp), and fail if the bit speed is further than `tolerance` from it, or (if
+  // settle_tolerance > 0) the settle times are further apart (or one never settles).
   bool compare_lockstep = false;
-  double settle_tolerance = 0.25;  // s
+  double settle_tolerance = -1;  // s; -1: not judged
   int repeat = 1;                  // runs of each scenario and controller
 };
 
