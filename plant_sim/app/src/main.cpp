@@ -2,6 +2,8 @@
 // drive with a setpoint watchdog; publishes TopDriveStatus and SimTruth at [rig] rate_hz,
 // PlantHeartbeat at 10 Hz and (as the HIL driller panel) DrillerCommand from the scenario.
 //   real time: paced by CLOCK_MONOTONIC with absolute sleeps; lateness measured and reported;
+//              causal: a setpoint acts from the first step after it arrived (read after the
+//              step; about one 10 ms step of loop delay in plant time);
 //   lockstep:  advances one control period per ControllerStatus frame from stickslipd (which
 //              it sends at the end of every tick, after the setpoint): deterministic, as fast as
 //              both processes can go.
@@ -196,14 +198,20 @@ int run(const Args& a) {
   if (!lockstep) {
     const double dt = 1.0 / rc.rate_hz;
     runtime::FixedRateLoop loop(static_cast<int64_t>(1e9 * dt));
+    // Causal, as a drive acts on a setpoint at its next cycle after it arrives: at the wake-up
+    // T_k+1 the plant steps [t_k, t_k+1] with the setpoints taken at t_k, publishes the status
+    // of t_k+1 and only then takes what arrived in (T_k, T_k+1] (the bus read after the step),
+    // which acts from t_k+1. (Reading before the step let a setpoint that came at T_k + 3 ms act
+    // from t_k: a loop delay of 0 in plant time.) The watchdog still counts from the arrival.
+    rig.set_receive_window(dt);
     while (!g_stop && !rig.finished()) {
       const runtime::Tick t = loop.wait_next();
       late.record(t.lateness_ns);
-      while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
       if (!rig.advance(dt)) rc_exit = 3;
       periodic();
       publish();
       sock.flush();
+      while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
       log.push(Row{rig.sample(), t.lateness_ns, t.due_ns});
     }
   } else {

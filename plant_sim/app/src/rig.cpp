@@ -135,12 +135,13 @@ void Rig::apply_events() {
   if (fault_ != Fault::None && t >= fault_until_ - 1e-9) fault_ = Fault::None;
 }
 
-// Setpoints whose actuation delay has run out are the drive's (its watchdog counts from then).
+// Setpoints whose actuation delay has run out are the drive's (its watchdog counts from then,
+// less the receive window: from the arrival, to the step).
 void Rig::take_due_setpoints() {
   double v = 0, te = 0;
   if (!arriving_.due(sim_.time(), v, te) || driller_drives_) return;  // in flight when disabled: dropped
   setpoint_ = v;
-  last_sp_t_ = te;
+  last_sp_t_ = te - rx_window_;
   have_setpoint_ = true;
 }
 

@@ -58,7 +58,15 @@ class Rig {
   ~Rig();
 
   // A frame from the bus (setpoints, controller heartbeat); others are counted and ignored.
+  // A setpoint is the drive's from now (rig time(), after its actuation delay): the next
+  // advance() steps with it.
   void on_frame(const can_frame& f);
+  // The frames on_frame() gets arrived during the last `s` of plant time (real time: the step
+  // just advanced, 1/rate_hz, as plant_sim reads the bus after each step; lockstep: 0, the plant
+  // waits for them). The setpoint acts from now, but the watchdog counts from the window's
+  // start, the arrival to the step: the hold comes at the first step more than
+  // setpoint_timeout after the setpoint arrived, as a drive that timestamps its receptions does.
+  void set_receive_window(double s) { rx_window_ = s; }
   // Applies due events, runs the drive watchdog and advances the plant by dt.
   // False if the integrator failed (the rig then reports FAULT in StatusWord).
   bool advance(double dt);
@@ -107,6 +115,7 @@ class Rig {
   double target_ = 0, top_drive_ = 0;
   // drive watchdog
   double setpoint_ = 0, last_sp_t_ = -1e9, cmd_ = 0;
+  double rx_window_ = 0;  // set_receive_window()
   bool have_setpoint_ = false;
   uint16_t status_word_ = 0;
   // faults
