@@ -56,10 +56,10 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   # Real-time HIL (issue 21), NMPC, inside user-mode linux: the cure (on at 10 s, 8 s after it)
   # and the 7 -> 10 step (at 2 s, 8 s after it), scenarios cut short to keep the test at ~1.5
   # minutes. Fails on an engaged tick without a setpoint, a setpoint outside the bounds or the
-  # slew, a settle later than the goal of 1.5 s (measured: 1.19 s or 1.46 s, by the tick phase
-  # the daemon locks to, in 10 of 10 quiet runs, docs/daemon.md "Real-time HIL"), and a bit-speed
-  # trace further than 0.05 rad/s from eval given the loop delay and tick phase the run measured
-  # (measured 0.004-0.014 rad/s in 20 quiet runs; 0.13 rad/s when eval is given the other phase).
+  # slew, a settle later than the goal of 1.5 s (measured with plant_sim's causal loop, 10 ms of
+  # loop delay: 1.14-1.17 s in 9 of 10 runs on a loaded host, one never, docs/daemon.md
+  # "Real-time HIL"), and a bit-speed trace further than 0.05 rad/s from eval given the loop
+  # delay and tick phase the run measured (0.006-0.049 rad/s in 6 of those runs, 0.08 in 3).
   add_test(NAME daemon_hil_realtime
     COMMAND $<TARGET_FILE:stickslip> hil ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/cure-short.toml
             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/step-7-10-short.toml

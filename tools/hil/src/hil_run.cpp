@@ -402,10 +402,12 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
 // phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step).
 // Judged on the bit-speed trace from the switch-on (or step): within --tolerance; with
 // --settle-tolerance also the settle times (or both never). Measured (docs/daemon.md, "Real-time
-// HIL"): given the phase and the delay, a quiet run's trace is within 0.004-0.014 rad/s of eval's;
-// given the wrong phase the cure's is 0.13 rad/s off. The cure's settle time is no good verdict:
-// a run 0.004 rad/s from eval's trace settled at 1.46 s against eval's 1.16 s (the last exit from
-// the band flips on a few mrad/s).
+// HIL"): with plant_sim's causal loop (10 ms of loop delay), given the phase and the delay, the
+// cure's trace was within 0.003-0.049 rad/s of eval's in 16 of 19 settled runs on a loaded host,
+// 0.08 in 3 (compensated; cause not established). Before (0 ms, acausal) a quiet run's was within
+// 0.004-0.014 and given the wrong phase 0.13 rad/s off, and a run 0.004 rad/s from eval's trace
+// settled at 1.46 s against eval's 1.16 s: the cure's settle time is no good verdict (the last
+// exit from the band flips on a few mrad/s).
 void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
                                 const std::string& controller, const eval::Trace& tr,
                                 const fs::path& trace_file, RunOut& r) {

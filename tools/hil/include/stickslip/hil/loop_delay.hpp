@@ -15,9 +15,11 @@
 // (plant/delay_line.hpp) and an MPC predicts over. Only setpoints that differ from the one sent
 // before by more than the bus's quantum can be found in the truth; the others are not counted.
 //
-// In real time plant_sim integrates the step [t_k, t_k+1] when it wakes at due_k+1, with the
-// setpoints that arrived before: one that arrives within the period after the status of t_k
-// acts from t_k (delay 0); one that misses that wake-up acts a step later (10 ms), and so on.
+// In real time plant_sim wakes at due_k+1, integrates the step [t_k, t_k+1] with the setpoints
+// it took at t_k, publishes the status of t_k+1 and then reads the bus: a setpoint that arrives
+// within the period after the status of t_k acts from t_k+1 (delay 10 ms); one that misses that
+// wake-up acts a step later (20 ms), and so on. (Until 12-20 it read the bus before the step:
+// such a setpoint acted from t_k, delay 0, before it had arrived.)
 #include <cstddef>
 #include <string>
 #include <vector>
