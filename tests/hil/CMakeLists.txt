@@ -1,4 +1,5 @@
-# The HIL harness's own logic without processes: the soak's cycle (schedule, scenario, episodes).
+# The HIL harness's own logic without processes: the soak's cycle (schedule, scenario, episodes)
+# and the fault suite's run-wide guarantee check.
 if(TARGET stickslip_hil)
   add_executable(test_soak_cycle test_soak_cycle.cpp)
   target_link_libraries(test_soak_cycle PRIVATE stickslip_hil stickslip_test_main)

@@ -1,10 +1,16 @@
 // The soak's cycle (tools/hil/src/soak_cycle.hpp): the schedule it writes for a duration, the
-// scenario plant_sim reads from it, and the episodes' KPIs from a truth CSV.
+// scenario plant_sim reads from it, and the episodes' KPIs from a truth CSV; and the fault
+// suite's run-wide safety-guarantee check (tools/hil/src/faults/checks.hpp).
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
+#include "faults/checks.hpp"
 #include "soak_cycle.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -104,4 +110,32 @@ TEST_CASE("soak cycle: episode KPIs from the truth, and incomplete episodes") {
   // The truth ends at 55 s, inside the WOB episode (51-60 s): not complete, not judged.
   CHECK_FALSE(r[5].complete);
   CHECK_FALSE(r[5].judged());
+}
+
+TEST_CASE("fault suite: the safety guarantees over every tick of a run") {
+  const auto dir = std::filesystem::temp_directory_path() / ("stickslip-guarantee-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const char* name, const std::string& rows) {
+    const auto p = dir / name;
+    std::ofstream(p) << "tick,mode,sent,unix_time\n" << rows;
+    return p;
+  };
+  // A SIGKILL may cut the last row short: it is not counted.
+  const auto good = write("good.csv", "0,STANDBY,0,1\n1,ACTIVE,1,2\n2,FALLBACK,1,3\n3,FAULT,0,4\n4,ACTIVE");
+  faults::Verdict v = faults::judge_run_guarantees({good}, "test");
+  CHECK(v.ok);
+  CHECK_FALSE(v.guarantee_broken);
+  CHECK(v.reaction == "2/2 engaged ticks with a setpoint, 0/2 STANDBY/FAULT ticks with one");
+
+  const auto gap = write("gap.csv", "0,ACTIVE,1,1\n1,ACTIVE,0,2\n");
+  v = faults::judge_run_guarantees({good, gap}, "test");
+  CHECK_FALSE(v.ok);
+  CHECK(v.guarantee_broken);
+  CHECK(v.why == "1 engaged ticks without a setpoint");
+
+  const auto in_fault = write("fault.csv", "0,ACTIVE,1,1\n1,FAULT,1,2\n");
+  v = faults::judge_run_guarantees({in_fault}, "test");
+  CHECK(v.guarantee_broken);
+  CHECK(v.why == "1 setpoints sent in STANDBY or FAULT");
+  std::filesystem::remove_all(dir);
 }

@@ -60,8 +60,9 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   # asserts behaviour, not speed; the goal is 0, not met in UML on this shared host: measured
   # 2, 3 and 12 in quiet 2-minute runs, 106 and 184 in fresh-clone CI runs on a loaded host,
   # 2148 in 1 hour). It waits for the load of the tests before it to fade (RUN_SERIAL: nothing
-  # else runs meanwhile); if the machine stays busy with something else, over-limit misses are
-  # a skip, never the guarantees or the episodes.
+  # else runs meanwhile); if the machine stays busy with something else, over-limit misses (and
+  # late episodes with deadline misses in them) are a skip, never the guarantees, the solver
+  # failures or an episode the solver drove without a miss.
   # SCHED_FIFO as a rig would run it: user-mode linux is one virtual CPU shared with plant_sim's
   # integration and candump, and at normal priority the solver thread waits behind them (20
   # misses in 6000 ticks, measured). The miss limit (not the guarantees) is skipped when

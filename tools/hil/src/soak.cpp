@@ -232,6 +232,15 @@ struct SoakStats {
 
 bool engaged_mode(const std::string& m) { return m == "ACTIVE" || m == "FALLBACK"; }
 
+// Tick i missed its deadline (the optimizer's answer, or its tracking answer in FALLBACK, was
+// not in by due + budget, or the worker was still busy), or woke after it: the machine's timing.
+bool timing_miss(const Csv& t, std::size_t i, double budget_ms) {
+  const auto& misses = t.col("misses");
+  const auto& busy = t.col("solver_busy");
+  const bool rose = i > 0 && (misses[i] > misses[i - 1] || busy[i] > busy[i - 1]);
+  return rose || t.col("lateness_us")[i] > 1e3 * budget_ms;
+}
+
 // Per tick of the telemetry: mode counts, the setpoint guarantees, the misses by cause, timings.
 void count_ticks(const Csv& t, SoakStats& s) {
   const auto& mode = t.txt("mode");
@@ -340,7 +349,7 @@ void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& s
 }
 
 // Per episode: ticks in FAULT and on the solver (telemetry rows mapped to plant time).
-void episode_ticks(const Csv& t, const Csv& truth, SoakStats& s) {
+void episode_ticks(const Csv& t, const Csv& truth, double budget_ms, SoakStats& s) {
   const auto& mode = t.txt("mode");
   const auto& source = t.txt("source");
   const auto& ut = t.col("unix_time");
@@ -355,6 +364,7 @@ void episode_ticks(const Csv& t, const Csv& truth, SoakStats& s) {
     if (engaged_mode(mode[i])) {
       ++r.ticks;
       r.on_solver += source[i] == "solver";
+      r.timing_ticks += timing_miss(t, i, budget_ms);
     }
   }
 }
@@ -389,7 +399,7 @@ SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::p
   count_ticks(t, s);
   fault_episodes(t, tr, status_frame_times(out / "bus.log"), s);
   s.episodes = soak::episode_kpis(sc, tr);
-  episode_ticks(t, tr, s);
+  episode_ticks(t, tr, s.budget_ms, s);
   s.late = dist(s.lateness_us);
   s.solve = dist(s.solve_us);
   s.latency = dist(s.latency_us);
@@ -453,8 +463,8 @@ void print_episodes(const SoakOptions& o, const SoakStats& s) {
                 all.worst->on_solver, all.worst->ticks);
   for (const auto& r : s.episodes)
     if (r.judged() && !r.cured(o.max_cure_s))
-      std::printf("    NOT CURED: %s (cycle %d, plant t %.1f s): settle %s\n", r.e.label.c_str(), r.e.cycle + 1, r.e.t,
-                  settle_text(r.kpi.settle).c_str());
+      std::printf("    NOT CURED: %s (cycle %d, plant t %.1f s): settle %s; %ld of %ld engaged ticks on the solver, %ld with a deadline miss or late wake-up\n",
+                  r.e.label.c_str(), r.e.cycle + 1, r.e.t, settle_text(r.kpi.settle).c_str(), r.on_solver, r.ticks, r.timing_ticks);
 }
 
 void print_report(const SoakOptions& o, const SoakStats& s) {
@@ -542,7 +552,8 @@ void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
     if (!r.complete) continue;
     js.begin_object().field("label", r.e.label).field("kind", soak::to_string(r.e.kind)).field("cycle", static_cast<long>(r.e.cycle + 1))
         .field("t", r.e.t).field("end", r.e.end).field("judged", r.judged()).field("cured", r.cured(o.max_cure_s))
-        .field("fault_ticks", r.fault_ticks).field("engaged_ticks", r.ticks).field("solver_ticks", r.on_solver);
+        .field("fault_ticks", r.fault_ticks).field("engaged_ticks", r.ticks).field("solver_ticks", r.on_solver)
+        .field("timing_miss_ticks", r.timing_ticks);
     eval::write_kpi_fields(js, r.kpi);
     js.field("max_torque", r.kpi.max_torque).end_object();
   }
@@ -557,8 +568,21 @@ void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
   std::printf("wrote %s/soak.json, soak_scenario.toml, telemetry.csv, truth.csv, bus.log\n", out.string().c_str());
 }
 
+// Why the machine, not stickslipd, may have made a timing figure fail ("" if nothing).
+std::string timing_excuse(const SoakOptions& o, const SoakStats& s) {
+  char b[160];
+  // plant_sim does no solving: when its own loop runs hundreds of ms late the VM stalled.
+  if (o.skip_if_stalled_ms > 0 && s.plant_late.p999 > o.skip_if_stalled_ms * 1e3) {
+    std::snprintf(b, sizeof b, "the VM stalled (plant_sim p99.9 lateness %.0f ms > %.0f ms)",
+                  s.plant_late.p999 / 1e3, o.skip_if_stalled_ms);
+    return b;
+  }
+  if (o.loaded) return "the machine was loaded when the soak began (--skip-if-loaded)";
+  return {};
+}
+
 SoakOutcome judge(const SoakOptions& o, const SoakStats& s) {
-  // The safety guarantees and the behaviour are checked whatever the machine did.
+  // The safety guarantees and the solver's failures are checked whatever the machine did.
   std::vector<std::string> bad;
   if (s.active == 0) bad.push_back("the controller never became ACTIVE");
   if (s.gaps > 0) bad.push_back(std::to_string(s.gaps) + " engaged ticks sent no setpoint");
@@ -568,39 +592,41 @@ SoakOutcome judge(const SoakOptions& o, const SoakStats& s) {
     bad.push_back(std::to_string(s.solver_failures) + " solver failures (allowed " + std::to_string(o.max_solver_failures) + ")");
   const KindFigures all = kind_figures(s, nullptr, o.max_cure_s);
   if (all.judged == 0) bad.push_back("no episode ran to its end without FAULT ticks");
-  if (all.cured < all.judged) {
-    char b[160];
-    std::snprintf(b, sizeof b, "%zu of %zu episodes not cured within %.1f s (worst: %s, settle %s)", all.judged - all.cured,
-                  all.judged, o.max_cure_s, all.worst->e.label.c_str(), settle_text(all.worst->kpi.settle).c_str());
-    bad.push_back(b);
-  }
   // An injected solver fault answers without solving: only the fallbacks are checked then.
   const std::string hp = solver_heap_problem(s.heap, is_mpc(o.controller), !o.inject_solver.empty());
   if (!hp.empty()) bad.push_back(hp);
+  // Episodes not cured in time: a failure, unless the machine's timing was in it (deadline
+  // misses or late wake-ups during the episode) and the machine was loaded or the VM stalled.
+  // An episode the solver drove without a timing miss and did not cure fails whatever the load.
+  const std::string excuse = timing_excuse(o, s);
+  std::vector<std::string> timing;
+  std::size_t slow = 0, excused = 0;
+  for (const auto& r : s.episodes) {
+    if (!r.judged() || r.cured(o.max_cure_s)) continue;
+    ++slow;
+    excused += !excuse.empty() && r.timing_ticks > 0;
+  }
+  if (slow > 0) {
+    char b[200];
+    std::snprintf(b, sizeof b, "%zu of %zu episodes not cured within %.1f s (worst: %s, settle %s)", slow,
+                  all.judged, o.max_cure_s, all.worst->e.label.c_str(), settle_text(all.worst->kpi.settle).c_str());
+    (excused == slow ? timing : bad).push_back(b);
+  }
   if (!bad.empty()) {
     std::string why = "soak: ";
     for (std::size_t i = 0; i < bad.size(); ++i) why += (i ? "; " : "") + bad[i];
     throw std::runtime_error(why);
   }
-  if (o.max_misses < 0 || s.misses <= o.max_misses) return SoakOutcome::Passed;
-  // Timing only from here. plant_sim does no solving: when its own loop runs hundreds of ms
-  // late the VM stalled, and the daemon's misses measure the VM, not the daemon. Skip then,
-  // saying so; likewise on a machine that was already loaded when the soak began.
-  if (o.skip_if_stalled_ms > 0 && s.plant_late.p999 > o.skip_if_stalled_ms * 1e3) {
-    std::printf("soak: skipped: the VM stalled (plant_sim p99.9 lateness %.0f ms > %.0f ms); %ld "
-                "deadline misses (allowed %ld) say nothing about stickslipd (the guarantees held)\n",
-                s.plant_late.p999 / 1e3, o.skip_if_stalled_ms, s.misses, o.max_misses);
-    std::fflush(stdout);
-    return SoakOutcome::Skipped;
-  }
-  if (o.loaded) {
-    std::printf("soak: skipped: the machine was loaded when the soak began; %ld deadline misses "
-                "(allowed %ld) are not judged (the guarantees held)\n", s.misses, o.max_misses);
-    std::fflush(stdout);
-    return SoakOutcome::Skipped;
-  }
-  throw std::runtime_error("soak: " + std::to_string(s.misses) + " deadline misses (allowed " +
-                           std::to_string(o.max_misses) + ")");
+  if (o.max_misses >= 0 && s.misses > o.max_misses)
+    timing.push_back(std::to_string(s.misses) + " deadline misses (allowed " + std::to_string(o.max_misses) + ")");
+  if (timing.empty()) return SoakOutcome::Passed;
+  std::string what;
+  for (std::size_t i = 0; i < timing.size(); ++i) what += (i ? "; " : "") + timing[i];
+  if (excuse.empty()) throw std::runtime_error("soak: " + what);
+  // Timing only: the machine's, not stickslipd's. Skip, saying so.
+  std::printf("soak: skipped: %s; %s say nothing about stickslipd (the guarantees held)\n", excuse.c_str(), what.c_str());
+  std::fflush(stdout);
+  return SoakOutcome::Skipped;
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ struct EpisodeResult {
   bool complete = false;      // the truth covers the whole episode
   long fault_ticks = 0;       // stickslipd ticks in FAULT during it (the plant stalled)
   long ticks = 0, on_solver = 0;  // engaged ticks during it, and those the solver's plan drove
+  long timing_ticks = 0;  // engaged ticks with a deadline miss or a late wake-up (the machine's)
   bool judged() const { return complete && fault_ticks == 0; }
   bool cured(double bound) const { return kpi.settle >= 0 && kpi.settle <= bound + 1e-9; }
 };

@@ -37,8 +37,9 @@ bool wait_until_idle(double wait_s);
 // Inside vcan: the run, the report on stdout and OUT/soak.json. Throws std::runtime_error when
 // a safety guarantee fails (an engaged tick without a setpoint, a setpoint while not engaged, an
 // unexplained FAULT), an episode is not cured within max_cure_s, the solver failed more than
-// max_solver_failures times, the solver heap or --max-misses fails; Skipped when only the misses
-// fail and they are the VM's (it stalled) or the machine's (loaded), not stickslipd's.
+// max_solver_failures times, the solver heap or --max-misses fails; Skipped when only timing
+// fails (the misses, or episodes late with deadline misses or late wake-ups in them) and the VM
+// stalled or the machine was loaded: then it is theirs, not stickslipd's.
 SoakOutcome run_soak(const SoakOptions& o);
 
 }  // namespace stickslip::hil
