@@ -32,6 +32,11 @@ void run(Args a) {
   // A deadline check means nothing on a machine that is already saturated: the soak runs all the
   // same and judges the guarantees and the episodes, but over-limit misses are a skip (exit 77,
   // ctest's SKIP_RETURN_CODE) instead of a failure. Inside vcan the flag comes from outside.
+  if (a.o.report_only) {  // the files are there: no vcan, no waiting
+    a.o.host = describe_host();
+    if (hil::run_soak(a.o) == hil::SoakOutcome::Skipped) std::exit(77);
+    return;
+  }
   if (a.skip_if_loaded && !hil::inside_vcan() && !hil::wait_until_idle(a.wait_for_idle))
     setenv(kLoadedEnv, "1", 1);
   if (!hil::inside_vcan()) {
@@ -67,6 +72,9 @@ void setup(CLI::App& app) {
                   "p99.9 loop lateness was over this many ms (the VM stalled)");
   sub->add_option("--inject-solver", o.inject_solver,
                   "test only: stickslipd --inject-solver KIND@T (hang|nan|slow|fail|...), to see the soak fail");
+  sub->add_flag("--report-only", o.report_only,
+                "judge the run already in --out again, without running (give the run's --duration "
+                "and --controller; the machine is not judged loaded)");
   sub->add_option("--fifo", o.fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", o.daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", o.plant_config, "plant_sim config")->check(CLI::ExistingFile);

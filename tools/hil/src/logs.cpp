@@ -18,13 +18,16 @@ const std::vector<double>& Csv::col(const std::string& name) const {
 }
 const std::vector<std::string>& Csv::txt(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
-    if (header[i] == name) return text[i];
+    if (header[i] == name) {
+      if (text[i].size() != rows()) throw InputError(name, "column read without its text");
+      return text[i];
+    }
   throw InputError(name, "column missing");
 }
 std::size_t Csv::rows() const { return cols.empty() ? 0 : cols[0].size(); }
 
 namespace {
-void read_row(const std::string& line, Csv& c) {
+void read_row(const std::string& line, const std::vector<char>& keep, Csv& c) {
   std::stringstream ls(line);
   std::string cell;
   std::size_t i = 0;
@@ -32,17 +35,16 @@ void read_row(const std::string& line, Csv& c) {
     char* end = nullptr;
     const double v = std::strtod(cell.c_str(), &end);
     c.cols[i].push_back(end != cell.c_str() ? v : std::nan(""));
-    c.text[i].push_back(cell);
+    if (keep[i]) c.text[i].push_back(cell);
     ++i;
   }
   for (; i < c.header.size(); ++i) {
     c.cols[i].push_back(std::nan(""));
-    c.text[i].emplace_back();
+    if (keep[i]) c.text[i].emplace_back();
   }
 }
-}  // namespace
 
-Csv read_csv(const fs::path& p) {
+Csv read_csv_keeping(const fs::path& p, const std::vector<std::string>* text_columns) {
   std::ifstream in(p);
   if (!in) throw InputError(p.string(), "cannot open");
   Csv c;
@@ -52,9 +54,22 @@ Csv read_csv(const fs::path& p) {
   for (std::string cell; std::getline(hs, cell, ',');) c.header.push_back(cell);
   c.cols.resize(c.header.size());
   c.text.resize(c.header.size());
+  std::vector<char> keep(c.header.size(), text_columns == nullptr);
+  if (text_columns)
+    for (const std::string& name : *text_columns) {
+      const auto it = std::find(c.header.begin(), c.header.end(), name);
+      if (it == c.header.end()) throw InputError(p.string(), "no column '" + name + "'");
+      keep[static_cast<std::size_t>(it - c.header.begin())] = 1;
+    }
   while (std::getline(in, line))
-    if (!line.empty()) read_row(line, c);
+    if (!line.empty()) read_row(line, keep, c);
   return c;
+}
+}  // namespace
+
+Csv read_csv(const fs::path& p) { return read_csv_keeping(p, nullptr); }
+Csv read_csv(const fs::path& p, const std::vector<std::string>& text_columns) {
+  return read_csv_keeping(p, &text_columns);
 }
 
 double percentile(std::vector<double> v, double p) {

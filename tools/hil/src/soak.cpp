@@ -16,13 +16,14 @@
 
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
-#include "faults/checks.hpp"
 #include "soak_cycle.hpp"
 #include "stickslip/eval/trace_io.hpp"
 #include "stickslip/hil/logs.hpp"
 #include "stickslip/hil/rig_processes.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/proto/candump_log.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 
 namespace stickslip::hil {
@@ -131,14 +132,31 @@ double load_average() {
 }
 
 // The soak's cycle for the duration as a plant_sim scenario (soak_cycle.hpp).
-soak::Schedule write_soak_scenario(const SoakOptions& o, const fs::path& out) {
+soak::Schedule schedule_for(const SoakOptions& o) {
   const ConfigDoc pdoc = ConfigDoc::load(o.plant_config);
   fs::path well = pdoc.root().string("well");
   if (well.is_relative()) well = fs::path(o.plant_config).parent_path() / well;
   const ConfigDoc wdoc = ConfigDoc::load(well);
   const plant::Model pm = plant::load_model(wdoc.root());
-  soak::Schedule sc = soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal);
+  return soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal);
+}
+
+soak::Schedule write_soak_scenario(const SoakOptions& o, const fs::path& out) {
+  soak::Schedule sc = schedule_for(o);
   write_file_atomic(out / "soak_scenario.toml", sc.scenario);
+  return sc;
+}
+
+// --report-only: the schedule of the run in `out`, which must be the one these options make.
+soak::Schedule schedule_of_run(const SoakOptions& o, const fs::path& out) {
+  soak::Schedule sc = schedule_for(o);
+  std::ifstream in(out / "soak_scenario.toml");
+  if (!in) throw InputError((out / "soak_scenario.toml").string(), "cannot open (no soak ran in --out?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (text.str() != sc.scenario)
+    throw InputError("--duration", "the run in " + out.string() + " was made with another --duration, "
+                     "--controller or well (its soak_scenario.toml differs from this one's)");
   return sc;
 }
 
@@ -383,10 +401,15 @@ std::map<std::string, long> transitions(const fs::path& daemon_log) {
   return m;
 }
 
+// The arrival times of plant_sim's TopDriveStatus frames in candump's log (unix time).
 std::vector<double> status_frame_times(const fs::path& bus_log) {
   std::vector<double> v;
-  for (const faults::Frame& f : faults::read_bus(bus_log).all)
-    if (f.id == proto::TopDriveStatus::kId) v.push_back(f.t);
+  proto::CandumpLogReader in(bus_log.string());
+  proto::LogRecord r;
+  while (in.next(r))
+    if (!(r.frame.can_id & (CAN_ERR_FLAG | CAN_EFF_FLAG | CAN_RTR_FLAG)) &&
+        (r.frame.can_id & CAN_SFF_MASK) == proto::TopDriveStatus::kId)
+      v.push_back(1e-9 * static_cast<double>(r.timestamp_ns));
   std::sort(v.begin(), v.end());
   return v;
 }
@@ -394,8 +417,8 @@ std::vector<double> status_frame_times(const fs::path& bus_log) {
 SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::path& out) {
   SoakStats s;
   s.budget_ms = budget_ms(o.daemon_config);
-  const Csv t = read_csv(out / "telemetry.csv");
-  const Csv tr = read_csv(out / "truth.csv");
+  const Csv t = read_csv(out / "telemetry.csv", {"mode", "source"});
+  const Csv tr = read_csv(out / "truth.csv", {});
   count_ticks(t, s);
   fault_episodes(t, tr, status_frame_times(out / "bus.log"), s);
   s.episodes = soak::episode_kpis(sc, tr);
@@ -654,7 +677,7 @@ bool wait_until_idle(double wait_s) {
 SoakOutcome run_soak(const SoakOptions& o) {
   const fs::path out = o.out;
   fs::create_directories(out);
-  const soak::Schedule sc = run_processes(o, out);
+  const soak::Schedule sc = o.report_only ? schedule_of_run(o, out) : run_processes(o, out);
   const SoakStats s = read_stats(o, sc, out);
   print_report(o, s);
   write_json(o, s, out);

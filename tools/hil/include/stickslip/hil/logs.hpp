@@ -14,12 +14,15 @@ namespace fs = std::filesystem;
 struct Csv {
   std::vector<std::string> header;
   std::vector<std::vector<double>> cols;
-  std::vector<std::vector<std::string>> text;
+  std::vector<std::vector<std::string>> text;  // per column; empty for a column not kept as text
   const std::vector<double>& col(const std::string& name) const;
   const std::vector<std::string>& txt(const std::string& name) const;
   std::size_t rows() const;
 };
 Csv read_csv(const fs::path& p);
+// Keeps the text of only these columns (an hour's telemetry as text of every cell would not
+// fit the 512 MB of user-mode linux); txt() of another column throws naming it.
+Csv read_csv(const fs::path& p, const std::vector<std::string>& text_columns);
 // The p-th percentile (0..100) of the finite values, linearly interpolated; 0 if none.
 double percentile(std::vector<double> v, double p);
 

@@ -22,6 +22,7 @@ struct SoakOptions {
   int fifo = 0;                   // SCHED_FIFO priority for stickslipd (0: none)
   double skip_if_stalled_ms = 0;  // 0: off
   bool loaded = false;            // the machine was busy (--skip-if-loaded): timing not judged
+  bool report_only = false;       // judge the run already in `out` again (no processes)
   std::string inject_solver;      // test only: stickslipd --inject-solver KIND@T
   std::string host;               // the machine's description, for the report
 };
