@@ -95,6 +95,7 @@ void setup(CLI::App& app) {
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin\n"
       "  build/tools/stickslip soak --duration 3600 --controller nmpc --fifo 40 --json soak.json\n"
       "  build/tools/stickslip soak --duration 120 --fifo 40 --inject-solver fail@0   # must fail\n"
+      "  build/tools/stickslip soak --duration 3600 --report-only --out out/soak   # judge it again\n"
       "  build/tools/stickslip soak --duration 600 --controller softspeed --out out/soak-softspeed");
   sub->callback([a] { run(*a); });
 }
