@@ -32,6 +32,11 @@ void run(Args a) {
   // A deadline check means nothing on a machine that is already saturated: the soak runs all the
   // same and judges the guarantees and the episodes, but over-limit misses are a skip (exit 77,
   // ctest's SKIP_RETURN_CODE) instead of a failure. Inside vcan the flag comes from outside.
+  if (a.o.report_only) {  // the files are there: no vcan, no waiting
+    a.o.host = describe_host();
+    if (hil::run_soak(a.o) == hil::SoakOutcome::Skipped) std::exit(77);
+    return;
+  }
   if (a.skip_if_loaded && !hil::inside_vcan() && !hil::wait_until_idle(a.wait_for_idle))
     setenv(kLoadedEnv, "1", 1);
   if (!hil::inside_vcan()) {
@@ -67,6 +72,9 @@ void setup(CLI::App& app) {
                   "p99.9 loop lateness was over this many ms (the VM stalled)");
   sub->add_option("--inject-solver", o.inject_solver,
                   "test only: stickslipd --inject-solver KIND@T (hang|nan|slow|fail|...), to see the soak fail");
+  sub->add_flag("--report-only", o.report_only,
+                "judge the run already in --out again, without running (give the run's --duration "
+                "and --controller; the machine is not judged loaded)");
   sub->add_option("--fifo", o.fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   sub->add_option("--daemon-config", o.daemon_config, "stickslipd config")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", o.plant_config, "plant_sim config")->check(CLI::ExistingFile);
@@ -77,16 +85,16 @@ void setup(CLI::App& app) {
       "Runs inside tools/vcan-run for the duration plus start-up. The driller panel (plant_sim)\n"
       "repeats a 60 s cycle: the law disabled (the driller's speed 3 then 7 rad/s: stick-slip\n"
       "builds), enabled (cure at 7), targets 7 -> 10 -> 15 -> 5 -> 7, WOB +30 %; its scenario is\n"
-      "OUT/soak_scenario.toml. The\n"
-      "report has each kind of episode's settle times and the worst episode, the safety guarantees,\n"
-      "misses by cause, FAULT episodes with their reason, and the percentiles and histograms of\n"
-      "loop lateness, solve time and status-to-setpoint latency.\n\n"
+      "OUT/soak_scenario.toml. The report has each kind of episode's settle times and the worst\n"
+      "episode, the safety guarantees, misses by cause, FAULT episodes with their reason, and the\n"
+      "percentiles and histograms of loop lateness, solve time and status-to-setpoint latency.\n\n"
       "Examples (from the repository root, after `stickslip commission` wrote the model):\n"
       "  build/tools/stickslip soak --duration 120 --out out/soak\n"
       "  build/tools/stickslip soak --duration 120 --controller nmpc --max-misses 300 --fifo 40 \\\n"
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin\n"
       "  build/tools/stickslip soak --duration 3600 --controller nmpc --fifo 40 --json soak.json\n"
       "  build/tools/stickslip soak --duration 120 --fifo 40 --inject-solver fail@0   # must fail\n"
+      "  build/tools/stickslip soak --duration 3600 --report-only --out out/soak   # judge it again\n"
       "  build/tools/stickslip soak --duration 600 --controller softspeed --out out/soak-softspeed");
   sub->callback([a] { run(*a); });
 }

@@ -22,6 +22,7 @@ struct SoakOptions {
   int fifo = 0;                   // SCHED_FIFO priority for stickslipd (0: none)
   double skip_if_stalled_ms = 0;  // 0: off
   bool loaded = false;            // the machine was busy (--skip-if-loaded): timing not judged
+  bool report_only = false;       // judge the run already in `out` again (no processes)
   std::string inject_solver;      // test only: stickslipd --inject-solver KIND@T
   std::string host;               // the machine's description, for the report
 };
@@ -37,8 +38,9 @@ bool wait_until_idle(double wait_s);
 // Inside vcan: the run, the report on stdout and OUT/soak.json. Throws std::runtime_error when
 // a safety guarantee fails (an engaged tick without a setpoint, a setpoint while not engaged, an
 // unexplained FAULT), an episode is not cured within max_cure_s, the solver failed more than
-// max_solver_failures times, the solver heap or --max-misses fails; Skipped when only the misses
-// fail and they are the VM's (it stalled) or the machine's (loaded), not stickslipd's.
+// max_solver_failures times, the solver heap or --max-misses fails; Skipped when only timing
+// fails (the misses, or episodes late with deadline misses or late wake-ups in them) and the VM
+// stalled or the machine was loaded: then it is theirs, not stickslipd's.
 SoakOutcome run_soak(const SoakOptions& o);
 
 }  // namespace stickslip::hil
