@@ -136,6 +136,16 @@ void CoreBase::step_mode(double t, const supervisor::Observations& o) {
   }
 }
 
+// The status age low-passed over about a second, plus the drive latency: the wake-up jitter of a
+// single tick (a few hundred microseconds) is not a change of the loop delay, and a prediction
+// that followed it would differ tick by tick for nothing.
+double CoreBase::measured_delay(int64_t status_age_ns) noexcept {
+  const double age = 1e-9 * static_cast<double>(status_age_ns);
+  if (age <= 0) return cfg_.drive_latency;  // none measured (lockstep, no frame yet)
+  age_mean_ = age_mean_ < 0 ? age : age_mean_ + period_ / (kAgeSmoothing + period_) * (age - age_mean_);
+  return age_mean_ + cfg_.drive_latency;
+}
+
 TickInput CoreBase::read(int64_t now_ns) {
   if (t0_ns_ < 0) {
     t0_ns_ = now_ns;
@@ -153,8 +163,7 @@ TickInput CoreBase::read(int64_t now_ns) {
   in.m.top_drive_speed = ts.speed;
   in.m.torque = ts.motor_torque;
   in.status_age_ns = bus_.status_age_ns();
-  if (cfg_.delay_compensation)
-    in.m.measured_delay = 1e-9 * static_cast<double>(in.status_age_ns) + cfg_.drive_latency;
+  if (cfg_.delay_compensation) in.m.measured_delay = measured_delay(in.status_age_ns);
   if (cfg_.torque_compensation)
     in.m.torque -= drive_inertia_ * (sp_in_force_ - prev_sp_in_force_) / period_;
   in.motor_torque = ts.motor_torque;

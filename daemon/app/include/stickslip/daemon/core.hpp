@@ -134,6 +134,9 @@ class CoreBase {
   void send_status(double t);
   void push_telemetry(const TickInput& in, supervisor::Source src, int64_t now_ns,
                       int64_t lateness_ns);
+  double measured_delay(int64_t status_age_ns) noexcept;
+  static constexpr double kAgeSmoothing = 1.0;  // [s] time constant of the status age's mean
+  double age_mean_ = -1;                       // < 0: none yet
 
   const DaemonConfig& cfg_;
   double period_, drive_inertia_;
