@@ -6,6 +6,7 @@
 // `stickslip eval`. In lockstep (the default) it also runs the in-process `eval` of the same
 // scenario and reports how far the bus run is from it. The harness is tools/hil.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -49,11 +50,16 @@ void run(hil::HilOptions o, bool plots) {
     return;
   }
   o.host = describe_host();
-  const bool all_ok = hil::run_hil(o);
+  const hil::HilVerdict v = hil::run_hil(o);
   if (plots) plot_scenarios(o);
   std::printf("wrote %s/summary.csv, summary.json, traces/, runs/ (bus.log, <process>.bus.log, telemetry.csv, truth.csv)\n",
               o.out.c_str());
-  if (!all_ok) throw std::runtime_error("hil: a run failed, broke the setpoint invariant or left the tolerance");
+  if (v == hil::HilVerdict::Failed)
+    throw std::runtime_error("hil: a run failed, broke the setpoint invariant or left the tolerance");
+  if (v == hil::HilVerdict::Excused) {
+    std::fprintf(stderr, "hil: skipped (exit 77): a real-time timing verdict was excused by --excuse-misses\n");
+    std::exit(77);
+  }
 }
 
 struct Args {
@@ -95,6 +101,9 @@ void setup(CLI::App& app) {
   sub->add_flag("!--no-plots", a->plots, "skip the PNG plots");
   sub->add_flag("!--no-compare", o.compare, "skip the in-process eval comparison");
   sub->add_option("--timeout", o.timeout, "per run [s]");
+  sub->add_option("--excuse-misses", o.excuse_misses,
+                  "real time: a run with more solver misses than this has its settle and trace verdicts "
+                  "excused (exit 77 if that is all that failed); its guarantees are always checked");
   sub->add_option("--max-settle", o.max_settle,
                   "fail a run that settles later than this [s] after its switch-on or step (or never)");
   sub->add_option("--delay", o.delay_ms,

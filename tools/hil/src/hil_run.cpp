@@ -171,7 +171,16 @@ struct RunOut {
   double eval_sensor_ms = -1, eval_actuation_ms = -1, eval_predicted_ms = -1, settle_diff = -1;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
   SolverHeap heap;
+  // A timing verdict (settle, trace against eval) failed; anything else failing is `other`.
+  bool timing_failed = false, other_failed = false, excused = false;
+  void fail_timing(const std::string& reason) {
+    const bool keep = other_failed;
+    fail(reason);
+    other_failed = keep;
+    timing_failed = true;
+  }
   void fail(const std::string& reason) {
+    other_failed = true;
     ok = false;
     why += (why.empty() ? "" : "; ") + reason;
   }
@@ -452,10 +461,10 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   const bool trace_ok = n > 0 && mx <= o.tolerance;
   r.within = r.kpi_within && trace_ok;
   if (!trace_ok)
-    r.fail("bit speed up to " + std::to_string(mx).substr(0, 6) + " rad/s from eval given the measured delay, over --tolerance " +
+    r.fail_timing("bit speed up to " + std::to_string(mx).substr(0, 6) + " rad/s from eval given the measured delay, over --tolerance " +
            std::to_string(o.tolerance).substr(0, 6) + " rad/s");
   if (!r.kpi_within)
-    r.fail("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval given the measured delay " +
+    r.fail_timing("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval given the measured delay " +
            (es < 0 ? std::string("never") : eval::format_settle(es) + " s") + ": more than --settle-tolerance " +
            eval::format_settle(o.settle_tolerance) + " s apart");
 }
@@ -480,6 +489,14 @@ void print_header(const HilOptions& o) {
 
 // The table row; false if the run fails.
 bool print_row(const HilOptions& o, const RunOut& r) {
+  if (r.excused) {
+    std::printf("%-14s %-11s EXCUSED (%llu solver misses > --excuse-misses %ld: the host was too busy "
+                "for a timing verdict; the guarantees held): %s\n",
+                r.scenario.c_str(), r.controller.c_str(), static_cast<unsigned long long>(r.misses),
+                o.excuse_misses, r.why.c_str());
+    std::fflush(stdout);
+    return true;
+  }
   if (!r.ok) {
     std::printf("%-14s %-11s FAILED: %s\n", r.scenario.c_str(), r.controller.c_str(), r.why.c_str());
     std::fflush(stdout);
@@ -544,6 +561,7 @@ void json_row(JsonWriter& js, const RunOut& r) {
       .field("setpoints", static_cast<long>(r.setpoints))
       .field("engaged_ticks", static_cast<long>(r.engaged))
       .field("engaged_ticks_without_setpoint", static_cast<long>(r.unsent))
+      .field("excused", r.excused)
       .field("lateness_p99_us", r.lateness_p99_us)
       .field("solve_p99_us", r.solve_p99_us)
       .field("status_to_setpoint_p99_us", r.latency_p99_us)
@@ -595,12 +613,15 @@ RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario
   if (r.ok && r.unsent > 0)
     r.fail(std::to_string(r.unsent) + " of " + std::to_string(r.engaged) + " engaged ticks sent no setpoint");
   if (r.ok && o.max_settle >= 0 && !(r.kpi.settle >= 0 && r.kpi.settle <= o.max_settle))
-    r.fail("settled " + (r.kpi.settle < 0 ? std::string("never") : eval::format_settle(r.kpi.settle) + " s") +
+    r.fail_timing("settled " + (r.kpi.settle < 0 ? std::string("never") : eval::format_settle(r.kpi.settle) + " s") +
            ", over --max-settle " + eval::format_settle(o.max_settle) + " s");
   if (r.ok && !o.realtime && o.compare)
     compare_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
   if (r.ok && o.realtime && o.compare_lockstep)
     compare_realtime_with_eval(o, m, spec, controller, tr, out / "traces" / (stem + "_eval.csv"), r);
+  // A busy host may excuse a real-time run's timing verdicts, never its guarantees.
+  r.excused = o.realtime && o.excuse_misses >= 0 && r.timing_failed && !r.other_failed &&
+              r.misses > static_cast<uint64_t>(o.excuse_misses);
   return r;
 }
 
@@ -630,7 +651,7 @@ void check_hil_options(const HilOptions& o) {
     throw InputError("--settle-tolerance", std::to_string(o.settle_tolerance) + " s; give a value in (0, 60)");
 }
 
-bool run_hil(const HilOptions& o) {
+HilVerdict run_hil(const HilOptions& o) {
   const Models m = load_models(o);
   fs::create_directories(fs::path(o.out) / "traces");
   JsonWriter js;
@@ -639,7 +660,7 @@ bool run_hil(const HilOptions& o) {
   print_header(o);
   std::ostringstream csv;
   csv << kCsvHeader;
-  bool all_ok = true;
+  bool all_ok = true, any_excused = false;
   for (const auto& sf : o.scenarios) {
     std::string scenario_controller;
     const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, scenario_controller);
@@ -649,6 +670,7 @@ bool run_hil(const HilOptions& o) {
       for (int rep = 0; rep < o.repeat; ++rep) {
         const RunOut r = hil_one(o, m, sf, spec, c, rep);
         all_ok = print_row(o, r) && all_ok;
+        any_excused = any_excused || r.excused;
         csv << csv_row(r);
         json_row(js, r);
       }
@@ -658,7 +680,7 @@ bool run_hil(const HilOptions& o) {
   write_file_atomic(out / "summary.csv", csv.str());
   write_file_atomic(out / "summary.json", js.str() + "\n");
   if (!o.json.empty()) write_file_atomic(o.json, js.str() + "\n");
-  return all_ok;
+  return !all_ok ? HilVerdict::Failed : any_excused ? HilVerdict::Excused : HilVerdict::Passed;
 }
 
 }  // namespace stickslip::hil

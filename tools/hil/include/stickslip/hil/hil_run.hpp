@@ -23,6 +23,7 @@ struct HilOptions {
   double delay_ms = -1;
   bool compensate = true;   // false: stickslipd --no-delay-compensation
   double max_settle = -1;   // s: a run that settles later (or never) fails; < 0: not checked
+  long excuse_misses = -1;  // real time: timing verdicts of a run with more misses excused; < 0: never
   // Real time: also run eval in process given the loop delay and tick phase the run measured
   // (loop_delay.hpp), and fail if the bit speed is further than `tolerance` from it, or (if
   // settle_tolerance > 0) the settle times are further apart (or one never settles).
@@ -31,10 +32,14 @@ struct HilOptions {
   int repeat = 1;                  // runs of each scenario and controller
 };
 
+// Passed; Failed; or Excused: every failure was a real-time timing verdict of a run with more
+// than --excuse-misses solver misses (its guarantees held).
+enum class HilVerdict { Passed, Failed, Excused };
+
 // Refuses contradicting options (InputError).
 void check_hil_options(const HilOptions& o);
 // Inside vcan: every run, the table on stdout, OUT/summary.csv, summary.json and traces/.
-// True if every run passed (ran, kept the setpoint invariant, within the tolerance).
-bool run_hil(const HilOptions& o);
+// Passed if every run passed (ran, kept the setpoint invariant, within the tolerance).
+HilVerdict run_hil(const HilOptions& o);
 
 }  // namespace stickslip::hil
