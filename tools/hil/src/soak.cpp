@@ -315,8 +315,10 @@ double plant_time_at(const Csv& truth, double unix_t) {
 
 // The FAULT episodes of the telemetry, each with its reason: the bus counters that rose on its
 // first tick. A status timeout is explained only if candump saw plant_sim's TopDriveStatus
-// frames stop for longer than their timeout around it (the plant, not stickslipd, went
+// frames stop for longer than their timeout just before it (the plant, not stickslipd, went
 // silent); a start before plant_sim's first frame is the start-up.
+constexpr double kSilenceWindow = 0.1;  // s before a FAULT tick searched for plant_sim's silence
+
 void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& status_times, SoakStats& s) {
   static const char* kCounters[] = {"timeouts", "crc_errors", "repeats", "dlc_errors",
                                     "out_of_range", "lost_frames", "counter_jumps"};
@@ -342,9 +344,17 @@ void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& s
       s.faults.push_back(f);
       continue;
     }
-    const double last = *(after - 1);
-    const double next = after == status_times.end() ? INFINITY : *after;
-    f.silent_ms = 1e3 * (next - last);
+    // The longest silence of plant_sim on the bus that overlaps the 100 ms (5 ticks) before the
+    // tick: the telemetry's due times and candump's kernel times can disagree by a tick or two
+    // around a stall of the VM (the CLOCK_REALTIME offset is sampled once at start; skipped
+    // ticks leave no row). Measured in the 12-20 hour: 3 of 155 FAULTs had their silence
+    // (45-58 ms) end 3.5-20 ms around the FAULT tick, 2 ms of tolerance called them unexplained.
+    double longest = 0;
+    auto k = std::lower_bound(status_times.begin(), status_times.end(), ut[i] - kSilenceWindow);
+    if (k != status_times.begin()) --k;
+    for (; k + 1 != status_times.end() && *k < ut[i] + 2e-3; ++k) longest = std::max(longest, *(k + 1) - *k);
+    if (after == status_times.end()) longest = INFINITY;  // plant_sim never sent again
+    f.silent_ms = 1e3 * longest;
     for (const char* c : kCounters) {
       const auto& v = t.col(c);
       if (i > 0 && v[i] > v[i - 1])
@@ -352,8 +362,7 @@ void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& s
     }
     const bool timeout = f.reason.find("timeouts") != std::string::npos;
     const bool bad_frames = !f.reason.empty() && !(timeout && f.reason.find(',') == std::string::npos);
-    // 2 ms: the telemetry's CLOCK_REALTIME offset is sampled once, candump's time is the kernel's.
-    const bool plant_silent = ut[i] - last >= timeout_s - 2e-3;
+    const bool plant_silent = longest > timeout_s;
     if (timeout) {
       char b[96];
       std::snprintf(b, sizeof b, " (plant_sim silent %.0f ms on the bus)", f.silent_ms);
@@ -361,7 +370,7 @@ void fault_episodes(const Csv& t, const Csv& truth, const std::vector<double>& s
     }
     f.explained = (timeout && plant_silent) || bad_frames;
     if (f.reason.empty()) f.reason = "no bus counter rose";
-    else if (timeout && !plant_silent) f.reason += " but its frames were on the bus";
+    else if (timeout && !plant_silent) f.reason += " but its frames were on the bus in the 100 ms before";
     s.faults.push_back(f);
   }
 }
