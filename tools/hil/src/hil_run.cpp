@@ -369,19 +369,30 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
 // the bus's quantisation grows along the run (a stick-slip cycle amplifies any difference), the
 // KPIs: settle within 0.25 s (or both never), SSI within 0.05, steady-state error within 1
 // percentage point.
-void judge_against_eval(const HilOptions& o, const eval::Trace& tr, const eval::RunResult& ev,
-                        RunOut& r) {
+// Max and RMS of the bit-speed difference between the HIL trace and eval's, sample by sample on
+// the same times from `from_t` on, into r.max_diff / r.rms_diff (-1 with no common sample).
+// Returns the samples compared.
+std::size_t bit_speed_distance(const eval::Trace& tr, const eval::Trace& ev, double from_t, RunOut& r) {
   double mx = 0, ss = 0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < std::min(tr.t.size(), ev.trace.t.size()); ++i) {
-    if (std::abs(tr.t[i] - ev.trace.t[i]) > 1e-6) continue;
-    const double d = tr.bit[i] - ev.trace.bit[i];
+  for (std::size_t i = 0, j = 0; i < tr.t.size(); ++i) {
+    while (j < ev.t.size() && ev.t[j] < tr.t[i] - 1e-6) ++j;
+    if (j == ev.t.size()) break;
+    if (std::abs(tr.t[i] - ev.t[j]) > 1e-6 || tr.t[i] < from_t - 1e-9) continue;
+    const double d = tr.bit[i] - ev.bit[j];
     mx = std::max(mx, std::abs(d));
     ss += d * d;
     ++n;
   }
   r.max_diff = n ? mx : -1;
   r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
+  return n;
+}
+
+void judge_against_eval(const HilOptions& o, const eval::Trace& tr, const eval::RunResult& ev,
+                        RunOut& r) {
+  const std::size_t n = bit_speed_distance(tr, ev.trace, -INFINITY, r);
+  const double mx = r.max_diff;
   const eval::Kpis& e = ev.kpi;
   const bool settle_ok = (e.settle < 0 && r.kpi.settle < 0) ||
                          (e.settle >= 0 && r.kpi.settle >= 0 && std::abs(e.settle - r.kpi.settle) <= 0.25);
@@ -440,20 +451,9 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   const eval::RunResult ev = eval::run_scenario(m.pm, m.so, s, factory, cs.omega_max);
   r.eval_kpi = ev.kpi;
   eval::write_trace_csv(trace_file, ev.trace);
-  double mx = 0, ss = 0;
-  std::size_t n = 0;
-  // Sample by sample on the same times from the switch-on or step (a real-time truth has no t = 0).
-  for (std::size_t i = 0, j = 0; i < tr.t.size(); ++i) {
-    while (j < ev.trace.t.size() && ev.trace.t[j] < tr.t[i] - 1e-6) ++j;
-    if (j == ev.trace.t.size()) break;
-    if (std::abs(tr.t[i] - ev.trace.t[j]) > 1e-6 || tr.t[i] < spec.t_ref() - 1e-9) continue;
-    const double d = tr.bit[i] - ev.trace.bit[j];
-    mx = std::max(mx, std::abs(d));
-    ss += d * d;
-    ++n;
-  }
-  r.max_diff = n ? mx : -1;
-  r.rms_diff = n ? std::sqrt(ss / static_cast<double>(n)) : -1;
+  // From the switch-on or step (a real-time truth has no t = 0).
+  const std::size_t n = bit_speed_distance(tr, ev.trace, spec.t_ref(), r);
+  const double mx = r.max_diff;
   const double es = ev.kpi.settle, hs = r.kpi.settle;
   r.settle_diff = (es >= 0 && hs >= 0) ? hs - es : -1;
   r.kpi_within = o.settle_tolerance < 0 || (es < 0 && hs < 0) ||
