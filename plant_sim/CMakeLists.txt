@@ -5,6 +5,8 @@
 #  - stickslip_plant: the model plus the CVODE simulator (plant_sim, commissioning, eval).
 add_library(stickslip_plant_model STATIC
   src/config.cpp
+  src/survey.cpp
+  src/torque_drag.cpp
   src/dynamics.cpp
   src/linearize.cpp
   src/rk4.cpp

@@ -158,6 +158,35 @@ std::vector<double> ConfigTable::numbers(std::string_view key) const {
   return out;
 }
 
+std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t width) const {
+  seen_.emplace(key);
+  const std::string w = std::to_string(width);
+  if (!has(key)) fail(key, "missing (an array of rows of " + w + " numbers is required)");
+  auto a = t_->get(key)->as_array();
+  if (!a) fail(key, "must be an array of rows of " + w + " numbers");
+  std::vector<std::vector<double>> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const std::string at = std::string(key) + "[" + std::to_string(i) + "]";
+    auto row = a->get(i)->as_array();
+    if (!row || row->size() != width) fail(at, "must be a row of " + w + " numbers");
+    std::vector<double> r;
+    for (size_t c = 0; c < width; ++c) {
+      const toml::node& n = *row->get(c);
+      double v;
+      if (auto f = n.as_floating_point())
+        v = f->get();
+      else if (auto k = n.as_integer())
+        v = static_cast<double>(k->get());
+      else
+        fail(at, "entry " + std::to_string(c) + " must be a number");
+      if (!std::isfinite(v)) fail(at, "entry " + std::to_string(c) + " must be finite");
+      r.push_back(v);
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
   seen_.emplace(key);
   if (!has(key)) return std::nullopt;

@@ -43,6 +43,8 @@ class ConfigTable {
                      std::string fallback) const;
   bool boolean_or(std::string_view key, bool fallback) const;
   std::vector<double> numbers(std::string_view key) const;
+  // An array of rows of `width` finite numbers each (a survey listing: [[md, inc, azi], ...]).
+  std::vector<std::vector<double>> rows(std::string_view key, size_t width) const;
 
   std::optional<ConfigTable> table(std::string_view key) const;
   ConfigTable required_table(std::string_view key) const;
