@@ -49,3 +49,19 @@ TEST_CASE("field-1200m: stick-slip at 7 rad/s with a ~3.8 s period", "[plant][pr
   CHECK(r.ssi >= 0.9);
   CHECK(r.period == Approx(3.8).epsilon(0.05));
 }
+
+TEST_CASE("deviated-3000m: 62 states, wall contact from its survey, stick-slip at 7 rad/s",
+          "[plant][preset]") {
+  const auto m = test::preset("deviated-3000m");
+  CHECK(m.states() == 62);  // 30 elements of ~100 m and the PI drive
+  // The vertical part down to the kickoff at 800 m (elements 0..6, to 708 m) has no wall
+  // contact; the 65 deg tangent from 1450 m has.
+  for (int i = 0; i < 7; ++i) CHECK(m.nominal.wall_normal[i] == Approx(0).margin(1e-6));
+  for (int i = 15; i < 30; ++i) CHECK(m.nominal.wall_normal[i] > 0);
+  // A 3000 m string: the 4.7 s first period (top fixed), full stick-slip from rest at 7 rad/s.
+  const Run r = run("deviated-3000m", 7.0);
+  INFO("SSI " << r.ssi << ", period " << r.period << ", peak " << r.peak);
+  CHECK(r.ssi >= 0.8);
+  CHECK(r.period == Approx(4.7).epsilon(0.05));
+  CHECK(r.peak > 1.8 * 7.0);
+}
