@@ -8,7 +8,8 @@ add_library(stickslip_plant_model STATIC
   src/dynamics.cpp
   src/linearize.cpp
   src/rk4.cpp
-  src/metrics.cpp)
+  src/metrics.cpp
+  src/depth.cpp)
 target_include_directories(stickslip_plant_model PUBLIC include)
 target_link_libraries(stickslip_plant_model PUBLIC stickslip_common Eigen3::Eigen)
 

@@ -33,3 +33,23 @@ if(TARGET stickslipd_core)
   add_test(NAME daemon_config COMMAND test_daemon_config)
   set_tests_properties(daemon_config PROPERTIES TIMEOUT 60 LABELS daemon)
 endif()
+
+# The model bank over depth and the model-mismatch check: the tick with the real solver in a
+# closed loop with the CVODE plant, on a bank commissioned today (fixture, about 6 s).
+if(TARGET stickslipd_core AND TARGET stickslip)
+  set(MODEL_BANK_DIR ${CMAKE_CURRENT_BINARY_DIR}/model_bank)
+  add_test(NAME daemon_model_bank_commission
+    COMMAND $<TARGET_FILE:stickslip> commission ${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml
+            --depths 1400 --out ${MODEL_BANK_DIR} -q)
+  set_tests_properties(daemon_model_bank_commission PROPERTIES FIXTURES_SETUP model_bank
+    TIMEOUT 300 LABELS daemon)
+  add_executable(test_model_bank test_model_bank.cpp)
+  target_link_libraries(test_model_bank PRIVATE stickslipd_core stickslip_plant stickslip_heap_hook
+    stickslip_test_main $<TARGET_OBJECTS:stickslip_tick_probe>)
+  add_dependencies(test_model_bank stickslip_tick_probe)
+  target_include_directories(test_model_bank PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_model_bank PRIVATE BANK_DIR="${MODEL_BANK_DIR}")
+  add_test(NAME daemon_model_bank COMMAND test_model_bank)
+  set_tests_properties(daemon_model_bank PROPERTIES FIXTURES_REQUIRED model_bank TIMEOUT 300
+    LABELS daemon)
+endif()

@@ -107,7 +107,7 @@ bool enum_in(E e, int hi) {
 // DBC ranges (proto/rig.dbc), written out independently of the generator.
 bool in_range(const SpeedSetpoint& m) { return in(m.speed, 0, 50); }
 bool in_range(const ControllerStatus& m) {
-  return enum_in(m.mode, 3) && enum_in(m.active_controller, 4) && m.deadline_misses <= 32767 &&
+  return enum_in(m.mode, 3) && enum_in(m.active_controller, 4) && m.deadline_misses <= 16383 &&
          in(m.est_bit_speed, -60, 60) && in(m.last_solve_time, 0, 65535);
 }
 bool in_range(const ControllerHeartbeat& m) {
@@ -122,15 +122,15 @@ bool in_range(const SimTruth& m) {
 bool in_range(const PlantHeartbeat& m) { return enum_in(m.state, 3) && in(m.uptime, 0, 4294967295.0); }
 bool in_range(const DrillerCommand& m) {
   return enum_in(m.mode_request, 1) && enum_in(m.controller_request, 4) &&
-         in(m.target_bit_speed, 0, 50);
+         in(m.target_bit_speed, 0, 50) && in(m.bit_depth, 0, 16000);
 }
 
 // Field-wise comparison (padding may differ between copies).
 bool same_msg(const SpeedSetpoint& a, const SpeedSetpoint& b) { return a.speed == b.speed; }
 bool same_msg(const ControllerStatus& a, const ControllerStatus& b) {
   return a.mode == b.mode && a.active_controller == b.active_controller &&
-         a.deadline_misses == b.deadline_misses && a.est_bit_speed == b.est_bit_speed &&
-         a.last_solve_time == b.last_solve_time;
+         a.deadline_misses == b.deadline_misses && a.model_mismatch == b.model_mismatch &&
+         a.est_bit_speed == b.est_bit_speed && a.last_solve_time == b.last_solve_time;
 }
 bool same_msg(const ControllerHeartbeat& a, const ControllerHeartbeat& b) {
   return a.state == b.state && a.uptime == b.uptime;
@@ -146,7 +146,8 @@ bool same_msg(const PlantHeartbeat& a, const PlantHeartbeat& b) {
 }
 bool same_msg(const DrillerCommand& a, const DrillerCommand& b) {
   return a.enable == b.enable && a.mode_request == b.mode_request &&
-         a.controller_request == b.controller_request && a.target_bit_speed == b.target_bit_speed;
+         a.controller_request == b.controller_request && a.target_bit_speed == b.target_bit_speed &&
+         a.bit_depth == b.bit_depth;
 }
 
 template <class M>

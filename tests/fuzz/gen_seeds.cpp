@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   fs::create_directories(dir / "candump");
 
   SpeedSetpoint sp{12.345};
-  ControllerStatus cs{ControllerMode::Active, ControllerKind::Softspeed, 3, -4.5, 812};
+  ControllerStatus cs{ControllerMode::Active, ControllerKind::Softspeed, 3, false, -4.5, 812};
   ControllerHeartbeat ch{NodeState::Run, 3600};
   TopDriveStatus td{7.25, -15234, TopDriveStatus::kStatusWordEnabled};
   SimTruth st{-0.5, 12000};
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     put(b, enc(TopDriveStatus{60.0, -100000, 0}, 1), 0);
     put(b, enc(ControllerHeartbeat{NodeState::Error, 4294967295.0}, 0), 0);
     put(b, enc(DrillerCommand{false, ControllerMode::Standby, ControllerKind::StiffPi, 50.0}, 0), 0);
-    put(b, enc(ControllerStatus{ControllerMode::Fault, ControllerKind::StiffPi, 32767, 60, 65535}, 0), 0);
+    put(b, enc(ControllerStatus{ControllerMode::Fault, ControllerKind::StiffPi, 16383, true, 60, 65535}, 0), 0);
     write(dir / "frame" / "range_extremes.bin", b);
   }
   // The stickslipd receive stream: in sequence, one lost, a repeat, a jump, a timeout, then

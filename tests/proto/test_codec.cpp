@@ -53,17 +53,18 @@ TEST_CASE("TopDriveStatus packs signed speed and 18-bit torque across byte bound
 
 TEST_CASE("every message round-trips at its range limits") {
   can_frame f;
-  ControllerStatus cs{ControllerMode::Fault, ControllerKind::StiffPi, 32767, -60.0, 65535.0};
+  ControllerStatus cs{ControllerMode::Fault, ControllerKind::StiffPi, 16383, true, -60.0, 65535.0};
   REQUIRE(encode(cs, 0, f) == EncodeResult::Ok);
   ControllerStatus cs2;
   REQUIRE(decode(f, cs2) == DecodeResult::Ok);
   CHECK(cs2.mode == ControllerMode::Fault);
   CHECK(cs2.active_controller == ControllerKind::StiffPi);
-  CHECK(cs2.deadline_misses == 32767);
+  CHECK(cs2.deadline_misses == 16383);
+  CHECK(cs2.model_mismatch);
   CHECK(cs2.est_bit_speed == Approx(-60.0));
   CHECK(cs2.last_solve_time == 65535.0);
 
-  DrillerCommand dc{true, ControllerMode::Active, ControllerKind::LinearMpc, 50.0};
+  DrillerCommand dc{true, ControllerMode::Active, ControllerKind::LinearMpc, 50.0, 16000.0};
   REQUIRE(encode(dc, 9, f) == EncodeResult::Ok);
   DrillerCommand dc2;
   REQUIRE(decode(f, dc2) == DecodeResult::Ok);
@@ -71,6 +72,7 @@ TEST_CASE("every message round-trips at its range limits") {
   CHECK(dc2.mode_request == ControllerMode::Active);
   CHECK(dc2.controller_request == ControllerKind::LinearMpc);
   CHECK(dc2.target_bit_speed == Approx(50.0));
+  CHECK(dc2.bit_depth == Approx(16000.0));
 
   ControllerHeartbeat hb{NodeState::Run, 4294967295.0};
   REQUIRE(encode(hb, 1, f) == EncodeResult::Ok);

@@ -7,15 +7,40 @@
 #include "command.hpp"
 #include "stickslip/common/atomic_file.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/reduction/bank.hpp"
 #include "stickslip/reduction/commission.hpp"
 
 namespace stickslip::cli {
 namespace {
 
 struct Args {
-  std::string config, out, json;
+  std::string config, out, json, depths;
+  bool bank = false;  // --depths given (even empty: refused by parse_depths)
   bool quiet = false;
 };
+
+void run_bank(const Args& a, const reduction::Progress& progress) {
+  if (!a.json.empty())
+    throw InputError("--json", "not with --depths: each depth's commission.json is in its directory");
+  const std::vector<double> depths = reduction::parse_depths(a.depths);  // before any work
+  const reduction::BankResult b = reduction::commission_bank(a.config, depths, progress);
+  if (!a.quiet) std::fprintf(stderr, "\n");
+  AtomicDir dir(a.out);
+  std::string warn;
+  const bool plots = reduction::write_bank_outputs(b, dir.staging().string(), &warn);
+  dir.commit();
+  if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
+  std::printf("%-10s %-14s %6s %6s %12s %10s\n", "depth [m]", "directory", "states", "order",
+              "period [s]", "fit [%]");
+  const model::Bank idx = reduction::bank_index(b);
+  for (size_t i = 0; i < idx.models.size(); ++i) {
+    const auto& e = idx.models[i];
+    std::printf("%-10.0f %-14s %6d %6d %12.2f %10.1f\n", e.depth, e.dir.c_str(),
+                b.members[i].result.full_order, e.order, e.period, e.fit);
+  }
+  std::printf("%-30s %.1f s wall\n%-30s %s/%s (+ bank.md, one report.md per depth)\n", "total",
+              b.total_seconds, "bank", a.out.c_str(), model::kBankFileName);
+}
 
 void run(const Args& a) {
   const bool tty = ::isatty(2);
@@ -34,6 +59,7 @@ void run(const Args& a) {
                  "##############################", width - fill, "", done, total);
     std::fflush(stderr);
   };
+  if (a.bank) return run_bank(a, progress);
   reduction::CommissionResult r = reduction::commission(a.config, progress);
   if (!a.quiet) std::fprintf(stderr, "\n");
   // everything is computed: write the directory atomically (a failure leaves no artifact)
@@ -76,13 +102,20 @@ void setup(CLI::App& app) {
   add_config(*sub, a->config);
   sub->add_option("--out", a->out, "output directory (replaced atomically)")->required();
   sub->add_option("--json", a->json, "also write the summary figures as JSON");
+  sub->add_option("--depths", a->depths,
+                  "a model bank over bit depth: FROM:TO:STEP or D1,D2,... [m] (the config's own "
+                  "depth is added; docs/commissioning.md, \"Model bank\")");
   sub->add_flag("-q,--quiet", a->quiet, "no progress bar");
   sub->footer(
       "Options of the reduction are in the config's [commission] table (docs/commissioning.md).\n"
       "Examples:\n"
       "  stickslip commission config/thesis-1200m.toml --out build/commission/thesis-1200m\n"
-      "  stickslip commission config/field-1200m.toml --out /tmp/field --json field.json");
-  sub->callback([a] { run(*a); });
+      "  stickslip commission config/field-1200m.toml --out /tmp/field --json field.json\n"
+      "  stickslip commission config/thesis-1200m.toml --depths 1000:3000:250 --out out/bank/thesis");
+  sub->callback([a, sub] {
+    a->bank = sub->count("--depths") > 0;
+    run(*a);
+  });
 }
 STICKSLIP_COMMAND(setup);
 

@@ -5,6 +5,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/model/artifact.hpp"
+#include "stickslip/model/bank.hpp"
 #include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::daemon {
@@ -23,7 +24,10 @@ DaemonConfig load_daemon_config(const fs::path& file) {
   DaemonConfig c;
   c.well = rel(file, root.string("well"));
   c.artifact = rel(file, root.string("artifact"));
-  if (fs::is_directory(c.artifact)) c.artifact /= model::kArtifactFileName;
+  if (fs::is_directory(c.artifact)) {
+    if (model::has_bank(c.artifact)) c.bank = c.artifact;
+    c.artifact /= model::kArtifactFileName;  // a bank's member at the config's own depth
+  }
   c.controllers = rel(file, root.string("controllers"));
   c.settings = control::load_controller_settings(c.controllers);
   c.limits.omega_max = c.settings.omega_max;
@@ -58,6 +62,12 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     c.phase.margin_ns = std::llround(margin_ms * 1e6);
     c.delay_compensation = d->boolean_or("delay_compensation", c.delay_compensation);
     c.drive_latency = d->number_in_or("drive_latency_ms", 0.0, 100.0, 1e3 * c.drive_latency) / 1e3;
+    c.bank_hysteresis = d->number_in_or("bank_hysteresis", 0.0, 0.45, c.bank_hysteresis);
+    control::MismatchConfig& mm = c.mismatch;
+    mm.period_bound = d->number_in_or("mismatch_period_bound", 0.01, 10.0, mm.period_bound);
+    mm.residual_bound = d->number_in_or("mismatch_residual_bound", 0.0, 1e6, mm.residual_bound);
+    mm.hold = d->number_in_or("mismatch_hold_s", 0.0, 600.0, mm.hold);
+    c.mismatch_fallback = d->boolean_or("mismatch_fallback", c.mismatch_fallback);
     d->reject_unknown();
   }
   if (auto l = root.table("limits")) {

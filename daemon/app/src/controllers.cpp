@@ -24,44 +24,83 @@ control::Command step_nmpc(control::Nmpc& mpc, const SolveJob& job) {
 
 }  // namespace
 
+namespace {
+std::vector<std::unique_ptr<control::Nmpc>> one(std::unique_ptr<control::Nmpc> nmpc) {
+  std::vector<std::unique_ptr<control::Nmpc>> v;
+  v.push_back(std::move(nmpc));
+  return v;
+}
+
+void fill_estimate(const control::Nmpc& mpc, SolveAnswer& out) {
+  const control::BitEstimate be = mpc.bit_estimate();
+  out.bit_speed = be.speed;
+  out.bit_variance = be.variance;
+  out.innovation = mpc.estimator().innovation();
+  out.innovation_variance = mpc.estimator().innovation_variance();
+}
+}  // namespace
+
 OptimizerSolver::OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc,
                                  std::unique_ptr<control::Nmpc> linear_mpc, int plan_length)
+    : OptimizerSolver(one(std::move(nmpc)), 0, std::move(linear_mpc), plan_length) {}
+
+OptimizerSolver::OptimizerSolver(std::vector<std::unique_ptr<control::Nmpc>> nmpc, int active,
+                                 std::unique_ptr<control::Nmpc> linear_mpc, int plan_length)
     : nmpc_(std::move(nmpc)), linear_mpc_(std::move(linear_mpc)),
+      active_(std::max(0, std::min(active, static_cast<int>(nmpc_.size()) - 1))),
       plan_len_(std::max(1, std::min(supervisor::kMaxPlan, plan_length))) {}
 
-control::Nmpc* OptimizerSolver::optimizer(Optimizer o) const noexcept {
+control::Nmpc* OptimizerSolver::optimizer(Optimizer o, int model) const noexcept {
   switch (o) {
-    case Optimizer::Nmpc: return nmpc_.get();
+    case Optimizer::Nmpc:
+      return model >= 0 && model < static_cast<int>(nmpc_.size()) ? nmpc_[static_cast<size_t>(model)].get()
+                                                                  : nullptr;
     case Optimizer::LinearMpc: return linear_mpc_.get();
     case Optimizer::None: break;
   }
   return nullptr;
 }
 
+// The members next to the one in use follow what is applied, so a switch to either starts
+// from a converged estimate.
+void OptimizerSolver::track_neighbours(const SolveJob& job) noexcept {
+  for (int i : {active_ - 1, active_ + 1}) {
+    if (i < 0 || i >= static_cast<int>(nmpc_.size()) || !nmpc_[static_cast<size_t>(i)]) continue;
+    try {
+      nmpc_[static_cast<size_t>(i)]->track(job.m, job.setpoint_in_force, job.t);
+    } catch (...) {  // a neighbour's estimator is not worth a lost tick
+    }
+  }
+}
+
 void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
                             const supervisor::SolveContext&) noexcept {
   const int64_t t0 = runtime::now_ns();
-  control::Nmpc* mpc = optimizer(job.optimizer);
+  control::Nmpc* mpc = optimizer(job.optimizer, job.model);
   out = SolveAnswer{};
   if (mpc == nullptr) {
     out.plan.status = supervisor::PlanStatus::NoOptimizer;
     return;
   }
-  if (job.track) {  // another law drives: keep the estimator converging
-    mpc->track(job.m, job.setpoint_in_force, job.t);
+  SolveJob j = job;
+  if (job.optimizer == Optimizer::Nmpc && job.model != active_) {
+    active_ = job.model;
+    j.reset = !job.track;  // the new member starts from the setpoint in force
+  }
+  if (j.track) {  // another law drives: keep the estimator converging
+    mpc->track(j.m, j.setpoint_in_force, j.t);
     out.plan.status = supervisor::PlanStatus::Ok;
     out.plan.length = 1;
-    out.plan.u[0] = job.setpoint_in_force;
-    const control::BitEstimate be = mpc->bit_estimate();
-    out.bit_speed = be.speed;
-    out.bit_variance = be.variance;
+    out.plan.u[0] = j.setpoint_in_force;
+    fill_estimate(*mpc, out);
   } else {
     try {
-      solve_with(*mpc, job, out);
+      solve_with(*mpc, j, out);
     } catch (...) {
       out.plan.status = supervisor::PlanStatus::Exception;
     }
   }
+  if (j.optimizer == Optimizer::Nmpc) track_neighbours(j);
   out.plan.solve_ns = runtime::now_ns() - t0;
 }
 
@@ -77,13 +116,16 @@ void OptimizerSolver::solve_with(control::Nmpc& mpc, const SolveJob& job, SolveA
   }
   out.flags = cmd.flags;
   out.plan.status = plan_status(out.flags);
-  const control::BitEstimate be = mpc.bit_estimate();
-  out.bit_speed = be.speed;
-  out.bit_variance = be.variance;
+  fill_estimate(mpc, out);
 }
 
 ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
-                             const model::Artifact& a) {
+                             const model::Artifact& a)
+    : ControllerSet(cfg, plant, std::vector<model::Artifact>{a}, 0) {}
+
+ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
+                             const std::vector<model::Artifact>& bank, int own) {
+  const model::Artifact& a = bank.at(static_cast<size_t>(own));
   control::InternalModels im;
   im.nonlinear = &a.nonlinear;
   im.linear = &a.linear;
@@ -97,7 +139,13 @@ ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
   fallback_ = make("softspeed");
   impedance_ = make("impedance");
   stiff_ = make("stiff-pi");
-  solver_ = std::make_shared<OptimizerSolver>(make_optimizer("nmpc"), make_optimizer("linear-mpc"),
+  std::vector<std::unique_ptr<control::Nmpc>> nmpc;
+  for (const model::Artifact& m : bank) {
+    control::InternalModels mi;
+    mi.nonlinear = &m.nonlinear;
+    nmpc.push_back(control::make_nmpc("nmpc", cfg.settings, plant, mi, cfg.limits));
+  }
+  solver_ = std::make_shared<OptimizerSolver>(std::move(nmpc), own, make_optimizer("linear-mpc"),
                                               cfg.max_shifts + 1);
 }
 

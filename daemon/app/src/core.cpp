@@ -20,6 +20,13 @@ struct CoreBase::Receivers
 
 namespace {
 constexpr int kSoftSpeed = static_cast<int>(proto::ControllerKind::Softspeed);
+constexpr int kImpedance = static_cast<int>(proto::ControllerKind::Impedance);
+
+// No bank given (tests with fakes): one model of unknown period, so no mismatch check.
+BankModels or_single(BankModels b) {
+  if (b.depths.empty()) b.depths = {0.0}, b.periods = {0.0}, b.own = 0;
+  return b;
+}
 
 // The optimizer that runs a controller kind (None: a law runs it in the tick).
 Optimizer optimizer_for(int kind) {
@@ -32,14 +39,19 @@ Optimizer optimizer_for(int kind) {
 }  // namespace
 
 CoreBase::CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
-                   std::array<control::Controller*, 5> laws, control::Controller& fallback)
+                   std::array<control::Controller*, 5> laws, control::Controller& fallback,
+                   BankModels models)
     : cfg_(cfg), period_(cfg.period()), drive_inertia_(drive_inertia), bus_(bus), laws_(laws),
       fallback_(fallback), sm_(cfg.sm), policy_(cfg.max_shifts),
       guard_(cfg.omega_min, cfg.limits.omega_max, cfg.limits.slew, cfg.period()),
       rx_(std::make_unique<Receivers>(bus_stats_)),
       telemetry_(std::make_unique<runtime::SpscQueue<TelemetryRow, 4096>>()),
-      events_(std::make_unique<runtime::SpscQueue<EventRecord, 256>>()), target_(cfg.target) {
+      events_(std::make_unique<runtime::SpscQueue<EventRecord, 256>>()), target_(cfg.target),
+      models_(or_single(std::move(models))), model_(models_.own),
+      monitor_(cfg.mismatch, cfg.period(), models_.torque_hysteresis) {
   select(cfg.controller);
+  driller_kind_ = cfg.controller;
+  monitor_.set_model(models_.periods[static_cast<std::size_t>(model_)]);
 }
 
 CoreBase::~CoreBase() = default;
@@ -81,7 +93,8 @@ void CoreBase::send_status(double t) {
   st.mode = static_cast<proto::ControllerMode>(sm_.mode());
   st.active_controller =
       static_cast<proto::ControllerKind>(fallback_engaged_ ? kSoftSpeed : kind_);
-  st.deadline_misses = static_cast<uint16_t>(stats_.misses > 32767 ? 32767 : stats_.misses);
+  st.model_mismatch = monitor_.mismatch();
+  st.deadline_misses = static_cast<uint16_t>(stats_.misses > 16383 ? 16383 : stats_.misses);
   const double b = std::isfinite(bit_estimate_) ? bit_estimate_ : 0.0;
   st.est_bit_speed = b < -60 ? -60 : (b > 60 ? 60 : b);
   const double us = static_cast<double>(last_solve_ns_) / 1e3;
@@ -111,17 +124,42 @@ supervisor::Observations CoreBase::observe(int64_t now_ns) {
   return o;
 }
 
-// The driller's controller choice and target (from a fresh DrillerCommand).
+// The driller's controller choice, target and bit depth (from a fresh DrillerCommand).
 void CoreBase::follow_driller() {
   const proto::DrillerCommand& dc = rx_->get<proto::DrillerCommand>().latest();
-  const int want = static_cast<int>(dc.controller_request);
-  if (want != kind_) {
-    select(want);
-    need_reset_ = true;
-    policy_.reset();
-    good_streak_ = fail_streak_ = 0;
-  }
+  driller_kind_ = static_cast<int>(dc.controller_request);
   target_ = dc.target_bit_speed;
+  follow_depth(dc.bit_depth);
+}
+
+// The model-bank member for the reported depth; a change restarts the mismatch check on the
+// new model's prediction (the NMPC's own switch is bumpless, OptimizerSolver).
+void CoreBase::follow_depth(double bit_depth) {
+  bit_depth_ = bit_depth;
+  const int m = choose_model(models_, model_, bit_depth, cfg_.bank_hysteresis);
+  if (m == model_) return;
+  model_ = m;
+  ++stats_.model_switches;
+  monitor_.set_model(models_.periods[static_cast<std::size_t>(m)]);
+}
+
+// The controller in use: the driller's, or the impedance law in place of an optimizer while
+// the model mismatches, if so configured ([daemon] mismatch_fallback).
+void CoreBase::follow_mismatch() {
+  int want = driller_kind_;
+  if (cfg_.mismatch_fallback && monitor_.mismatch() && optimizer_for(want) != Optimizer::None &&
+      laws_[static_cast<std::size_t>(kImpedance)] != nullptr)
+    want = kImpedance;
+  if (want == kind_) return;
+  select(want);
+  need_reset_ = true;
+  policy_.reset();
+  good_streak_ = fail_streak_ = 0;
+}
+
+void CoreBase::note_estimate(const SolveAnswer& ans) noexcept {
+  bit_estimate_ = ans.bit_speed;
+  nis_ = ans.innovation_variance > 0 ? ans.innovation * ans.innovation / ans.innovation_variance : -1;
 }
 
 void CoreBase::step_mode(double t, const supervisor::Observations& o) {
@@ -154,9 +192,11 @@ TickInput CoreBase::read(int64_t now_ns) {
   TickInput in;
   in.t = static_cast<double>(now_ns - t0_ns_) / 1e9;
   ++stats_.ticks;
+  nis_ = -1;
   read_frames(now_ns);
   const supervisor::Observations o = observe(now_ns);
   if (o.operator_fresh) follow_driller();
+  follow_mismatch();
   step_mode(in.t, o);
 
   const proto::TopDriveStatus& ts = rx_->get<proto::TopDriveStatus>().latest();
@@ -216,8 +256,8 @@ double CoreBase::step_law(const TickInput& in) {
 }
 
 SolveJob CoreBase::job(const TickInput& in, bool track) const {
-  return SolveJob{in.m,       in.t,        target_, sp_in_force_, optimizer_,
-                  !track && need_reset_, track, prev_sp_in_force_};
+  return SolveJob{in.m,  in.t,  target_,           sp_in_force_, optimizer_, !track && need_reset_,
+                  track, prev_sp_in_force_, model_};
 }
 
 // FALLBACK: the optimizer's tracking answers, counted towards recovery.
@@ -225,7 +265,7 @@ void CoreBase::on_tracking_answer(Exchange e, const SolveAnswer& ans) {
   if (e == Exchange::Busy) ++stats_.busy;
   if (e == Exchange::Answered && ans.plan.status == supervisor::PlanStatus::Ok) {
     ++good_streak_;
-    bit_estimate_ = ans.bit_speed;
+    note_estimate(ans);
     estimator_ok_ = !(ans.bit_variance > cfg_.max_bit_variance);
   } else {
     good_streak_ = 0;
@@ -244,7 +284,7 @@ supervisor::Source CoreBase::on_optimizer_answer(Exchange e, const SolveAnswer& 
     ++good_streak_;
     fail_streak_ = 0;
     last_solve_ns_ = ans.plan.solve_ns;
-    bit_estimate_ = ans.bit_speed;
+    note_estimate(ans);
     estimator_ok_ = (ans.flags & control::kEstimatorReset) == 0 &&
                     !(ans.bit_variance > cfg_.max_bit_variance);
     u = policy_.on_answer(ans.plan);
@@ -298,6 +338,8 @@ void CoreBase::write(const TickInput& in, const TickCommand& cmd, int64_t now_ns
                      int64_t lateness_ns) {
   sent_ = false;
   if (cmd.engaged) send_setpoint(cmd.setpoint);
+  if (in.plant_fresh) monitor_.update(in.t, in.m.torque, nis_);
+  if (monitor_.mismatch()) ++stats_.mismatch_ticks;
   send_status(in.t);
   bus_.flush();
   healthy_ = lateness_ns < static_cast<int64_t>(period_ * 0.5e9);
@@ -338,6 +380,12 @@ void CoreBase::push_telemetry(const TickInput& in, Source src, int64_t now_ns,
   row.counter_jumps = b.counter_jumps;
   row.solver_failures = stats_.solver_failures;
   row.solver_busy = stats_.busy;
+  row.bit_depth = bit_depth_;
+  row.model_depth = model_depth();
+  row.mismatch = static_cast<uint8_t>(monitor_.mismatch() ? 1 + monitor_.reasons() : 0);
+  row.period_measured = monitor_.measured_period();
+  row.period_model = monitor_.model_period();
+  row.residual = monitor_.residual();
   telemetry_->try_push(row);
 }
 

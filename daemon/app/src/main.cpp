@@ -21,6 +21,7 @@
 #include "stickslip/daemon/fault_injection.hpp"
 #include "stickslip/daemon/supervisor/phase_lock.hpp"
 #include "stickslip/daemon/telemetry.hpp"
+#include "stickslip/daemon/model_bank.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/proto/bus_log.hpp"
@@ -139,7 +140,7 @@ constexpr double kLockstepSolveSeconds = 5.0;
 struct Setup {
   daemon::DaemonConfig cfg;
   plant::Model model;
-  model::Artifact artifact;
+  daemon::LoadedModels models;  // the artifact, or the members of a model bank over depth
 };
 
 daemon::DaemonConfig load_config(const Args& a) {
@@ -174,7 +175,7 @@ Setup load(const Args& a) {
   s.model = plant::load_model(wdoc.root());
   const std::string hash = model::config_hash(s.model);
   try {
-    s.artifact = model::load_artifact(s.cfg.artifact, hash);
+    s.models = daemon::load_models(s.cfg, s.model, model::load_artifact(s.cfg.artifact, hash));
   } catch (const InputError& e) {
     throw InputError(s.cfg.artifact.string(),
                      std::string(e.what()) + " (stickslipd needs the artifact commissioned for " +
@@ -324,7 +325,7 @@ int serve(const Args& a, const Setup& s, daemon::ControllerSet& ctl,
   SocketBus bus(sock);
   bus.set_realtime(!a.lockstep);
   daemon::Core<Solver> core(cfg, s.model.drive.inertia, bus, ctl.laws(), ctl.fallback(),
-                            std::move(solver));
+                            std::move(solver), s.models.models);
   apply_control_realtime(cfg, rr);
 
   daemon::TelemetryWriter tw(core, cfg.telemetry.string(), !a.lockstep);
@@ -349,7 +350,7 @@ int serve(const Args& a, const Setup& s, daemon::ControllerSet& ctl,
 int run(const Args& a) {
   const Setup s = load(a);
   const runtime::RealtimeReport rr = apply_worker_realtime(s.cfg);
-  daemon::ControllerSet ctl(s.cfg, s.model, s.artifact);
+  daemon::ControllerSet ctl(s.cfg, s.model, s.models.artifacts, s.models.models.own);
   const daemon::FaultSpec fault = daemon::parse_solver_fault(a.inject);
   if (fault.fault == daemon::SolverFault::None) return serve(a, s, ctl, ctl.solver(), rr);
   // Tests only: the same solver, wrapped so that it misbehaves from fault.at on.

@@ -77,6 +77,7 @@ void Ekf::reset(double u, double torque) {
   if (steady_state(m_, u, d_, xd)) x = xd;
   P_ = P0_;
   u_ = u;
+  innov_ = innov_var_ = 0;
   lp_td_ = u;
   lp_bit_ = model::bit_speed(m_, x_, u);
   bias_ = lp_td_ - lp_bit_;
@@ -109,6 +110,8 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
   PH_.noalias() = P_ * H_;
   const double s = H_.dot(PH_) + cfg_.r_torque;
   const double innov = meas.torque - y;
+  innov_ = innov;
+  innov_var_ = s;
   x_ += (innov / s) * PH_.head(r_);
   d_ += (innov / s) * PH_(r_);
   for (int j = 0; j < n; ++j)

@@ -111,7 +111,7 @@ void Rig::apply_events() {
   while (next_event_ < scenario_.events.size() &&
          scenario_.events[next_event_].t <= t + 1e-9) {
     const Event& e = scenario_.events[next_event_++];
-    if (e.enable || e.controller || e.target) driller_dirty_ = true;
+    if (e.enable || e.controller || e.target || e.bit_depth) driller_dirty_ = true;
     if (e.enable) enable_ = *e.enable;
     // Disabling the law hands the drive back to the driller's own speed until it is enabled.
     if (e.enable) driller_drives_ = !*e.enable;
@@ -119,6 +119,7 @@ void Rig::apply_events() {
     if (e.controller) controller_ = *e.controller;
     if (e.target) target_ = *e.target;
     if (e.top_drive) top_drive_ = *e.top_drive;
+    if (e.bit_depth) bit_depth_ = *e.bit_depth;
     if (e.weight_on_bit || e.mu) {
       plant::Params p = sim_.params();
       if (e.weight_on_bit) p.bit.normal = *e.weight_on_bit;
@@ -293,6 +294,7 @@ bool Rig::driller_frame(can_frame& out) {
   d.mode_request = enable_ ? proto::ControllerMode::Active : proto::ControllerMode::Standby;
   d.controller_request = static_cast<proto::ControllerKind>(controller_);
   d.target_bit_speed = clampv(target_, 0, 50);
+  d.bit_depth = clampv(bit_depth_, 0, 16000);
   return proto::encode(d, ctr_drill_++, out) == proto::EncodeResult::Ok;
 }
 

@@ -55,6 +55,7 @@ Scenario parse_scenario(const ConfigTable& root) {
     if (e.has("top_drive")) ev.top_drive = e.number_in("top_drive", 0.0, 50.0);
     if (e.has("weight_on_bit")) ev.weight_on_bit = e.number_in("weight_on_bit", 0.0, 1e7);
     if (e.has("mu")) ev.mu = e.number_in("mu", 0.0, 5.0);
+    if (e.has("bit_depth")) ev.bit_depth = e.number_in("bit_depth", 1.0, 16000.0);
     if (e.has("fault")) {
       static const std::vector<std::string> names = [] {
         std::vector<std::string> n;

@@ -8,6 +8,7 @@
 
 #include "commission_steps.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/plant/depth.hpp"
 #include "stickslip/plant/simulator.hpp"
 
 namespace stickslip::reduction {
@@ -103,14 +104,19 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-CommissionResult commission(const std::string& config_path, const Progress& progress) {
+CommissionResult commission(const std::string& config_path, const Progress& progress,
+                            double bit_depth) {
   const auto t_start = std::chrono::steady_clock::now();
   const Progress tick = [&](const std::string& s, int d, int t) {
     if (progress) progress(s, d, t);
   };
   CommissionResult R;
   R.config_path = config_path;
-  const steps::Well w = steps::load_well(config_path, R);                     // 1. config
+  steps::Well w = steps::load_well(config_path, R);                           // 1. config
+  if (bit_depth > 0) {  // the model bank's member at that depth (bank.cpp)
+    w.m = plant::well_at_depth(w.m)->at(bit_depth);
+    R.full_order = w.m.states();
+  }
   const steps::OperatingPoint op = steps::operating_point(w, R, tick);       // 2. modes, operating point
   const steps::Gramians g = steps::gramians(w, op, R, tick);                 // 3. Gramians
   const std::vector<Trace> sel_full = steps::full_model_runs(w, R, tick);    // 4. full-model runs

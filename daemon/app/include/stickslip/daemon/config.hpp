@@ -8,6 +8,7 @@
 
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/mismatch.hpp"
 #include "stickslip/daemon/supervisor/phase_lock.hpp"
 #include "stickslip/runtime/realtime.hpp"
 #include "stickslip/daemon/supervisor/state_machine.hpp"
@@ -17,6 +18,8 @@ namespace stickslip::daemon {
 struct DaemonConfig {
   std::filesystem::path well;         // well config (the plant the artifact was commissioned for)
   std::filesystem::path artifact;     // commissioning artifact (file or its directory)
+  std::filesystem::path bank;         // the artifact directory when it holds a model bank (bank.toml)
+  double bank_hysteresis = 0.1;       // of a neighbour spacing: the depth must pass the midpoint by it
   std::filesystem::path controllers;  // controller settings (config/controllers.toml)
   control::ControllerSettings settings;
   std::string interface_name = "vcan0";
@@ -39,6 +42,10 @@ struct DaemonConfig {
   std::filesystem::path telemetry; // CSV per tick ("" = none)
   control::Limits limits;          // omega_max, torque_max from the settings; slew here
   double omega_min = 0.0;
+  // Model mismatch (control/mismatch.hpp): reported in ControllerStatus and telemetry; with
+  // mismatch_fallback an optimizer in use hands over to the impedance law while it is raised.
+  control::MismatchConfig mismatch;
+  bool mismatch_fallback = false;
   double period() const { return settings.period; }
 };
 

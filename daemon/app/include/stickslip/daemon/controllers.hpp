@@ -5,6 +5,7 @@
 // separate SoftSpeed instance is the fallback.
 #include <array>
 #include <memory>
+#include <vector>
 
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/nmpc.hpp"
@@ -17,7 +18,11 @@
 namespace stickslip::daemon {
 
 // The deadline worker's solver in stickslipd: the two optimizers, both control::Nmpc (the linear
-// MPC is the NMPC on the linear model), stepped directly.
+// MPC is the NMPC on the linear model), stepped directly. The NMPC is one per model-bank member
+// (one without a bank), each built and preallocated at start-up: the job names the member for
+// the bit depth. A change of member is bumpless: the new one restarts (reset) from the setpoint
+// in force, on an estimate that has been converging all along, since the members next to the
+// one in use track what is applied every tick (Controller::track: the estimator only).
 class OptimizerSolver final {
  public:
   using Job = SolveJob;
@@ -25,19 +30,30 @@ class OptimizerSolver final {
   // Either optimizer may be null (that kind then reports PlanStatus::NoOptimizer).
   OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc, std::unique_ptr<control::Nmpc> linear_mpc,
                   int plan_length);
+  // A model bank: nmpc[i] for member i, `active` the one to start with.
+  OptimizerSolver(std::vector<std::unique_ptr<control::Nmpc>> nmpc, int active,
+                  std::unique_ptr<control::Nmpc> linear_mpc, int plan_length);
   void solve(const SolveJob& job, SolveAnswer& out, const supervisor::SolveContext& ctx) noexcept;
-  bool has(Optimizer o) const noexcept { return optimizer(o) != nullptr; }
+  bool has(Optimizer o) const noexcept { return optimizer(o, active_) != nullptr; }
+  int members() const noexcept { return static_cast<int>(nmpc_.size()); }
 
  private:
-  control::Nmpc* optimizer(Optimizer o) const noexcept;
+  control::Nmpc* optimizer(Optimizer o, int model) const noexcept;
   void solve_with(control::Nmpc& mpc, const SolveJob& job, SolveAnswer& out) const;
-  std::unique_ptr<control::Nmpc> nmpc_, linear_mpc_;
+  void track_neighbours(const SolveJob& job) noexcept;
+  std::vector<std::unique_ptr<control::Nmpc>> nmpc_;
+  std::unique_ptr<control::Nmpc> linear_mpc_;
+  int active_ = 0;
   int plan_len_;
 };
 
 class ControllerSet {
  public:
   ControllerSet(const DaemonConfig& cfg, const plant::Model& plant, const model::Artifact& artifact);
+  // With a model bank: one NMPC per member (artifacts[i]); the linear MPC and the baselines on
+  // artifacts[own] and the well config's plant.
+  ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
+                const std::vector<model::Artifact>& artifacts, int own);
   std::array<control::Controller*, 5> laws();
   control::Controller& fallback() { return *fallback_; }
   std::shared_ptr<OptimizerSolver> solver() { return solver_; }

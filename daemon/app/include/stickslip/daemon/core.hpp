@@ -22,7 +22,9 @@
 
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/controller.hpp"
+#include "stickslip/control/mismatch.hpp"
 #include "stickslip/daemon/config.hpp"
+#include "stickslip/daemon/model_bank.hpp"
 #include "stickslip/daemon/solve_job.hpp"
 #include "stickslip/daemon/supervisor/deadline_worker.hpp"
 #include "stickslip/daemon/supervisor/fallback.hpp"
@@ -55,7 +57,7 @@ struct EventRecord {
 
 struct CoreStats {
   uint64_t ticks = 0, misses = 0, busy = 0, solver_failures = 0, fallback_ticks = 0,
-           setpoints_sent = 0, transitions = 0;
+           setpoints_sent = 0, transitions = 0, model_switches = 0, mismatch_ticks = 0;
 };
 
 // One tick's reading of the bus (the read phase's result).
@@ -91,6 +93,10 @@ class CoreBase {
   double last_setpoint() const { return guard_.last(); }
   bool setpoint_sent_last_tick() const { return sent_; }
   bool healthy() const { return healthy_; }
+  // The model-bank member in use for the reported bit depth, and the model-mismatch monitor.
+  int model_index() const { return model_; }
+  double model_depth() const { return models_.depths[static_cast<std::size_t>(model_)]; }
+  const control::MismatchMonitor& mismatch() const { return monitor_; }
 
   runtime::SpscQueue<TelemetryRow, 4096>& telemetry() { return *telemetry_; }
   runtime::SpscQueue<EventRecord, 256>& events() { return *events_; }
@@ -100,7 +106,8 @@ class CoreBase {
   enum class Exchange : uint8_t { Answered, Missed, Busy };
 
   CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
-           std::array<control::Controller*, 5> laws, control::Controller& fallback);
+           std::array<control::Controller*, 5> laws, control::Controller& fallback,
+           BankModels models);
   ~CoreBase();
 
   // read: frames -> receivers -> observations -> state machine -> the measurement.
@@ -121,6 +128,8 @@ class CoreBase {
   control::Controller* law_ = nullptr;
   Optimizer optimizer_ = Optimizer::None;
   double bit_estimate_ = 0;
+  double nis_ = -1;  // this tick's normalised innovation squared (< 0: no estimator update)
+  void note_estimate(const SolveAnswer& ans) noexcept;
 
  private:
   struct Receivers;
@@ -130,6 +139,8 @@ class CoreBase {
   void follow_driller();
   void step_mode(double t, const supervisor::Observations& o);
   void select(int kind);
+  void follow_depth(double bit_depth);
+  void follow_mismatch();
   void send_setpoint(double u);
   void send_status(double t);
   void push_telemetry(const TickInput& in, supervisor::Source src, int64_t now_ns,
@@ -157,7 +168,13 @@ class CoreBase {
   bool burst_ = false;
   // controller state
   int kind_ = 0;
+  int driller_kind_ = 0;  // what the panel asked for (kind_ differs under a mismatch fallback)
   double target_ = 0;
+  // model bank over depth, and the check of the model against the string
+  BankModels models_;
+  int model_ = 0;
+  double bit_depth_ = 0;
+  control::MismatchMonitor monitor_;
   bool need_reset_ = true, fallback_engaged_ = false, sent_ = false, healthy_ = false;
   double sp_in_force_ = 0, prev_sp_in_force_ = 0;
   bool estimator_ok_ = true, engaged_ = false;
@@ -176,10 +193,12 @@ class Core final : public CoreBase {
   // `laws[kind]` for SoftSpeed, impedance, stiff PI (null for the kinds the optimizer runs: NMPC,
   // LINEAR_MPC); `fallback` is the SoftSpeed instance used when the optimizer does not deliver.
   // Everything but the solver is owned by the caller.
+  // `models`: the NMPC's model-bank members (empty: one model, no mismatch check).
   Core(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
        std::array<control::Controller*, 5> laws, control::Controller& fallback,
-       std::shared_ptr<Solver> solver)
-      : CoreBase(cfg, drive_inertia, bus, laws, fallback), worker_(std::move(solver)) {}
+       std::shared_ptr<Solver> solver, BankModels models = {})
+      : CoreBase(cfg, drive_inertia, bus, laws, fallback, std::move(models)),
+        worker_(std::move(solver)) {}
   ~Core() { worker_.stop(std::chrono::milliseconds(200)); }
 
   // One tick. now_ns: the tick's time on the daemon's clock (CLOCK_MONOTONIC in real time,
@@ -203,7 +222,7 @@ class Core final : public CoreBase {
       if (in.mode == Mode::Standby && in.plant_fresh) {
         if (law_ != nullptr) track_law(in);
         else if (solve_by_deadline(job(in, true), deadline_ns, ans) == Exchange::Answered)
-          bit_estimate_ = ans.bit_speed;
+          note_estimate(ans);
       }
       return {};
     }

@@ -19,12 +19,15 @@ struct SolveJob {
   bool reset = false;
   bool track = false;  // not engaged: update the estimator only (Controller::track)
   double prev_setpoint_in_force = 0;  // the one a period before setpoint_in_force
+  int model = 0;  // the NMPC's model-bank member for the bit depth (daemon/model_bank.hpp)
 };
 
 struct SolveAnswer {
   supervisor::Plan plan;
   uint32_t flags = 0;
   double bit_speed = 0, bit_variance = 0;
+  // The estimator's last torque innovation and its predicted variance (model mismatch).
+  double innovation = 0, innovation_variance = 0;
 };
 
 // A solve's status from its command flags: failed or infeasible results are not applied.

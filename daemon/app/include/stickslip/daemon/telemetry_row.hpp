@@ -43,7 +43,16 @@
   /* run totals of the optimizer's exchanges that brought no plan: an answer with a failed     \
      status (refused), and a job not posted because the worker still ran the last one */       \
   X(uint64_t, solver_failures, "solver_failures", "%llu", as_ull)                                 \
-  X(uint64_t, solver_busy, "solver_busy", "%llu", as_ull)
+  X(uint64_t, solver_busy, "solver_busy", "%llu", as_ull)                                         \
+  /* the reported bit depth [m] (0: none) and the depth of the model-bank member in use */      \
+  X(double, bit_depth, "bit_depth", "%.2f", as_is)                                                \
+  X(double, model_depth, "model_depth", "%.2f", as_is)                                            \
+  /* model mismatch: 0 none, else 1 + reasons (1 period, 2 residual); the measured torque    \
+     oscillation period (0: too few), the model's, the low-passed normalised innovation^2 */    \
+  X(uint8_t, mismatch, "mismatch", "%u", as_unsigned)                                             \
+  X(double, period_measured, "period_measured", "%.4g", as_is)                                    \
+  X(double, period_model, "period_model", "%.4g", as_is)                                          \
+  X(double, residual, "residual", "%.4g", as_is)
 
 namespace stickslip::daemon {
 

@@ -58,6 +58,11 @@ class Ekf {
   double bit_speed_variance() const;  // c_bit P_xx c_bit^T
   double predicted_torque(double u) const;  // model::surface_torque(x, u)
   double last_input() const { return u_; }
+  // The last update's torque innovation (measured - predicted before the update) [N m] and
+  // its predicted variance H P H^T + r [(N m)^2]: their ratio squared is the normalised
+  // innovation the model-mismatch monitor averages (control/mismatch.hpp).
+  double innovation() const { return innov_; }
+  double innovation_variance() const { return innov_var_; }
   const Eigen::MatrixXd& covariance() const { return P_; }
   int order() const { return r_; }
 
@@ -71,6 +76,7 @@ class Ekf {
   void output_jacobian(double u);
 
   double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
+  double innov_ = 0, innov_var_ = 0;
   Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
   Eigen::VectorXd H_, PH_;
   Eigen::VectorXd x_init_;

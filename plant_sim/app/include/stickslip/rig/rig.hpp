@@ -113,6 +113,7 @@ class Rig {
   bool driller_drives_ = false;  // the panel disabled the law: its top_drive speed, no setpoints
   int controller_ = 0;
   double target_ = 0, top_drive_ = 0;
+  double bit_depth_ = 0;  // reported to the controller; 0: not known
   // drive watchdog
   double setpoint_ = 0, last_sp_t_ = -1e9, cmd_ = 0;
   double rx_window_ = 0;  // set_receive_window()

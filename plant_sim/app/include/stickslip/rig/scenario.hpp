@@ -18,6 +18,9 @@
 //                              #   while no controller setpoint is in force)
 //   weight_on_bit = 180000.0   # N (bit friction normal force)
 //   mu = 0.12                  # bit friction coefficient
+//   bit_depth = 1400.0         # m: the bit depth the panel reports (DrillerCommand BitDepth;
+//                              #   0 until set: the controller keeps its model). The
+//                              #   simulated string keeps its length (docs/daemon.md)
 //   fault = "mute_status"      # injected fault for `fault_duration` s, one of:
 //                              #   mute_status     plant_sim stops publishing TopDriveStatus
 //                              #   bad_crc         TopDriveStatus sent with a wrong CRC
@@ -58,7 +61,7 @@ struct Event {
   double t = 0;
   std::optional<bool> enable;
   std::optional<int> controller;  // proto::ControllerKind value
-  std::optional<double> target, top_drive, weight_on_bit, mu;
+  std::optional<double> target, top_drive, weight_on_bit, mu, bit_depth;
   Fault fault = Fault::None;
   double fault_duration = 0;
   double fault_rate = 0.1, fault_delay = 0.05;

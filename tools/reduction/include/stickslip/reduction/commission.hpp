@@ -109,7 +109,9 @@ void check_operating_point_holds(const plant::Model& m, const plant::SimOptions&
                                  const Eigen::VectorXd& x_op, double w, const std::string& where);
 
 // Throws InputError (config, operating point, Gramians) before anything is written.
-CommissionResult commission(const std::string& config_path, const Progress& progress);
+// bit_depth > 0: the config's string moved to that bit depth first (plant::well_at_depth).
+CommissionResult commission(const std::string& config_path, const Progress& progress,
+                            double bit_depth = 0);
 
 // Writes DIR/{reduced_model.toml, report.md, commission.json, *.csv} (+ plots if possible).
 // The caller wraps it in an AtomicDir. Returns false if the plots could not be drawn.
