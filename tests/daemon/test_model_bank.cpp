@@ -14,6 +14,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <unistd.h>
 #include <memory>
 #include <vector>
 
@@ -331,4 +336,82 @@ TEST_CASE("model mismatch: a plant 30 % longer than the model raises the flag; t
     CHECK(loop.trace.back().controller == static_cast<int>(proto::ControllerKind::Nmpc));
     check_cured(loop.trace, 20.0, 25.0, 7.0);
   }
+}
+
+TEST_CASE("well at depth: the top section cut or extended in whole elements", "[daemon][bank]") {
+  const ConfigDoc doc = ConfigDoc::load(kSource + "/config/thesis-1200m.toml");
+  const plant::Model base = plant::load_model(doc.root());
+  const auto well = plant::well_at_depth(base);
+  REQUIRE(well->own_depth() == Approx(1204.0));  // 42 drill-pipe + 1 BHA elements of 28 m
+  const plant::Model deeper = well->at(1400.0);  // (1400 - 28) / 28 = 49 pipe elements
+  CHECK(deeper.elements() == 50);
+  CHECK(deeper.string_length == Approx(1400.0));
+  CHECK(deeper.section.back() == 1);                 // the BHA stays at the bottom
+  CHECK(deeper.k.back() == base.k.back());
+  CHECK(deeper.k.front() == base.k.front());         // pipe added at the top
+  const plant::Model shorter = well->at(1000.0);     // round(972 / 28) = 35 pipe elements
+  CHECK(shorter.elements() == 36);
+  CHECK(shorter.string_length == Approx(1008.0));
+  CHECK(well->at(1204.0).k == base.k);
+  CHECK_THROWS_WITH(well->at(10.0), Catch::Contains("needs at least one element"));
+  // a running state carried over: below, the elements keep theirs; new top ones copy the top
+  std::vector<double> x(static_cast<size_t>(base.states()));
+  for (size_t i = 0; i < x.size(); ++i) x[i] = static_cast<double>(i);
+  const std::vector<double> y = plant::state_at_depth(base, x.data(), deeper);
+  const plant::Layout lb = plant::Layout::of(base), ld = plant::Layout::of(deeper);
+  CHECK(y[static_cast<size_t>(ld.w(ld.n - 1))] == x[static_cast<size_t>(lb.w(lb.n - 1))]);
+  CHECK(y[static_cast<size_t>(ld.phi(0))] == x[static_cast<size_t>(lb.phi(0))]);
+  CHECK(y[static_cast<size_t>(ld.w(7))] == x[static_cast<size_t>(lb.w(0))]);
+}
+
+TEST_CASE("model choice by depth: nearest member, with hysteresis past the midpoint", "[daemon][bank]") {
+  daemon::BankModels b;
+  b.depths = {1000, 1250, 1500};
+  b.periods = {1, 1, 1};
+  const double h = 0.1;  // 25 m past the 1125 m midpoint
+  CHECK(daemon::choose_model(b, 0, 1140, h) == 0);
+  CHECK(daemon::choose_model(b, 0, 1160, h) == 1);
+  CHECK(daemon::choose_model(b, 1, 1110, h) == 1);  // back only 25 m below the midpoint
+  CHECK(daemon::choose_model(b, 1, 1090, h) == 0);
+  CHECK(daemon::choose_model(b, 0, 2000, h) == 2);  // a jump goes straight to the nearest
+  CHECK(daemon::choose_model(b, 2, 0, h) == 2);     // not reported: keep
+}
+
+TEST_CASE("bank index: bad files are refused naming the key", "[daemon][bank]") {
+  const std::string head = "format = 1\nconfig_name = \"w\"\nconfig_hash = \"abc\"\nown_depth = 1204\n";
+  const std::string m1 = "[[model]]\ndepth = 1204\ndir = \".\"\nconfig_hash = \"abc\"\norder = 4\nperiod = 1.8\nfit = 99\n";
+  const std::string m0 = "[[model]]\ndepth = 1000\ndir = \"d\"\nconfig_hash = \"x\"\norder = 4\nperiod = 1.5\nfit = 99\n";
+  CHECK(model::parse_bank(head + m0 + m1, "bank.toml", "abc").models.size() == 2);
+  CHECK_THROWS_WITH(model::parse_bank(head + m1 + m0, "bank.toml", "abc"),
+                    Catch::Contains("depth") && Catch::Contains("ascend"));
+  CHECK_THROWS_WITH(model::parse_bank(head + m1, "bank.toml", "other"),
+                    Catch::Contains("config_hash"));
+  CHECK_THROWS_WITH(model::parse_bank(head, "bank.toml", ""), Catch::Contains("model"));
+  std::string bad = m0;
+  bad.replace(bad.find("\"d\""), 3, "\"../x\"");
+  CHECK_THROWS_WITH(model::parse_bank(head + bad + m1, "bank.toml", ""), Catch::Contains("dir"));
+}
+
+TEST_CASE("stickslipd refuses a bank member that does not match the well at its depth", "[daemon][bank]") {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / ("model_bank_edit_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::copy(BANK_DIR, tmp, fs::copy_options::recursive);
+  // the index says the member is at 1428 m (51 elements): its artifact is of the 1400 m string
+  std::string text;
+  {
+    std::ifstream in(tmp / model::kBankFileName);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t at = text.find("depth = 1400");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 12, "depth = 1428");
+  std::ofstream(tmp / model::kBankFileName) << text;
+  daemon::DaemonConfig cfg = daemon_config(tmp.string(), true, false);
+  const ConfigDoc doc = ConfigDoc::load(cfg.well);
+  const plant::Model well = plant::load_model(doc.root());
+  const auto own = model::load_artifact(cfg.artifact, model::config_hash(well));
+  CHECK_THROWS_WITH(daemon::load_models(cfg, well, own),
+                    Catch::Contains("depth-1400m") && Catch::Contains("config_hash"));
+  fs::remove_all(tmp);
 }

@@ -7,9 +7,9 @@ cfgdir=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-check() {  # name config-text expected-message
+check() {  # name config-text expected-message [extra options]
   printf '%s\n' "$2" > "$tmp/$1.toml"
-  "$bin" commission "$tmp/$1.toml" --out "$tmp/out-$1" -q > "$tmp/$1.log" 2>&1
+  "$bin" commission "$tmp/$1.toml" --out "$tmp/out-$1" -q ${4:-} > "$tmp/$1.log" 2>&1
   rc=$?
   [ $rc -eq 2 ] || fail "$1: exit status $rc, expected 2: $(cat "$tmp/$1.log")"
   grep -q "$3" "$tmp/$1.log" || fail "$1: message lacks '$3': $(cat "$tmp/$1.log")"
@@ -25,4 +25,11 @@ check badkey "$base
 [commission]
 sizez = [1]" "commission.sizez"
 check badplant "$(printf '%s\n' "$base" | sed 's/^stiffness = 35950.0/stiffness = -1/')" "stiffness"
+# --depths: refused before any commissioning (no output directory either)
+check depths-syntax "$base" "expected FROM:TO:STEP" "--depths 1000:3000"
+check depths-order "$base" "TO is below FROM" "--depths 3000:1000:250"
+check depths-count "$base" "at most 40" "--depths 100:100000:10"
+check depths-short "$base" "needs at least one element" "--depths 10"
+check depths-same "$base" "give the same string" "--depths 1000,1010"
+check depths-json "$base" "not with --depths" "--depths 1400 --json $tmp/x.json"
 exit 0
