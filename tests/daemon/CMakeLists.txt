@@ -40,7 +40,7 @@ if(TARGET stickslipd_core AND TARGET stickslip)
   set(MODEL_BANK_DIR ${CMAKE_CURRENT_BINARY_DIR}/model_bank)
   add_test(NAME daemon_model_bank_commission
     COMMAND $<TARGET_FILE:stickslip> commission ${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml
-            --depths 1400 --out ${MODEL_BANK_DIR} -q)
+            --depths 1400 --out ${MODEL_BANK_DIR} -q --no-plots)
   set_tests_properties(daemon_model_bank_commission PROPERTIES FIXTURES_SETUP model_bank
     TIMEOUT 300 LABELS daemon)
   add_executable(test_model_bank test_model_bank.cpp)

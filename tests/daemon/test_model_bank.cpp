@@ -298,6 +298,35 @@ TEST_CASE("model bank: a depth change mid-run switches the NMPC's model bumpless
   CHECK(first_raise(loop.trace) < 0);  // each model matched its string: no mismatch
 }
 
+TEST_CASE("model bank: a depth change while the NMPC is still curing stays within the slew limit",
+          "[daemon][bank]") {
+  daemon::DaemonConfig cfg = daemon_config(BANK_DIR, true, false);
+  Loop loop(cfg, 0);
+  const double d1 = loop.models().depths[1];
+  loop.panel.depth = loop.models().depths[0];
+  loop.run_to(5.0);
+  loop.panel.enable = true;
+  loop.run_to(7.0);  // 2 s into the cure: the setpoint is moving
+  const size_t at_switch = loop.trace.size();
+  const uint64_t limited_before = loop.trace.back().limited;
+  loop.set_plant(d1);
+  loop.panel.depth = d1;
+  loop.run_to(25.0);
+  CHECK(loop.core().model_index() == 1);
+  double max_step = 0, moved = 0;
+  for (size_t i = at_switch; i < at_switch + 50; ++i) {
+    REQUIRE(loop.trace[i].sent);
+    const double step = std::abs(loop.trace[i].setpoint - loop.trace[i - 1].setpoint);
+    max_step = std::max(max_step, step);
+    moved += step;
+  }
+  INFO("after the switch: largest step " << max_step << " rad/s per tick, " << moved
+                                         << " rad/s moved in 1 s");
+  CHECK(max_step <= cfg.limits.slew * kPeriod + 1e-3);
+  CHECK(loop.trace.back().limited == limited_before);
+  check_cured(loop.trace, 20.0, 25.0, 7.0);
+}
+
 // The cure scenario (config/scenarios/cure.toml): stick-slip at 7 rad/s from rest, the NMPC on
 // at 10 s. The flag must be up within 12 s of the start (the stated bound: stick-slip needs
 // about 0.5 s to start, the first cycle from rest is not a measurement, then two consecutive

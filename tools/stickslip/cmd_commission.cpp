@@ -16,7 +16,7 @@ namespace {
 struct Args {
   std::string config, out, json, depths;
   bool bank = false;  // --depths given (even empty: refused by parse_depths)
-  bool quiet = false;
+  bool quiet = false, no_plots = false;
 };
 
 void run_bank(const Args& a, const reduction::Progress& progress) {
@@ -27,7 +27,7 @@ void run_bank(const Args& a, const reduction::Progress& progress) {
   if (!a.quiet) std::fprintf(stderr, "\n");
   AtomicDir dir(a.out);
   std::string warn;
-  const bool plots = reduction::write_bank_outputs(b, dir.staging().string(), &warn);
+  const bool plots = reduction::write_bank_outputs(b, dir.staging().string(), &warn, !a.no_plots);
   dir.commit();
   if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
   std::printf("%-10s %-14s %6s %6s %12s %10s\n", "depth [m]", "directory", "states", "order",
@@ -65,7 +65,7 @@ void run(const Args& a) {
   // everything is computed: write the directory atomically (a failure leaves no artifact)
   AtomicDir dir(a.out);
   std::string warn;
-  const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn);
+  const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn, !a.no_plots);
   dir.commit();
   if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
   if (!a.json.empty()) write_file_atomic(a.json, reduction::json_summary(r));
@@ -106,6 +106,7 @@ void setup(CLI::App& app) {
                   "a model bank over bit depth: FROM:TO:STEP or D1,D2,... [m] (the config's own "
                   "depth is added; docs/commissioning.md, \"Model bank\")");
   sub->add_flag("-q,--quiet", a->quiet, "no progress bar");
+  sub->add_flag("--no-plots", a->no_plots, "write the numbers only (CSV, report), no PNG plots");
   sub->footer(
       "Options of the reduction are in the config's [commission] table (docs/commissioning.md).\n"
       "Examples:\n"

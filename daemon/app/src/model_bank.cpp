@@ -41,7 +41,12 @@ LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, mode
       out.artifacts.push_back(std::move(own));
       have_own = true;
     } else {
-      out.artifacts.push_back(model::load_artifact(file, model::config_hash(m)));
+      try {
+        out.artifacts.push_back(model::load_artifact(file, model::config_hash(m)));
+      } catch (const InputError& err) {  // name the member: the bank has several
+        throw InputError(file, std::string(err.what()) + " (bank member at " +
+                                   std::to_string(e.depth) + " m)");
+      }
     }
     out.models.depths.push_back(e.depth);
     out.models.periods.push_back(first_period(m));

@@ -161,14 +161,15 @@ std::string bank_report(const BankResult& b) {
   return o.str();
 }
 
-bool write_bank_outputs(const BankResult& b, const std::string& dir, std::string* warn) {
+bool write_bank_outputs(const BankResult& b, const std::string& dir, std::string* warn,
+                        bool draw) {
   namespace fs = std::filesystem;
   bool plots = true;
   for (const auto& m : b.members) {
     const fs::path d = m.own ? fs::path(dir) : fs::path(dir) / dir_name(m.depth);
     fs::create_directories(d);
     std::string w;
-    if (!write_outputs(m.result, d.string(), &w)) {
+    if (!write_outputs(m.result, d.string(), &w, draw)) {
       plots = false;
       if (warn) *warn = w;
     }

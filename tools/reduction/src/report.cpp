@@ -234,7 +234,8 @@ bool draw_plots(const std::string& dir, std::string* warn) {
 
 }  // namespace
 
-bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* warn) {
+bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* warn,
+                   bool plots) {
   namespace fs = std::filesystem;
   const fs::path d(dir);
   model::save_artifact(d / model::kArtifactFileName, r.artifact);
@@ -250,7 +251,7 @@ bool write_outputs(const CommissionResult& r, const std::string& dir, std::strin
   report_validation(r, o);
   report_stability_and_timing(r, o);
   write_file_atomic(d / "report.md", o.str());
-  return draw_plots(dir, warn);
+  return !plots || draw_plots(dir, warn);
 }
 
 }  // namespace stickslip::reduction

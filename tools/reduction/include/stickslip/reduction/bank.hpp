@@ -34,7 +34,8 @@ BankResult commission_bank(const std::string& config_path, const std::vector<dou
 
 // Writes every member (write_outputs) and DIR/bank.toml, DIR/bank.md. The caller wraps it in an
 // AtomicDir. Returns false if some plots could not be drawn.
-bool write_bank_outputs(const BankResult& b, const std::string& dir, std::string* plot_warning);
+bool write_bank_outputs(const BankResult& b, const std::string& dir, std::string* plot_warning,
+                        bool plots = true);
 model::Bank bank_index(const BankResult& b);
 std::string bank_report(const BankResult& b);
 

@@ -115,7 +115,9 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
 
 // Writes DIR/{reduced_model.toml, report.md, commission.json, *.csv} (+ plots if possible).
 // The caller wraps it in an AtomicDir. Returns false if the plots could not be drawn.
-bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* plot_warning);
+// plots = false: the numbers only (no python run).
+bool write_outputs(const CommissionResult& r, const std::string& dir, std::string* plot_warning,
+                   bool plots = true);
 std::string json_summary(const CommissionResult& r);
 
 }  // namespace stickslip::reduction
