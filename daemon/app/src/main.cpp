@@ -217,6 +217,11 @@ void print_banner(const Setup& s, const runtime::RealtimeReport& rr, bool lockst
                rr.fifo ? ", SCHED_FIFO" : "", rr.locked ? ", memory locked" : "",
                rr.pinned ? ", pinned" : "",
                heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");
+  const daemon::BankModels& b = s.models.models;
+  if (b.size() > 1)
+    std::fprintf(stderr, "stickslipd: model bank: %d members, %.0f..%.0f m, starting at %.0f m%s\n",
+                 b.size(), b.depths.front(), b.depths.back(), b.depths[static_cast<size_t>(b.own)],
+                 cfg.mismatch_fallback ? "; impedance law on model mismatch" : "");
   if (!cfg.delay_compensation)
     std::fprintf(stderr, "stickslipd: loop delay: not compensated\n");
   else

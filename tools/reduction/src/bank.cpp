@@ -114,7 +114,11 @@ BankResult commission_bank(const std::string& config_path, const std::vector<dou
     const Progress p = [&](const std::string& s, int d, int t) {
       if (progress) progress(s + tag, d, t);
     };
-    m.result = commission(config_path, p, m.own ? 0.0 : m.depth);
+    try {
+      m.result = commission(config_path, p, m.own ? 0.0 : m.depth);
+    } catch (const InputError& e) {  // which member failed
+      throw InputError("--depths", "at " + metres(m.depth) + ": " + e.what());
+    }
   }
   b.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return b;
