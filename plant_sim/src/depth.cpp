@@ -64,4 +64,9 @@ std::unique_ptr<WellAtDepth> well_at_depth(const Model& base) {
   return std::make_unique<VerticalWell>(base);
 }
 
+std::unique_ptr<WellAtDepth> well_at_depth(const WellConfig& w) {
+  if (!w.sections.empty() && w.sections.front().geometric) return std::make_unique<SurveyWell>(w);
+  return std::make_unique<VerticalWell>(build_model(w));
+}
+
 }  // namespace stickslip::plant

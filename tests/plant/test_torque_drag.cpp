@@ -8,6 +8,7 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/hash.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/depth.hpp"
 #include "stickslip/plant/torque_drag.hpp"
 
 using namespace stickslip;
@@ -231,4 +232,23 @@ TEST_CASE("at_bit_depth cuts or extends the string at the top, following the sur
     CHECK(std::string(e.what()).find("well.survey") != std::string::npos);
   }
   CHECK_THROWS_AS(at_bit_depth(w, 0), InputError);
+}
+
+TEST_CASE("well_at_depth: a geometric top section follows at_bit_depth, a lumped one whole elements",
+          "[plant][torque_drag][depth]") {
+  // The model bank's depth function (depth.hpp) on a survey well: the exact depth, the survey
+  // followed (the same model as build_model(at_bit_depth(..))).
+  const WellConfig w = well_of(kWell);
+  const auto at = well_at_depth(w);
+  CHECK(at->own_depth() == Approx(w.string_length()));
+  const Model m = at->at(1400);
+  CHECK(m.string_length == Approx(1400));
+  CHECK(m.elements() == build_model(at_bit_depth(w, 1400)).elements());
+  CHECK(m.nominal.wall_normal[13] == Approx(12461.32).epsilon(1e-6));
+  // The thesis preset (lumped): the drill pipe's 28 m elements, whole.
+  const ConfigDoc doc =
+      ConfigDoc::load(std::string(STICKSLIP_SOURCE_DIR) + "/config/thesis-1200m.toml");
+  const auto v = well_at_depth(load_well_config(doc.root()));
+  CHECK(v->own_depth() == Approx(1204));
+  CHECK(v->at(1400).string_length == Approx(1204 + 7 * 28.0));
 }

@@ -172,10 +172,12 @@ daemon::DaemonConfig load_config(const Args& a) {
 Setup load(const Args& a) {
   Setup s{load_config(a), {}, {}};
   const ConfigDoc wdoc = ConfigDoc::load(s.cfg.well);
-  s.model = plant::load_model(wdoc.root());
+  const plant::WellConfig wc = plant::load_well_config(wdoc.root());
+  s.model = plant::build_model(wc);
   const std::string hash = model::config_hash(s.model);
   try {
-    s.models = daemon::load_models(s.cfg, s.model, model::load_artifact(s.cfg.artifact, hash));
+    s.models = daemon::load_models(s.cfg, s.model, model::load_artifact(s.cfg.artifact, hash),
+                                   plant::well_at_depth(wc).get());
   } catch (const InputError& e) {
     throw InputError(s.cfg.artifact.string(),
                      std::string(e.what()) + " (stickslipd needs the artifact commissioned for " +

@@ -17,7 +17,8 @@ double first_period(const plant::Model& m) {
 }
 }  // namespace
 
-LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, model::Artifact own) {
+LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, model::Artifact own,
+                         const plant::WellAtDepth* at) {
   LoadedModels out;
   out.models.torque_hysteresis = 0.05 * well.impedance;  // as SoftSpeed's period estimate
   if (cfg.bank.empty()) {
@@ -27,7 +28,8 @@ LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, mode
     return out;
   }
   const model::Bank bank = model::load_bank(cfg.bank, model::config_hash(well));
-  const auto at = plant::well_at_depth(well);
+  const auto vertical = at ? nullptr : plant::well_at_depth(well);
+  if (!at) at = vertical.get();
   bool have_own = false;
   for (const model::BankEntry& e : bank.models) {
     const plant::Model m = at->at(e.depth);

@@ -78,8 +78,7 @@ BankResult commission_bank(const std::string& config_path, const std::vector<dou
                            const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const ConfigDoc doc = ConfigDoc::load(config_path);
-  const plant::Model base = plant::load_model(doc.root());
-  const auto well = plant::well_at_depth(base);
+  const auto well = plant::well_at_depth(plant::load_well_config(doc.root()));
   BankResult b;
   b.config_path = config_path;
   // 1. every depth checked before any commissioning: reachable, distinct strings

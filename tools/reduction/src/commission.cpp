@@ -114,7 +114,7 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   R.config_path = config_path;
   steps::Well w = steps::load_well(config_path, R);                           // 1. config
   if (bit_depth > 0) {  // the model bank's member at that depth (bank.cpp)
-    w.m = plant::well_at_depth(w.m)->at(bit_depth);
+    w.m = plant::well_at_depth(w.wc)->at(bit_depth);
     R.full_order = w.m.states();
   }
   const steps::OperatingPoint op = steps::operating_point(w, R, tick);       // 2. modes, operating point

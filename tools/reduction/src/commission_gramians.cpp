@@ -15,7 +15,9 @@ using Eigen::VectorXd;
 Well load_well(const std::string& config_path, CommissionResult& R) {
   const ConfigDoc doc = ConfigDoc::load(config_path);
   const ConfigTable root = doc.root();
-  Well w{config_path, plant::load_model(root), plant::load_sim_options(root), {}};
+  plant::WellConfig wc = plant::load_well_config(root);
+  plant::Model m = plant::build_model(wc);
+  Well w{config_path, std::move(wc), std::move(m), plant::load_sim_options(root), {}};
   w.O = load_commission_options(root);
   R.options = w.O;
   R.full_order = w.m.states();

@@ -20,6 +20,7 @@ namespace stickslip::reduction::steps {
 // 1. The well: its plant, the simulator's options and the [commission] table.
 struct Well {
   std::string config_path;
+  plant::WellConfig wc;  // as validated; m = build_model(wc), or at a bank member's depth
   plant::Model m;
   plant::SimOptions so;
   CommissionOptions O;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "stickslip/plant/config.hpp"
 #include "stickslip/plant/model.hpp"
 
 namespace stickslip::plant {
@@ -36,7 +37,23 @@ class VerticalWell final : public WellAtDepth {
   double top_element_length_ = 0;  // [m]
 };
 
-// The depth function for a well config's model (VerticalWell today).
+// Wells from a config whose top section is given by geometry (a [well] survey, or pipe by OD/ID):
+// at_bit_depth() changes the top section's length exactly, follows the survey and recomputes the
+// wall normal forces (config.hpp); the model is build_model() of the result.
+class SurveyWell final : public WellAtDepth {
+ public:
+  explicit SurveyWell(WellConfig w) : w_(std::move(w)) {}
+  Model at(double bit_depth) const override { return build_model(at_bit_depth(w_, bit_depth)); }
+  double own_depth() const override { return w_.string_length(); }
+
+ private:
+  WellConfig w_;
+};
+
+// The depth function of a well config: SurveyWell when its top section is geometric, else
+// VerticalWell of its model (lumped sections have no length of their own to change).
+std::unique_ptr<WellAtDepth> well_at_depth(const WellConfig& w);
+// VerticalWell of a model (lumped presets, tests).
 std::unique_ptr<WellAtDepth> well_at_depth(const Model& base);
 
 // A running string's state (Layout order, as Simulator::state()) on the same well at another

@@ -7,6 +7,7 @@
 
 #include "stickslip/daemon/config.hpp"
 #include "stickslip/model/artifact.hpp"
+#include "stickslip/plant/depth.hpp"
 #include "stickslip/plant/model.hpp"
 
 namespace stickslip::daemon {
@@ -26,8 +27,11 @@ struct LoadedModels {
 };
 
 // own: the artifact loaded from cfg.artifact (checked against `well`). Without a bank, it is
-// the only model. Throws InputError naming the member's file or bank.toml.
-LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, model::Artifact own);
+// the only model. `at` moves the well to a member's depth (plant::well_at_depth of the well
+// config; null: the VerticalWell of `well`). Throws InputError naming the member's file or
+// bank.toml.
+LoadedModels load_models(const DaemonConfig& cfg, const plant::Model& well, model::Artifact own,
+                         const plant::WellAtDepth* at = nullptr);
 
 // The model for bit_depth: the current one unless another is nearer by more than
 // hysteresis * (their spacing); bit_depth <= 0 (not reported): the current one.
