@@ -24,8 +24,12 @@ if(TARGET stickslipd_core)
 
   add_executable(test_fault_injection test_fault_injection.cpp)
   target_link_libraries(test_fault_injection PRIVATE stickslipd_fault_injection stickslip_test_main)
+  # The NMPC it wraps runs on the preset's model commissioned now (fixture daemon_artifact).
+  target_compile_definitions(test_fault_injection PRIVATE
+    DAEMON_TEST_ARTIFACT="${STICKSLIP_DAEMON_TEST_ARTIFACT}")
   add_test(NAME daemon_fault_injection COMMAND test_fault_injection)
-  set_tests_properties(daemon_fault_injection PROPERTIES TIMEOUT 60 LABELS daemon)
+  set_tests_properties(daemon_fault_injection PROPERTIES TIMEOUT 60 LABELS daemon
+    FIXTURES_REQUIRED daemon_artifact)
 
   add_executable(test_daemon_config test_daemon_config.cpp)
   target_link_libraries(test_daemon_config PRIVATE stickslipd_core stickslip_test_main)

@@ -1,5 +1,6 @@
 // stickslipd's injected solver faults (--inject-solver): the spec parser, and the wrapper around
-// the real OptimizerSolver (an NMPC on the commissioned thesis model): from `at` on every solve
+// the real OptimizerSolver (an NMPC on the thesis preset's model as `stickslip commission` makes it
+// today, the fixture daemon_artifact's): from `at` on every solve
 // misbehaves as its kind says, before it and while the optimizer only tracks nothing changes.
 #include <catch2/catch.hpp>
 
@@ -45,7 +46,7 @@ struct Solvers {
     const ConfigDoc doc = ConfigDoc::load(src + "/config/thesis-1200m.toml");
     const plant::Model pm = plant::load_model(doc.root());
     const model::Artifact art = model::load_artifact(
-        src + "/tests/control/data/thesis-1200m/reduced_model.toml", model::config_hash(pm));
+        std::string(DAEMON_TEST_ARTIFACT) + "/reduced_model.toml", model::config_hash(pm));
     const control::ControllerSettings cs =
         control::load_controller_settings(src + "/config/controllers.toml");
     control::InternalModels im{&art.nonlinear, &art.linear};

@@ -22,7 +22,7 @@ endif()
 # the build tree once (fixture).
 if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   set(DAEMON_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/vcan)
-  set(DAEMON_TEST_ARTIFACT ${DAEMON_TEST_DIR}/commission)
+  set(DAEMON_TEST_ARTIFACT ${STICKSLIP_DAEMON_TEST_ARTIFACT})
   file(READ ${PROJECT_SOURCE_DIR}/config/stickslipd.toml SSD_CFG)
   string(REGEX REPLACE "\nwell = \"[^\"]*\"" "\nwell = \"${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml\"" SSD_CFG "${SSD_CFG}")
   string(REGEX REPLACE "\nartifact = \"[^\"]*\"" "\nartifact = \"${DAEMON_TEST_ARTIFACT}\"" SSD_CFG "${SSD_CFG}")

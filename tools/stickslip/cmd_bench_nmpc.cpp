@@ -337,7 +337,8 @@ void setup(CLI::App& app) {
   sub->add_option("--json", a->json, "write the figures as JSON");
   sub->footer(
       "Examples:\n"
-      "  stickslip bench nmpc config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m\n"
+      "  stickslip commission config/thesis-1200m.toml --out build/thesis-artifact\n"
+      "  stickslip bench nmpc config/thesis-1200m.toml --artifact build/thesis-artifact\n"
       "  stickslip bench nmpc config/thesis-1200m.toml --artifact build/thesis-artifact "
       "--moves 3 30 --repeat 5 --json bench-nmpc.json");
   sub->callback([a] { run(*a); });

@@ -63,11 +63,12 @@ void setup(CLI::App& app) {
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --set phases\n"
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --json nmpc.json\n"
-      "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --set main\n"
+      "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --set main robust "
+      "--slews 10 --controllers config/controllers-tuned-thesis-1200m.toml\n"
       "  stickslip eval config/field-1200m.toml --set main robust\n"
-      "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --only nmpc "
+      "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --delay 40\n"
-      "  stickslip eval config/thesis-1200m.toml --artifact tests/control/data/thesis-1200m --slews 10 "
+      "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --slews 10 "
       "--delay 40 --no-delay-compensation");
   sub->callback([a] { run(*a); });
 }
