@@ -269,7 +269,7 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
 // towards 10 and 5 rad/s), all at 10 rad/s^2: the NMPC cures each and is never slower than the
 // best tuned baseline.
 TEST_CASE("robust set on the preset commissioned now: NMPC never worse than the best tuned baseline"
-          " (not met in 4 cases, issue 22)",
+          " (not met: WOB +30 %, switched on towards 10 and 5 rad/s; issue 22)",
           "[scenario][robust][!mayfail]") {
   auto& f = fx();
   for (const auto& j : jobs({"robust"})) {
@@ -318,7 +318,7 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
 // EKF still), on the preset's model commissioned now: the cure goal of 1.5 s, and no cure at
 // 1 rad/s^2 there. The final mean is the model's own static output at u = 7, computed.
 TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s, and not at 1 rad/s^2"
-          "",
+          " (not met: 1.56 s; issue 22)",
           "[scenario][own-model][!mayfail]") {
   auto& f = fx();
   const double w_eq = equilibrium_bit_speed(f.art.nonlinear, 7.0);
@@ -339,7 +339,7 @@ TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s, a
 // over 2 s, and the NMPC no slower on average than the tuned impedance law (the better tuned
 // baseline over the phases).
 TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases",
-          "[scenario][phases][!mayfail]") {
+          "[scenario][phases]") {
   auto& f = fx();
   double sum_n = 0, sum_i = 0, max_n = 0;
   SetOptions o;
@@ -364,45 +364,61 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases",
   CHECK(sum_n <= sum_i);
 }
 
-// The field-1200m preset (PI drive, 88 states), commissioned here from its config as a user
-// would (tests/control/data/field-1200m-commission.toml: 4-state residualization), then run with
-// the same controller settings. The goals are the thesis well's (cure <= 3.0 s as first set for
-// this well, steps <= 2 s); the baselines are the shipped ones (`stickslip tune` has tuned them
-// for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml --slews 10`.
-TEST_CASE("field-1200m commissioned from its config: NMPC cure within 3 s, steps within 2 s",
-          "[scenario][field][!mayfail]") {
-  const auto com =
-      reduction::commission(std::string(CONTROL_DATA) + "/field-1200m-commission.toml", nullptr);
-  REQUIRE(com.artifact.nonlinear.order() == 4);
+// The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
+// (tests/control/data/field-1200m-commission.toml: 4-state residualization), then run with the
+// same controller settings. The goals: the cure within 3.0 s as first set for this well, the
+// steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
+// has tuned them for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml
+// --slews 10`.
+struct FieldWell {
+  model::Artifact art =
+      reduction::commission(std::string(CONTROL_DATA) + "/field-1200m-commission.toml", nullptr)
+          .artifact;
   ConfigDoc doc = ConfigDoc::load(kSrc + "/config/field-1200m.toml");
-  const plant::Model pm = plant::load_model(doc.root());
-  const plant::SimOptions so = plant::load_sim_options(doc.root());
-  // The preset and the commissioning copy describe the same well.
-  REQUIRE(com.artifact.config_hash == model::config_hash(pm));
-  const ControllerSettings& cs = fx().cs;
-  const InternalModels im{&com.artifact.nonlinear, &com.artifact.linear};
-  auto run = [&](const std::string& name, const ScenarioSpec& spec) {
+  plant::Model pm = plant::load_model(doc.root());
+  plant::SimOptions so = plant::load_sim_options(doc.root());
+  RunResult run(const std::string& name, const ScenarioSpec& spec) {
+    const ControllerSettings& cs = fx().cs;
+    const InternalModels im{&art.nonlinear, &art.linear};
     return run_scenario(pm, so, spec,
                         [&](const Limits& l) { return make_controller(name, cs, pm, im, l); },
                         cs.omega_max);
-  };
-  const auto cure = run("nmpc", cure_scenario(10));
+  }
+};
+
+FieldWell& field() {
+  static FieldWell w;
+  return w;
+}
+
+TEST_CASE("field-1200m commissioned from its config: NMPC cures within 3 s, baselines as measured",
+          "[scenario][field]") {
+  auto& w = field();
+  REQUIRE(w.art.nonlinear.order() == 4);
+  // The preset and the commissioning copy describe the same well.
+  REQUIRE(w.art.config_hash == model::config_hash(w.pm));
+  const auto cure = w.run("nmpc", cure_scenario(10));
   common_checks(cure);
   check_settle(cure, 3.0);
-  for (double r0 : {7.0, 10.0}) {
-    const auto s = run("nmpc", step_scenario(r0, r0 == 7.0 ? 10.0 : 15.0, 10));
-    common_checks(s);
-    check_settle(s, 2.0);
-    CHECK(s.kpi.overshoot_percent <= 10.0);
-  }
-  const auto z = run("impedance", cure_scenario(10));
+  const auto z = w.run("impedance", cure_scenario(10));
   common_checks(z);
   CHECK(z.kpi.settle >= 0);
   CHECK(cure.kpi.settle <= z.kpi.settle);  // never worse than the (shipped) baseline
   for (const char* n : {"stiff-pi", "softspeed", "linear-mpc"}) {
-    const auto r = run(n, cure_scenario(10));  // measured: none cures
+    const auto r = w.run(n, cure_scenario(10));  // measured: none cures
     common_checks(r);
     check_settle(r, -1);
+  }
+}
+
+TEST_CASE("field-1200m: NMPC steps within 2 s (not met: 2.04 / 2.24 s; issue 22)",
+          "[scenario][field][!mayfail]") {
+  auto& w = field();
+  for (double r0 : {7.0, 10.0}) {
+    const auto s = w.run("nmpc", step_scenario(r0, r0 == 7.0 ? 10.0 : 15.0, 10));
+    common_checks(s);
+    check_settle(s, 2.0);
+    CHECK(s.kpi.overshoot_percent <= 10.0);
   }
 }
 
