@@ -143,7 +143,7 @@ void check_second_order(const model::ReducedModel& m, const ShootingProblem& bas
 }  // namespace
 
 TEST_CASE("fixed-size shooting kernels equal the dynamic one", "[nmpc][shooting]") {
-  for (int r : {2, 4, 6}) {
+  for (int r : {2, 3, 4, 5, 6, 7, 8}) {  // every order commissioning picks by default
     const auto m = synthetic(r);
     for (int moves : {1, 3, 5, 8}) {
       for (double hold : {0.0, 0.4}) {
@@ -390,7 +390,7 @@ TEST_CASE("a gradient at the point just evaluated equals a fresh evaluation's, b
 }
 
 TEST_CASE("an order without a fixed kernel falls back to the dynamic one", "[nmpc][shooting]") {
-  const auto m = synthetic(5);  // any number of moves: the order decides
+  const auto m = synthetic(9);  // any number of moves: the order decides
   for (int moves : {3, 8}) {
     auto k = make_shooting_cost(m, problem(moves, 0, m));
     CHECK(std::strcmp(k->shape(), "dynamic") == 0);
@@ -517,4 +517,141 @@ TEST_CASE("Rosenbrock without a friction channel (the linear MPC's model) is the
   pb.integrator = Integrator::kRosenbrock;
   check_kernel_pair(m, pb, p, st);
   check_second_order(m, base, p, st);
+}
+
+// The exponential RK4 (Integrator::kExpRk4, Cox & Matthews' ETDRK4).
+
+namespace {
+
+// synthetic(r) with a fast stable pole: its last state decays at `fast` 1/s (as the -142 1/s
+// pole a 7-state cut of the stronger-static-friction well keeps), still coupled to the rest.
+model::ReducedModel stiff(int r, double fast) {
+  auto m = synthetic(r);
+  m.A(r - 1, r - 1) = -fast;
+  return m;
+}
+
+// pb with every segment's steps multiplied by f (and the integrator set).
+ShootingProblem refined(ShootingProblem pb, int f, Integrator integ) {
+  for (std::size_t k = 0; k < pb.steps.size(); ++k) {
+    pb.steps[k] *= f;
+    pb.h[k] /= f;
+  }
+  pb.integrator = integ;
+  return pb;
+}
+
+// pb's blocks cut into steps of at most h (the NMPC's h_max).
+ShootingProblem with_step(ShootingProblem pb, double h) {
+  for (std::size_t k = 0; k < pb.steps.size(); ++k) {
+    const double len = pb.h[k] * pb.steps[k];
+    pb.steps[k] = std::max(1, static_cast<int>(std::ceil(len / h - 1e-9)));
+    pb.h[k] = len / pb.steps[k];
+  }
+  return pb;
+}
+
+double cost_of(const model::ReducedModel& m, const ShootingProblem& pb,
+               const std::vector<double>& p, const ShootingStart& st) {
+  return make_shooting_cost(m, pb)->evaluate(p.data(), nullptr, st);
+}
+
+}  // namespace
+
+TEST_CASE("exponential RK4 kernels: fixed equal dynamic, gradient exact", "[nmpc][shooting]") {
+  for (int r : {2, 4, 7}) {
+    for (const auto& m : {synthetic(r), stiff(r, 400.0)}) {
+      for (int moves : {1, 3, 8}) {
+        const ShootingProblem pb =
+            refined(with_step(problem(moves, 0.4, m), 0.05), 1, Integrator::kExpRk4);
+        Eigen::VectorXd x0 = m.x_op;
+        x0(0) += 0.3;
+        x0(r - 1) -= 0.5;
+        std::vector<double> p(static_cast<std::size_t>(moves));
+        for (int j = 0; j < moves; ++j) p[static_cast<std::size_t>(j)] = 7.0 + 0.5 * (j + 1);
+        INFO("order " << r << " fast pole " << -m.A(r - 1, r - 1) << " moves " << moves);
+        const double J = check_kernel_pair(m, pb, p, test_start(x0));
+        // a prediction of its own (else this tests nothing new)
+        CHECK(J != cost_of(m, refined(pb, 1, Integrator::kRk4), p, test_start(x0)));
+      }
+    }
+  }
+}
+
+TEST_CASE("the exponential RK4 converges to RK4's prediction at fourth order", "[nmpc][shooting]") {
+  // Smooth terms only (no hinge). At the same steps both sum the cost at the same step ends
+  // (the same quadrature), so their difference is the integrators': O(h^4), /16 per halving.
+  const auto m = synthetic(4);
+  ShootingProblem base = problem(3, 0.4, m);
+  base.rho_band = 0;
+  base.rho_torque = 0;
+  base = with_step(base, 0.05);
+  Eigen::VectorXd x0 = m.x_op;
+  x0(0) += 0.3;
+  const ShootingStart st = test_start(x0);
+  const std::vector<double> p{9.0, 5.0, 8.0};
+  double e[3];
+  for (int i = 0; i < 3; ++i)
+    e[i] = std::abs(cost_of(m, refined(base, 1 << i, Integrator::kExpRk4), p, st) -
+                    cost_of(m, refined(base, 1 << i, Integrator::kRk4), p, st));
+  INFO("|J_etdrk4 - J_rk4| at h, h/2, h/4: " << e[0] << " " << e[1] << " " << e[2]);
+  REQUIRE(e[0] > 0);
+  CHECK(e[0] / e[1] > 10);  // 16 at fourth order
+  CHECK(e[1] / e[2] > 10);
+}
+
+TEST_CASE("a fast pole does not bound the exponential RK4's step", "[nmpc][shooting]") {
+  // Pole at -400 1/s: RK4 needs h < 2.79/400 = 7 ms to stay stable. At 50 ms, the NMPC's h_max,
+  // RK4 blows up; the exponential RK4 stays within 2 % of a fine RK4 (h = 0.8 ms; the cost's
+  // quadrature at the step ends alone differs by 0.9 % between the two step sizes on the
+  // non-stiff model), and at a step RK4 takes it equals RK4.
+  const auto m = stiff(4, 400.0);
+  ShootingProblem base = problem(3, 0.4, m);
+  base.rho_band = 0;
+  base.rho_torque = 0;
+  const ShootingProblem coarse = with_step(base, 0.05);
+  Eigen::VectorXd x0 = m.x_op;
+  x0(0) += 0.3;
+  const ShootingStart st = test_start(x0);
+  const std::vector<double> p{9.0, 5.0, 8.0};
+  const double ref = cost_of(m, refined(coarse, 64, Integrator::kRk4), p, st);
+  const double rk4 = cost_of(m, refined(coarse, 1, Integrator::kRk4), p, st);
+  const double exp4 = cost_of(m, refined(coarse, 1, Integrator::kExpRk4), p, st);
+  INFO("fine RK4 " << ref << ", RK4 at 50 ms " << rk4 << ", exponential RK4 at 50 ms " << exp4);
+  CHECK(!(std::abs(rk4 - ref) < 1.0 * ref));  // unstable: far off or not finite
+  CHECK(exp4 == Approx(ref).epsilon(0.02));
+  CHECK(cost_of(m, refined(coarse, 16, Integrator::kExpRk4), p, st) ==
+        Approx(cost_of(m, refined(coarse, 16, Integrator::kRk4), p, st)).epsilon(1e-5));
+}
+
+TEST_CASE("exponential RK4 kernels allocate nothing in evaluate", "[nmpc][shooting][alloc]") {
+  const auto m = stiff(7, 142.0);
+  for (int moves : {3, 8}) {
+    const ShootingProblem pb =
+        refined(with_step(problem(moves, 0.4, m), 0.05), 1, Integrator::kExpRk4);
+    for (KernelChoice kc : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+      auto k = make_shooting_cost(m, pb, kc);
+      Eigen::VectorXd x0 = m.x_op;
+      ShootingStart st;
+      st.x0 = &x0;
+      st.target = 9.0;
+      st.u_prev = 7.0;
+      double q[8] = {7.5, 8.0, 8.5, 8.5, 8.0, 7.5, 7.0, 7.0}, g[8];
+      INFO("moves " << moves << " kernel " << k->shape());
+      AllocGuard guard;
+      for (int i = 0; i < 10; ++i) {
+        k->evaluate(q, nullptr, st);
+        k->evaluate(q, g, st);
+        q[0] += 1e-3;
+      }
+      CHECK(guard.count() == 0);
+    }
+  }
+}
+
+TEST_CASE("\"auto\" must be resolved before a kernel is built", "[nmpc][shooting]") {
+  const auto m = synthetic(4);
+  ShootingProblem pb = problem(3, 0, m);
+  pb.integrator = Integrator::kAuto;
+  CHECK_THROWS_WITH(make_shooting_cost(m, pb), Catch::Contains("nmpc.integrator"));
 }

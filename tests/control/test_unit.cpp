@@ -10,6 +10,7 @@
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/nmpc.hpp"
+#include "stickslip/control/predictor.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
 
 using namespace stickslip;
@@ -437,15 +438,51 @@ TEST_CASE("NMPC gradient is exact with du, e_bit and g_torque", "[nmpc]") {
   }
 }
 
-TEST_CASE("[nmpc] integrator: rk4 by default, rosenbrock on request, anything else named",
-          "[nmpc][config]") {
+TEST_CASE("[nmpc] integrator: auto by default, rk4, etdrk4 or rosenbrock on request, anything "
+          "else named", "[nmpc][config]") {
   using stickslip::ConfigDoc;
-  const auto rk4 = load_controller_settings(ConfigDoc::parse("[nmpc]\nq = 1.0\n", "c.toml").root());
-  CHECK(rk4.nmpc.integrator == Integrator::kRk4);
-  const auto ros = load_controller_settings(
-      ConfigDoc::parse("[nmpc]\nintegrator = \"rosenbrock\"\n", "c.toml").root());
-  CHECK(ros.nmpc.integrator == Integrator::kRosenbrock);
+  const auto dflt = load_controller_settings(ConfigDoc::parse("[nmpc]\nq = 1.0\n", "c.toml").root());
+  CHECK(dflt.nmpc.integrator == Integrator::kAuto);
+  CHECK(dflt.linear_mpc.integrator == Integrator::kAuto);
+  for (const auto& [name, want] : {std::pair{"auto", Integrator::kAuto}, {"rk4", Integrator::kRk4},
+                                   {"etdrk4", Integrator::kExpRk4},
+                                   {"rosenbrock", Integrator::kRosenbrock}}) {
+    const std::string text = std::string("[nmpc]\nintegrator = \"") + name + "\"\n";
+    CHECK(load_controller_settings(ConfigDoc::parse(text, "c.toml").root()).nmpc.integrator == want);
+  }
   CHECK_THROWS_WITH(
       load_controller_settings(ConfigDoc::parse("[nmpc]\nintegrator = \"euler\"\n", "c.toml").root()),
-      Catch::Contains("integrator") && Catch::Contains("euler") && Catch::Contains("rosenbrock"));
+      Catch::Contains("integrator") && Catch::Contains("euler") && Catch::Contains("etdrk4"));
+}
+
+TEST_CASE("[nmpc] integrator auto: RK4 while its bound 1/rho allows h_max, else the exponential "
+          "RK4 at h_max", "[nmpc][config]") {
+  const model::ReducedModel m = test::small_model();
+  const double h_rk4 = 1.0 / spectral_radius(m);
+  const auto problem_with = [&](Integrator integ, double h_max) {
+    NmpcConfig c = small_cfg(3);
+    c.integrator = integ;
+    c.h_max = h_max;
+    return NmpcProblem(m, c, 0.02, Limits{});
+  };
+  const auto max_step = [](const NmpcProblem& pb) {
+    return *std::max_element(pb.shooting.h.begin(), pb.shooting.h.end());
+  };
+  {  // RK4's bound is not binding: RK4 at h_max, as "rk4" gives it
+    const NmpcProblem a = problem_with(Integrator::kAuto, 0.5 * h_rk4);
+    const NmpcProblem r = problem_with(Integrator::kRk4, 0.5 * h_rk4);
+    CHECK(a.shooting.integrator == Integrator::kRk4);
+    CHECK(a.shooting.steps == r.shooting.steps);
+    CHECK(a.shooting.h == r.shooting.h);
+    CHECK(max_step(a) <= 0.5 * h_rk4 * (1 + 1e-12));
+  }
+  {  // it would be: the exponential RK4 at h_max; "rk4" keeps its own bound
+    const NmpcProblem a = problem_with(Integrator::kAuto, 4 * h_rk4);
+    CHECK(a.shooting.integrator == Integrator::kExpRk4);
+    CHECK(max_step(a) <= 4 * h_rk4 * (1 + 1e-12));
+    CHECK(max_step(a) > h_rk4);
+    const NmpcProblem r = problem_with(Integrator::kRk4, 4 * h_rk4);
+    CHECK(r.shooting.integrator == Integrator::kRk4);
+    CHECK(max_step(r) <= h_rk4 * (1 + 1e-12));
+  }
 }

@@ -13,7 +13,8 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
       cfg_(cfg),
       period_(period),
       r_(m.order()),
-      substeps_(std::max(1, static_cast<int>(std::ceil(period / cfg.h_max - 1e-9)))),
+      substeps_(std::max(
+          1, static_cast<int>(std::ceil(period / rk4_stable_step(m, cfg.h_max) - 1e-9)))),
       pred_(m, m.order() + 1, m.order()) {
   const int n = r_ + 1;
   x_ = m.x_op;

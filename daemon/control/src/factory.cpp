@@ -37,12 +37,17 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.h_max = t.positive_or("h_max", c.h_max);
   if (t.has("integrator")) {
     const std::string i = t.string("integrator");
-    if (i == "rk4")
+    if (i == "auto")
+      c.integrator = Integrator::kAuto;
+    else if (i == "rk4")
       c.integrator = Integrator::kRk4;
+    else if (i == "etdrk4")
+      c.integrator = Integrator::kExpRk4;
     else if (i == "rosenbrock")
       c.integrator = Integrator::kRosenbrock;
     else
-      t.fail("integrator", "is \"" + i + "\"; expected \"rk4\" or \"rosenbrock\"");
+      t.fail("integrator",
+             "is \"" + i + "\"; expected \"auto\", \"rk4\", \"etdrk4\" or \"rosenbrock\"");
   }
   c.q = t.positive_or("q", c.q);
   c.r_du = t.nonnegative_or("r_du", c.r_du);

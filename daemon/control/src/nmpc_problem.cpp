@@ -11,14 +11,27 @@ namespace stickslip::control {
 
 namespace {
 
+// The integrator and its step bound. RK4 and Rosenbrock: h_max, and no longer than the model's
+// fastest time constant 1/rho(J). The exponential RK4 integrates the linear part exactly, so a
+// fast stable pole does not bound its step: h_max. "auto" keeps RK4 where 1/rho(J) >= h_max
+// (the same steps as RK4, bit for bit), and takes the exponential RK4 where RK4 would need a
+// shorter step (a 7-state cut with a pole at -142 1/s: 7.1 ms, 637 steps on the thesis grid
+// instead of 90).
+Integrator resolved_integrator(const NmpcConfig& cfg, double h_rk4) {
+  if (cfg.integrator != Integrator::kAuto) return cfg.integrator;
+  return h_rk4 >= cfg.h_max ? Integrator::kRk4 : Integrator::kExpRk4;
+}
+
 // The cost's constant part: the weights, and each block (then the hold) cut into equal steps
-// no longer than h_max nor than the model's fastest time constant.
+// no longer than the integrator's step bound.
 ShootingProblem shooting_problem(const model::ReducedModel& model, const NmpcConfig& cfg,
                                  const Limits& limits) {
-  const double h_bound = std::min(cfg.h_max, 1.0 / std::max(1e-9, spectral_radius(model)));
+  const double h_rk4 = 1.0 / std::max(1e-9, spectral_radius(model));
   ShootingProblem pb;
+  pb.integrator = resolved_integrator(cfg, h_rk4);
+  const double h_bound =
+      pb.integrator == Integrator::kExpRk4 ? cfg.h_max : std::min(cfg.h_max, h_rk4);
   pb.blocks = cfg.blocks;
-  pb.integrator = cfg.integrator;
   pb.q = cfg.q;
   pb.r_du = cfg.r_du;
   pb.band = cfg.band;
@@ -73,6 +86,7 @@ NmpcProblem::NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config,
       horizon(shooting.horizon),
       pause_ticks(ticks(cfg.wave_pause, period)),
       steady_need(ticks(cfg.wave_steady, period)),
-      history(static_cast<int>(ticks(checked_delay(cfg) + kMaxAge, period)) + 2) {}
+      history(static_cast<int>(ticks(checked_delay(cfg) + kMaxAge, period)) + 2),
+      delay_step(rk4_stable_step(model, 0.01)) {}
 
 }  // namespace stickslip::control

@@ -78,7 +78,7 @@ void predict_over_delay(const NmpcProblem& pb, NmpcWorkspace& ws, const NmpcStat
     return;
   }
   ws.x_ahead = st.est.x();
-  const double h_max = 0.01;
+  const double h_max = pb.delay_step;
   double ago = st.delay / pb.period;  // ticks back of the input at the current prediction time
   while (ago > 1e-12) {
     const double next = std::ceil(ago - 1.0 - 1e-12) > 0 ? std::ceil(ago - 1.0 - 1e-12) : 0.0;

@@ -1,6 +1,7 @@
 // RK4 with exact discrete sensitivities on the reduced model (see predictor.hpp).
 #include "stickslip/control/predictor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "stickslip/model/reduced_dynamics.hpp"
@@ -79,6 +80,10 @@ double spectral_radius(const model::ReducedModel& m) {
   jac(m, m.x_op, m.u_op, J);
   Eigen::EigenSolver<Eigen::MatrixXd> es(J, false);
   return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+double rk4_stable_step(const model::ReducedModel& m, double h_max) {
+  return std::min(h_max, 2.0 / std::max(1e-9, spectral_radius(m)));
 }
 
 bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::VectorXd& x) {

@@ -15,7 +15,7 @@ struct NmpcConfig {
   std::vector<double> blocks{1.5, 1.5, 1.5};  // move-block lengths [s]
   double hold = 0.0;          // prediction past the last move, input held [s]
   double h_max = 0.05;        // prediction step bound [s]
-  Integrator integrator = Integrator::kRk4;  // how the prediction steps (shooting.hpp)
+  Integrator integrator = Integrator::kAuto;  // how the prediction steps (shooting.hpp)
   double q = 1.0;             // weight on (w_bit - r)^2
   double r_du = 0.0;          // weight on (p_j - p_{j-1})^2
   double band = 0.2;          // soft band on bit speed, fraction of r
@@ -62,6 +62,7 @@ struct NmpcProblem {
   long pause_ticks = 0;       // wave_pause in control periods
   long steady_need = 0;       // wave_steady in control periods
   int history = 0;            // setpoints kept for the delay: covers delay + kMaxAge, 2 periods more
+  double delay_step = 0;      // longest RK4 step of the prediction over the delay [s] (10 ms, less for a fast pole)
   static constexpr double kMaxAge = 0.1;  // [s] largest Measurement::measured_delay taken (longer: clamped)
 };
 

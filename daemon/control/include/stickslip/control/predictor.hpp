@@ -59,6 +59,12 @@ Eigen::VectorXd disturbance_direction(const model::ReducedModel& m);
 // Largest |eigenvalue| of the model's Jacobian at its operating point: sets the RK4 step.
 double spectral_radius(const model::ReducedModel& m);
 
+// The longest RK4 step of the estimator and the prediction over the loop delay (h_max, 10 ms
+// by default) that keeps the model's fastest pole stable: 2 / rho, inside RK4's limit of 2.79 on
+// the negative real axis. It binds only for a pole faster than 200 1/s (an 8-state cut keeps
+// one at -445 to -513 1/s, where 10 ms steps diverge).
+double rk4_stable_step(const model::ReducedModel& m, double h_max);
+
 // Steady state of the reduced model for input u and disturbance d by Newton's method
 // (allocates; not for the real-time path). Returns false if it did not converge.
 bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::VectorXd& x);

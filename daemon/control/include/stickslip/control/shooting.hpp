@@ -27,7 +27,13 @@ namespace stickslip::control {
 //  kRosenbrock: the linearly implicit midpoint rule, x+ = x + h (I - h/2 J)^-1 f(x, t + h/2),
 //    J the Jacobian with the friction slope at the step's start (a rank-one update of A, applied
 //    by Sherman-Morrison): one friction law per step, second order, A-stable in A.
-enum class Integrator { kRk4, kRosenbrock };
+//  kExpRk4: Cox & Matthews' exponential RK4 (ETDRK4): the linear part e^{hA} exact, the
+//    friction, input and disturbance through phi-functions of hA at RK4's four stages; fourth
+//    order, and a fast stable mode of A (a pole at -140 1/s that a 7-state cut keeps) does not
+//    bound the step as it bounds explicit RK4's (h <= 1/rho(J)).
+//  kAuto (NmpcConfig only): kRk4 where RK4's step bound 1/rho(J) is no shorter than h_max,
+//    else kExpRk4 at h_max (nmpc_problem.cpp); resolved before a kernel is built.
+enum class Integrator { kRk4, kRosenbrock, kExpRk4, kAuto };
 
 // The constant part of the cost, fixed when the controller is built.
 struct ShootingProblem {
