@@ -99,7 +99,65 @@ TEST_CASE("thesis-1200m: the chosen model is stable and bounded from 3 to 30 rad
   CHECK(r.simulations > 0);
 }
 
+TEST_CASE("thesis-1200m: the solve cost of every bounded order is predicted, the chosen one benched") {
+  const auto& r = thesis();
+  REQUIRE(!r.solve_costs.empty());
+  bool chosen_order = false;
+  for (const auto& c : r.solve_costs) {
+    INFO("order " << c.order);
+    CHECK(c.predicted_p99_ms > 0);
+    CHECK(c.predicted_p99_ms == Approx(1e3 * c.max_eval * c.evaluation_s));
+    chosen_order = chosen_order || c.order == r.chosen.order;
+  }
+  CHECK(chosen_order);
+  CHECK(r.chosen.solve_p99_ms > 0);
+  CHECK(r.unbudgeted_order == r.chosen.order);  // no budget set
+  CHECK(!r.budget_unmet);
+  for (const auto* g : {&r.solve_bench.thesis, &r.solve_bench.configured}) {
+    CHECK(g->solves > 500);  // the 15 s stick-slip run at 50 Hz
+    CHECK(g->p50_ms > 0);
+    CHECK(g->p99_ms >= g->p50_ms);
+    CHECK(g->max_ms >= g->p99_ms);
+  }
+  CHECK(r.solve_bench.thesis.blocks == std::vector<double>{1.5, 1.5, 1.5});
+}
+
+TEST_CASE("commission: a solve budget bounds the order choice") {
+  // Candidates as the stronger-static-friction well gives them: below 7 states the selection
+  // fit or the stick-slip misses the rule; the costs are the predictions' shape.
+  auto cand = [](int order, double fit, bool stick, double p99) {
+    Candidate c;
+    c.order = order;
+    c.method = "residualization";
+    c.fit_selection = fit;
+    c.stick_ok = stick;
+    c.ok = true;
+    c.solve_p99_ms = p99;
+    return c;
+  };
+  const std::vector<Candidate> cs{cand(2, 96.6, false, 0.10), cand(4, 89.0, true, 0.20),
+                                  cand(5, 99.4, false, 0.30), cand(7, 99.8, true, 0.45),
+                                  cand(8, 98.2, true, 0.60)};
+  CHECK(choose_candidate(cs, 90, 0)->order == 7);     // no budget: the rule
+  CHECK(choose_candidate(cs, 90, 0.5)->order == 7);   // fits
+  CHECK(choose_candidate(cs, 90, 0.25)->order == 4);  // lowered: the best bounded one within it
+  CHECK(choose_candidate(cs, 90, 0.12)->order == 2);
+  CHECK(choose_candidate(cs, 90, 1e-6)->order == 2);  // none fits: the cheapest
+  auto unknown = cs;
+  unknown[1].solve_p99_ms = NAN;  // no prediction: never within a budget
+  CHECK(choose_candidate(unknown, 90, 0.25)->order == 2);
+}
+
 TEST_CASE("commission: bad input gives a clear error and no artifact") {
+  SECTION("a negative solve budget") {
+    const std::string p = write_config("[commission]\nsolve_budget_ms = -1\n", "stickslip_bad5.toml");
+    CHECK_THROWS_WITH(commission(p, nullptr), Catch::Contains("commission.solve_budget_ms"));
+  }
+  SECTION("an order above the full model's") {
+    const std::string p = write_config("[commission]\norder = 90\n", "stickslip_bad6.toml");
+    CHECK_THROWS_WITH(commission(p, nullptr), Catch::Contains("commission.order") &&
+                                                  Catch::Contains("is 90") && Catch::Contains("86 states"));
+  }
   SECTION("a config that fails validation") {
     const std::string p = write_config("[commission]\nomega = -3\n", "stickslip_bad1.toml");
     try {

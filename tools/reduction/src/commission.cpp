@@ -68,6 +68,7 @@ CommissionOptions load_commission_options(const ConfigTable& root) {
   if (t->has("selection")) o.selection = parse_cases(*t, "selection");
   if (t->has("validation")) o.validation = parse_cases(*t, "validation");
   if (t->has("stability_speeds")) o.stability_speeds = t->numbers("stability_speeds");
+  o.solve_budget_ms = t->number_in_or("solve_budget_ms", 0.0, 1e4, o.solve_budget_ms);
   t->reject_unknown();
   return o;
 }
@@ -97,6 +98,13 @@ double process_cpu_seconds() {
          1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
+// The selection's stick-slip run (from rest), where the NMPC's solves are hardest; else the last.
+const Trace& stick_run(const CommissionOptions& O, const std::vector<Trace>& sel_full) {
+  for (std::size_t i = 0; i < O.selection.size(); ++i)
+    if (O.selection[i].from_rest) return sel_full[i];
+  return sel_full.back();
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -117,6 +125,7 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   const auto v0 = std::chrono::steady_clock::now();
   const Balancing bch = steps::choose_model(w, op, g, sel_full, R, tick);   // 5. sizes, order, method
   const steps::Reduced chosen = steps::validate_models(w, op, g, bch, R, tick);  // 6. validation
+  R.solve_bench = steps::solve_bench(w, chosen.rm, stick_run(w.O, sel_full));   // its solve cost
   R.validation_seconds = seconds_since(v0);
   steps::linear_mpc_model(w, R, tick);                                       // 7. linear-MPC model
   steps::fill_artifact(w, op, g, chosen, R);                                 // 8. the artifact

@@ -126,24 +126,6 @@ void evaluate_candidates(Search& s, CommissionResult& R, const Progress& tick) {
   tick("choosing sizes and order", total, total);
 }
 
-// feasible: ok, stick-slip reproduced, fit >= target; smallest order, then best fit; else the
-// best bounded one
-const Candidate* best_candidate(const std::vector<Candidate>& candidates, double target_fit) {
-  const Candidate* best = nullptr;
-  for (const auto& c : candidates) {
-    if (!(c.ok && c.stick_ok && c.fit_selection >= target_fit)) continue;
-    if (!best || c.order < best->order || (c.order == best->order && c.fit_selection > best->fit_selection))
-      best = &c;
-  }
-  if (!best)
-    for (const auto& c : candidates) {
-      if (!c.ok) continue;
-      auto score = [](const Candidate& k) { return k.fit_selection + (k.stick_ok ? 50.0 : 0.0); };
-      if (!best || score(c) > score(*best)) best = &c;
-    }
-  return best;
-}
-
 }  // namespace
 
 Balancing choose_model(const Well& w, const OperatingPoint& op, const Gramians& g,
@@ -158,7 +140,11 @@ Balancing choose_model(const Well& w, const OperatingPoint& op, const Gramians& 
     for (const auto& meth : methods)
       for (int r : orders) s.jobs.push_back({si, meth, r});
   evaluate_candidates(s, R, tick);
-  const Candidate* best = best_candidate(R.candidates, w.O.target_fit);
+  predict_solve_costs(w, op, bals, subsets, R);
+  const Candidate* best = choose_candidate(R.candidates, w.O.target_fit, w.O.solve_budget_ms);
+  const Candidate* unbudgeted = choose_candidate(R.candidates, w.O.target_fit, 0);
+  R.unbudgeted_order = unbudgeted ? unbudgeted->order : 0;
+  R.budget_unmet = best && w.O.solve_budget_ms > 0 && !(best->solve_p99_ms <= w.O.solve_budget_ms);
   if (!best)
     throw InputError(w.config_path, "no reduced model stays bounded on the selection trajectories; "
                                     "try other [commission] sizes or orders");

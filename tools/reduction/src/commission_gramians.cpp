@@ -19,6 +19,10 @@ Well load_well(const std::string& config_path, CommissionResult& R) {
   w.O = load_commission_options(root);
   R.options = w.O;
   R.full_order = w.m.states();
+  if (w.O.order > R.full_order)
+    throw InputError(config_path + ": commission.order",
+                     "is " + std::to_string(w.O.order) + "; the full model has " +
+                         std::to_string(R.full_order) + " states");
   return w;
 }
 

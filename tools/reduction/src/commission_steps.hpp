@@ -66,6 +66,13 @@ Eigen::VectorXd reduced_start(const plant::Model& m, const OperatingPoint& op, c
 Balancing choose_model(const Well& w, const OperatingPoint& op, const Gramians& g,
                        const std::vector<Trace>& sel_full, CommissionResult& R, const Progress& tick);
 
+// 5b. The NMPC's solve cost (commission_compute.cpp): predicted per order, for each bounded
+// candidate of R.candidates (solve_p99_ms) and in R.solve_costs; and the short bench of a model.
+SolveCost predicted_solve_cost(const Well& w, const model::ReducedModel& rm);
+void predict_solve_costs(const Well& w, const OperatingPoint& op, const std::vector<Balancing>& bals,
+                         const std::vector<std::vector<int>>& subsets, CommissionResult& R);
+SolveBench solve_bench(const Well& w, const model::ReducedModel& rm, const Trace& stick);
+
 // 6. The chosen model and the comparisons on the validation cases, and the chosen model's
 // stability over O.stability_speeds; returns the chosen model.
 Reduced validate_models(const Well& w, const OperatingPoint& op, const Gramians& g,

@@ -43,6 +43,18 @@ std::string json_summary(const CommissionResult& r) {
   j.key("linear_mpc").begin_object().field("omega", a.linear_omega).field("order", a.linear.order());
   j.field("unstable_modes_kept", r.linear_unstable_kept).key("hankel_stable_part").value(a.linear_hankel);
   j.end_object();
+  j.key("solve_cost").begin_object().field("solve_budget_ms", r.options.solve_budget_ms);
+  j.field("order_without_budget", r.unbudgeted_order).field("budget_unmet", r.budget_unmet);
+  j.key("predicted").begin_array();
+  for (const auto& c : r.solve_costs)
+    j.begin_object().field("order", c.order).field("kernel", c.kernel).field("evaluation_s", c.evaluation_s)
+        .field("predicted_p99_ms", c.predicted_p99_ms).end_object();
+  j.end_array();
+  j.field("bench_thesis_p50_ms", r.solve_bench.thesis.p50_ms).field("bench_thesis_p99_ms", r.solve_bench.thesis.p99_ms);
+  j.field("bench_configured_p50_ms", r.solve_bench.configured.p50_ms)
+      .field("bench_configured_p99_ms", r.solve_bench.configured.p99_ms);
+  j.field("bench_thesis_cpu_p99_ms", r.solve_bench.thesis.cpu_p99_ms)
+      .field("bench_configured_cpu_p99_ms", r.solve_bench.configured.cpu_p99_ms).end_object();
   j.key("timing").begin_object().field("gramian_simulations", r.simulations);
   j.field("gramian_sim_seconds", r.sim_seconds).field("gramian_wall_seconds", r.gramian_wall);
   j.field("tail_fraction_c", r.tail_c).field("tail_fraction_o", r.tail_o);
@@ -167,6 +179,47 @@ void report_choice(const CommissionResult& r, std::ostringstream& o) {
   }
 }
 
+// The NMPC's solve cost: predicted per order, the budget's effect, the chosen model's bench.
+void report_solve_cost(const CommissionResult& r, std::ostringstream& o) {
+  const double budget = r.options.solve_budget_ms;
+  o << "\n## NMPC solve cost\n\n";
+  o << "Predicted solve p99 per order: " << (r.solve_costs.empty() ? 0 : r.solve_costs[0].max_eval)
+    << " evaluations (max_eval) of the thesis grid's (3 x 1.5 s) cost with its gradient, each "
+       "timed hot on this machine (the fastest of 8 batches of 20), in-process, config/controllers.toml's "
+       "NMPC settings.";
+  if (budget > 0)
+    o << " Budget (`solve_budget_ms`): " << fmt("%g", budget) << " ms.";
+  o << "\n\n| order | kernel | evaluation us | predicted p99 ms |" << (budget > 0 ? " fits the budget |" : "")
+    << "\n|---|---|---|---|" << (budget > 0 ? "---|" : "") << "\n";
+  for (const auto& c : r.solve_costs) {
+    o << "| " << c.order << " | " << c.kernel << " | " << fmt("%.1f", 1e6 * c.evaluation_s) << " | "
+      << fmt("%.3f", c.predicted_p99_ms) << " |";
+    if (budget > 0) o << (c.predicted_p99_ms <= budget ? " yes |" : " no |");
+    o << "\n";
+  }
+  o << "\n";
+  if (budget > 0 && r.unbudgeted_order > r.chosen.order)
+    o << "**The budget lowered the order** from " << r.unbudgeted_order << " (the rule above without it) to "
+      << r.chosen.order << " states.\n\n";
+  else if (budget > 0)
+    o << "The budget did not change the order.\n\n";
+  if (r.budget_unmet)
+    o << "**No candidate fits the budget**: the cheapest bounded one is taken (predicted p99 "
+      << fmt("%.3f", r.chosen.solve_p99_ms) << " ms).\n\n";
+  o << "Short bench of the chosen model: its NMPC stepped (EKF update + SLSQP solve) on the full model's "
+       "stick-slip selection run, measurements replayed at the control period, commands not applied "
+       "(wall and thread-CPU time per step, in-process, this machine; on a busy machine the wall time "
+       "counts the time the CPU was taken away):\n\n| grid | steps | p50 ms | p99 ms | max ms | CPU p50 ms | CPU p99 ms |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const auto* g : {&r.solve_bench.thesis, &r.solve_bench.configured}) {
+    std::string b;
+    for (double x : g->blocks) b += (b.empty() ? "" : ", ") + fmt("%g", x);
+    o << "| " << (g == &r.solve_bench.thesis ? "thesis [" : "configured [") << b << "] s | " << g->solves << " | "
+      << fmt("%.3f", g->p50_ms) << " | " << fmt("%.3f", g->p99_ms) << " | " << fmt("%.3f", g->max_ms) << " | "
+      << fmt("%.3f", g->cpu_p50_ms) << " | " << fmt("%.3f", g->cpu_p99_ms) << " |\n";
+  }
+}
+
 void report_validation(const CommissionResult& r, std::ostringstream& o) {
   o << "\n## Validation against the full model (thesis Fig. 3.7-3.9)\n\n";
   o << "NRMSE fit = 100 (1 - |y - y_r| / |y - mean(y)|) of the bit speed (and surface torque); bias: mean "
@@ -247,6 +300,7 @@ bool write_outputs(const CommissionResult& r, const std::string& dir, std::strin
   report_plant(r, o);
   report_gramians(r, o);
   report_choice(r, o);
+  report_solve_cost(r, o);
   report_validation(r, o);
   report_stability_and_timing(r, o);
   write_file_atomic(d / "report.md", o.str());

@@ -4,6 +4,7 @@
 // (scaled, section 3.2); balancing; automatic choice of perturbation sizes, order and
 // truncation/residualization by validation error on selection trajectories; validation on the
 // thesis's cases (Fig. 3.7-3.9); the linear-MPC model; the artifact, report and plots.
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct CommissionOptions {
   std::vector<Case> selection;              // trajectories the choice is made on
   std::vector<Case> validation;             // trajectories reported (thesis Fig. 3.7-3.9)
   std::vector<double> stability_speeds{3, 5, 7, 10, 15, 20, 25, 30};
+  // [ms] the NMPC solve's predicted p99 (thesis grid) the chosen order must fit: the best
+  // candidate within it is taken (0: no bound). commission_compute.cpp.
+  double solve_budget_ms = 0;
 };
 CommissionOptions load_commission_options(const ConfigTable& root);
 
@@ -49,6 +53,29 @@ struct Candidate {
   bool stick_ok = false;         // reproduces the selection stick-slip case (SSI, period, fit)
   double fit_stick = 0;          // bit-speed fit on the selection stick-slip case(s) [%]
   bool ok = false;               // all selection runs bounded
+  double solve_p99_ms = NAN;     // predicted NMPC solve p99 of its order (SolveCost) [ms]
+};
+
+// The NMPC's predicted solve cost for one order (commission_compute.cpp): max_eval evaluations
+// of the thesis grid's cost with gradient, each timed hot (the fastest of 8 batches of 20).
+struct SolveCost {
+  int order = 0;
+  std::string kernel;            // the cost kernel's shape, e.g. "7x3"
+  double evaluation_s = NAN;     // one evaluation with gradient [s]
+  int max_eval = 0;
+  double predicted_p99_ms = NAN; // max_eval * evaluation_s [ms]
+};
+
+// The chosen model's NMPC stepped on the full model's stick-slip selection run (measurements
+// replayed at the control period, commands not applied): wall and thread-CPU time per step.
+struct SolveBench {
+  struct Grid {
+    std::vector<double> blocks;
+    int solves = 0;
+    double p50_ms = NAN, p99_ms = NAN, max_ms = NAN;  // wall
+    double cpu_p50_ms = NAN, cpu_p99_ms = NAN;        // thread CPU
+  };
+  Grid thesis, configured;       // 3 x 1.5 s, and config/controllers.toml's grid
 };
 
 struct ModelReport {
@@ -88,6 +115,10 @@ struct CommissionResult {
   double validation_seconds = 0;
   std::vector<Candidate> candidates;
   Candidate chosen;
+  std::vector<SolveCost> solve_costs;  // per order of the bounded candidates
+  SolveBench solve_bench;              // of the chosen model
+  int unbudgeted_order = 0;            // the order chosen without solve_budget_ms
+  bool budget_unmet = false;           // no candidate fits solve_budget_ms: the cheapest taken
   double residual_loop_gain = 0;
   // validation
   std::vector<Case> cases;
@@ -101,6 +132,13 @@ struct CommissionResult {
 };
 
 using Progress = std::function<void(const std::string& stage, int done, int total)>;
+
+// The order choice (commission_compute.cpp): among the candidates whose solve_p99_ms fits
+// solve_budget_ms (<= 0: all), the smallest feasible order (bounded, stick-slip reproduced, fit
+// >= target_fit) with the best fit; else the best bounded one. If none fits the budget, the
+// cheapest bounded one. nullptr if none is bounded.
+const Candidate* choose_candidate(const std::vector<Candidate>& candidates, double target_fit,
+                                  double solve_budget_ms);
 
 // Simulates the full model for 2 s from the operating point x_op (thesis order) with the top
 // drive at w; throws InputError naming `where` and commission.omega if the bit speed drifts from

@@ -1,0 +1,181 @@
+// Commissioning's compute check (commission_steps.hpp): what the NMPC's solve costs on a
+// candidate model, and the order choice within [commission] solve_budget_ms.
+//
+// The prediction: a solve is at most max_eval (40) evaluations of the cost with its gradient,
+// and on the thesis grid the cost with gradient alone, hot, is what one evaluation costs inside
+// a solve ("tail cost", docs/controllers.md "Benchmark"). So predicted p99 = max_eval x the hot
+// evaluation time, the fastest of several batches (robust to a busy machine: it can only be
+// slowed, never sped up). It is per order: with the exponential RK4 the steps do not depend on
+// the model's poles, and the kernel is the order's fixed-size one.
+// The short bench: the chosen model's NMPC stepped on the measurements of the full model's
+// stick-slip selection run (replayed at the control period; its commands are not applied), for
+// the thesis grid and the configured grid: p50 / p99 of real solves in stick-slip, the hardest
+// ones of a cure.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <map>
+
+#include "commission_steps.hpp"
+#include "stickslip/control/factory.hpp"
+
+namespace stickslip::reduction::steps {
+
+namespace {
+
+// The controllers' settings the prediction and the bench use: the project's controllers.toml
+// (as `stickslip bench nmpc`), with the grid given (empty: the configured one).
+control::ControllerSettings bench_settings(const std::vector<double>& blocks) {
+  control::ControllerSettings s = control::load_controller_settings(
+      std::filesystem::path(STICKSLIP_SOURCE_DIR) / "config" / "controllers.toml");
+  if (!blocks.empty()) s.nmpc.blocks = blocks;
+  return s;
+}
+
+std::unique_ptr<control::Nmpc> bench_nmpc(const Well& w, const model::ReducedModel& rm,
+                                          const control::ControllerSettings& s) {
+  control::Limits l;
+  l.slew = w.m.drive.slew_limit;
+  l.omega_max = s.omega_max;
+  l.torque_max = s.torque_max;
+  control::InternalModels im{&rm, nullptr};
+  return control::make_nmpc("nmpc", s, w.m, im, l);
+}
+
+const std::vector<double> kThesisGrid{1.5, 1.5, 1.5};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+// This thread's CPU time: a busy machine takes the CPU away, which wall time counts.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+SolveCost predicted_solve_cost(const Well& w, const model::ReducedModel& rm) {
+  const control::ControllerSettings s = bench_settings(kThesisGrid);
+  auto nm = bench_nmpc(w, rm, s);
+  control::Measurement m;
+  m.top_drive_speed = rm.u_op;
+  nm->reset(m, rm.u_op, rm.u_op);
+  std::vector<double> p0(static_cast<std::size_t>(nm->moves()), rm.u_op), p1(p0), g(p0);
+  for (double& v : p1) v += 0.5;  // two plans in turn: neither is the repeat of the last point
+  double best = INFINITY, sink = 0;
+  for (int b = 0; b < 8; ++b) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 10; ++i) {
+      sink += nm->evaluate(p0.data(), g.data());
+      sink += nm->evaluate(p1.data(), g.data());
+    }
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 20);
+  }
+  SolveCost c;
+  c.order = rm.order();
+  c.kernel = nm->kernel_shape();
+  c.evaluation_s = std::isfinite(sink) ? best : NAN;
+  c.max_eval = s.nmpc.max_eval;
+  c.predicted_p99_ms = 1e3 * c.max_eval * c.evaluation_s;
+  return c;
+}
+
+SolveBench solve_bench(const Well& w, const model::ReducedModel& rm, const Trace& stick) {
+  SolveBench out;
+  for (int grid = 0; grid < 2; ++grid) {
+    const control::ControllerSettings s = bench_settings(grid == 0 ? kThesisGrid : std::vector<double>{});
+    auto nm = bench_nmpc(w, rm, s);
+    std::vector<double> times, cpu;
+    std::size_t k = 0;
+    for (double t = 0; t <= stick.t.back() + 1e-9; t += s.period) {
+      while (k + 1 < stick.t.size() && stick.t[k + 1] <= t) ++k;
+      control::Measurement m;
+      m.top_drive_speed = stick.u[k];
+      m.torque = stick.torque[k];
+      if (t == 0) nm->reset(m, m.top_drive_speed, m.top_drive_speed);
+      const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_cpu_seconds();
+      nm->step(m, t);
+      cpu.push_back(thread_cpu_seconds() - c0);
+      times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    SolveBench::Grid& g = grid == 0 ? out.thesis : out.configured;
+    g.blocks = s.nmpc.blocks;
+    g.solves = static_cast<int>(times.size());
+    g.p50_ms = 1e3 * percentile(times, 0.5);
+    g.p99_ms = 1e3 * percentile(times, 0.99);
+    g.max_ms = 1e3 * *std::max_element(times.begin(), times.end());
+    g.cpu_p50_ms = 1e3 * percentile(cpu, 0.5);
+    g.cpu_p99_ms = 1e3 * percentile(cpu, 0.99);
+  }
+  return out;
+}
+
+void predict_solve_costs(const Well& w, const OperatingPoint& op, const std::vector<Balancing>& bals,
+                         const std::vector<std::vector<int>>& subsets, CommissionResult& R) {
+  std::map<int, SolveCost> by_order;
+  for (Candidate& c : R.candidates) {
+    if (!c.ok) continue;
+    auto it = by_order.find(c.order);
+    if (it == by_order.end()) {
+      const std::size_t si = static_cast<std::size_t>(
+          std::find(subsets.begin(), subsets.end(), c.subset) - subsets.begin());
+      try {
+        it = by_order.emplace(c.order, predicted_solve_cost(w, build_reduced(op, bals[si], c.order, c.method).rm)).first;
+      } catch (const std::exception&) {
+        continue;  // a model the NMPC cannot take: no prediction, so it never fits a budget
+      }
+    }
+    c.solve_p99_ms = it->second.predicted_p99_ms;
+  }
+  R.solve_costs.clear();
+  for (const auto& [order, cost] : by_order) R.solve_costs.push_back(cost);
+}
+
+}  // namespace stickslip::reduction::steps
+
+namespace stickslip::reduction {
+
+namespace {
+bool feasible(const Candidate& c, double target_fit) {
+  return c.ok && c.stick_ok && c.fit_selection >= target_fit;
+}
+bool within(const Candidate& c, double budget_ms) {
+  return budget_ms <= 0 || (std::isfinite(c.solve_p99_ms) && c.solve_p99_ms <= budget_ms);
+}
+}  // namespace
+
+const Candidate* choose_candidate(const std::vector<Candidate>& candidates, double target_fit,
+                                  double solve_budget_ms) {
+  // feasible: ok, stick-slip reproduced, fit >= target; smallest order, then best fit
+  const Candidate* best = nullptr;
+  for (const auto& c : candidates) {
+    if (!feasible(c, target_fit) || !within(c, solve_budget_ms)) continue;
+    if (!best || c.order < best->order || (c.order == best->order && c.fit_selection > best->fit_selection))
+      best = &c;
+  }
+  if (best) return best;
+  // else the best bounded one (stick-slip reproduced first) within the budget
+  auto score = [](const Candidate& k) { return k.fit_selection + (k.stick_ok ? 50.0 : 0.0); };
+  for (const auto& c : candidates) {
+    if (!c.ok || !within(c, solve_budget_ms)) continue;
+    if (!best || score(c) > score(*best)) best = &c;
+  }
+  if (best || solve_budget_ms <= 0) return best;
+  // nothing fits the budget: the cheapest bounded one (the caller reports it)
+  for (const auto& c : candidates) {
+    if (!c.ok || !std::isfinite(c.solve_p99_ms)) continue;
+    if (!best || c.solve_p99_ms < best->solve_p99_ms ||
+        (c.solve_p99_ms == best->solve_p99_ms && score(c) > score(*best)))
+      best = &c;
+  }
+  return best;
+}
+
+}  // namespace stickslip::reduction
