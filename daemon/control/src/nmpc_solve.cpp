@@ -262,7 +262,13 @@ bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, doub
 
 double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
                      double in_force, const double* p, double* grad) {
-  if (std::chrono::steady_clock::now() > ws.deadline) nlopt_force_stop(ws.opt);
+  // The time budget (max_time): the clock is read every kClockEvery evaluations, not at each.
+  // Inside user-mode linux a clock read is a system call of ~43 us (no vDSO; 0.04 us on the
+  // host), more than an evaluation (10-20 us); the budget then runs over by at most
+  // kClockEvery - 1 evaluations.
+  constexpr int kClockEvery = 4;
+  if ((st.stats.evaluations + 1) % kClockEvery == 0 && std::chrono::steady_clock::now() > ws.deadline)
+    nlopt_force_stop(ws.opt);
   ShootingStart s;
   s.x0 = ws.x0 ? ws.x0 : &st.est.x();
   s.disturbance = st.est.disturbance();

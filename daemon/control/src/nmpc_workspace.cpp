@@ -74,7 +74,9 @@ NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
   slew_tol.assign(static_cast<size_t>(2 * m), 1e-9);
   nlopt_add_inequality_mconstraint(opt, 2 * n, slew_cb, &slew, slew_tol.data());
   nlopt_set_maxeval(opt, pb.cfg.max_eval);
-  nlopt_set_maxtime(opt, pb.cfg.max_time);
+  // No nlopt_set_maxtime: NLopt would read the clock (gettimeofday) after every evaluation, a
+  // system call of ~50 us inside user-mode linux (no vDSO there; 0.04 us on the host), half a
+  // settled solve's time. The budget is the objective's deadline check (nmpc_evaluate).
   nlopt_set_ftol_rel(opt, pb.cfg.ftol_rel);
   nlopt_set_xtol_rel(opt, pb.cfg.xtol_rel);
   nlopt_set_stopval(opt, pb.cfg.stop_cost);

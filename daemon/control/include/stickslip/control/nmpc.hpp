@@ -28,8 +28,9 @@
 //
 // Robustness around NLopt 2.7.1's SLSQP: the warm start (the previous plan shifted by one
 // period) is projected into the feasible set, since a start outside the bounds throws; maxeval
-// and a wall-clock budget bound every solve (the budget is also checked inside the objective,
-// which calls nlopt_force_stop, because maxtime is only checked between evaluations); the
+// and a wall-clock budget bound every solve (the budget is checked inside the objective, every
+// 4th evaluation, which calls nlopt_force_stop; NLopt's own maxtime is not set, since it reads
+// the clock after every evaluation, a ~50 us system call inside user-mode linux); the
 // returned x is checked against every constraint (ftol/xtol can stop at an infeasible iterate,
 // nlopt#368) and if it fails, the best feasible point evaluated is used instead, flagged;
 // ROUNDOFF_LIMITED results are used when feasible. Nothing is clipped silently.
