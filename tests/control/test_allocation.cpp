@@ -12,6 +12,7 @@
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/estimator.hpp"
+#include "stickslip/control/linear_mpc.hpp"
 #include "stickslip/control/nmpc.hpp"
 
 using namespace stickslip;
@@ -144,6 +145,32 @@ TEST_CASE("NMPC step with a loop delay allocates nothing (history, prediction ov
     n.track(meas, c.setpoint, 0.02 * i);
   }
   CHECK(g.count() == 0);
+}
+
+// The linear MPC as shipped (config/controllers.toml: one 0.2 s move, 9.8 s held): the EKF on
+// the nonlinear model, the prediction on its tangent (linear_mpc.hpp).
+TEST_CASE("linear MPC step allocates nothing (EKF on the model, prediction on its tangent)",
+          "[alloc][linear-mpc]") {
+  if (!hook_present()) return;
+  const auto m = control::test::residualized_small_model();
+  NmpcConfig cfg;
+  cfg.blocks = {0.2};
+  cfg.hold = 9.8;
+  Nmpc n(m, tangent_model(m, 7.0), EstimatorConfig{}, cfg, 0.02, Limits{}, "linear-mpc");
+  n.reset(Measurement{7.0, 1700.0}, 7.0, 9.0);
+  n.step(Measurement{7.0, 1700.0}, 0.0);
+  AllocGuard g;
+  int evals = 0;
+  for (int i = 1; i <= 20; ++i) {
+    const Command c = n.step(Measurement{7.0 + 0.01 * i, 1700.0 + 20.0 * i}, 0.02 * i);
+    evals += n.last_solve().evaluations;
+    CHECK(c.setpoint > 0);
+  }
+  const auto count = g.count();  // before INFO, which allocates
+  INFO(evals << " evaluations; arena fallbacks " << n.arena().fallbacks());
+  CHECK(count == 0);
+  CHECK(evals >= 20);
+  CHECK(n.arena().fallbacks() == 0);
 }
 
 TEST_CASE("the same solve outside the arena allocates from the system heap", "[alloc]") {

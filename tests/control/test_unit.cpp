@@ -9,7 +9,9 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/control/estimator.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/linear_mpc.hpp"
 #include "stickslip/control/nmpc.hpp"
+#include "stickslip/control/predictor.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
 
 using namespace stickslip;
@@ -448,4 +450,50 @@ TEST_CASE("[nmpc] integrator: rk4 by default, rosenbrock on request, anything el
   CHECK_THROWS_WITH(
       load_controller_settings(ConfigDoc::parse("[nmpc]\nintegrator = \"euler\"\n", "c.toml").root()),
       Catch::Contains("integrator") && Catch::Contains("euler") && Catch::Contains("rosenbrock"));
+}
+
+// The linear MPC's prediction (linear_mpc.hpp): the tangent of the reduced model at its steady
+// state for u_lin, in the same coordinates. Near that state it agrees with the model to second
+// order, away from it not (the friction law is nonlinear), and its disturbance enters along E0.
+TEST_CASE("linear MPC's tangent model: first order at its steady state, E0 for d", "[linear-mpc]") {
+  const auto m = test::residualized_small_model();
+  const double u_lin = 7.0;
+  const model::ReducedModel t = tangent_model(m, u_lin);
+  REQUIRE(t.order() == m.order());
+  CHECK(t.channels.empty());
+  CHECK(disturbance_direction(t).isApprox(m.channels[0].E));
+  Eigen::VectorXd f(m.order()), ft(m.order());
+  model::rhs(t, t.x_op, u_lin, ft);
+  CHECK(ft.norm() < 1e-8 * (1 + m.f0.norm()));  // the tangent passes through the steady state
+  CHECK(model::surface_torque(t, t.x_op, u_lin) == Approx(model::surface_torque(m, t.x_op, u_lin)));
+  CHECK(model::bit_speed(t, t.x_op, u_lin) == Approx(model::bit_speed(m, t.x_op, u_lin)));
+  // errors shrink quadratically with the distance from the steady state
+  Eigen::VectorXd dir = Eigen::VectorXd::LinSpaced(m.order(), 1.0, -1.0);
+  dir /= dir.norm();
+  double err[2];
+  for (int k = 0; k < 2; ++k) {
+    const double eps = k == 0 ? 1e-2 : 1e-3;
+    const Eigen::VectorXd x = t.x_op + eps * dir;
+    model::rhs(m, x, u_lin + eps, f);
+    model::rhs(t, x, u_lin + eps, ft);
+    err[k] = (f - ft).norm();
+  }
+  INFO("tangent error at 1e-2: " << err[0] << ", at 1e-3: " << err[1]);
+  CHECK(err[1] < err[0] / 50);  // second order: 100x for 10x closer
+  CHECK_THROWS_WITH(tangent_model(m, -1.0), Catch::Contains("linearize_at"));
+}
+
+TEST_CASE("[linear_mpc] prediction and linearize_at read; a bad prediction named",
+          "[linear-mpc][config]") {
+  using stickslip::ConfigDoc;
+  const auto d = load_controller_settings(ConfigDoc::parse("[linear_mpc]\nq = 1.0\n", "c.toml").root());
+  CHECK(d.linear.prediction == LinearPrediction::kTangent);
+  CHECK(d.linear.linearize_at == 0);
+  const auto c = load_controller_settings(ConfigDoc::parse(
+      "[linear_mpc]\nprediction = \"commissioned\"\nlinearize_at = 8.5\n", "c.toml").root());
+  CHECK(c.linear.prediction == LinearPrediction::kCommissioned);
+  CHECK(c.linear.linearize_at == 8.5);
+  CHECK_THROWS_WITH(load_controller_settings(
+                        ConfigDoc::parse("[linear_mpc]\nprediction = \"affine\"\n", "c.toml").root()),
+                    Catch::Contains("prediction") && Catch::Contains("affine"));
 }

@@ -63,6 +63,16 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   t.reject_unknown();
 }
 
+// [linear_mpc]'s own keys (the rest are an MPC's, read_mpc).
+void read_linear(const ConfigTable& t, LinearMpcConfig& c) {
+  const bool tangent = c.prediction == LinearPrediction::kTangent;
+  c.prediction = t.choice("prediction", {"tangent", "commissioned"},
+                          tangent ? "tangent" : "commissioned") == "tangent"
+                     ? LinearPrediction::kTangent
+                     : LinearPrediction::kCommissioned;
+  c.linearize_at = t.nonnegative_or("linearize_at", c.linearize_at);
+}
+
 }  // namespace
 
 ControllerSettings load_controller_settings(const ConfigTable& root) {
@@ -99,7 +109,10 @@ ControllerSettings load_controller_settings(const ConfigTable& root) {
   if (auto t = root.table("estimator")) read_estimator(*t, s.estimator);
   s.linear_estimator = s.estimator;
   if (auto t = root.table("nmpc")) read_mpc(*t, s.nmpc);
-  if (auto t = root.table("linear_mpc")) read_mpc(*t, s.linear_mpc);
+  if (auto t = root.table("linear_mpc")) {
+    read_linear(*t, s.linear);
+    read_mpc(*t, s.linear_mpc);
+  }
   if (auto t = root.table("linear_estimator")) read_estimator(*t, s.linear_estimator);
   root.reject_unknown();
   return s;
@@ -116,6 +129,27 @@ const std::vector<std::string>& controller_names() {
   return n;
 }
 
+namespace {
+
+// The linear MPC on its internal models (linear_mpc.hpp).
+std::unique_ptr<Nmpc> make_linear_mpc(const ControllerSettings& s, const InternalModels& im,
+                                      const Limits& limits) {
+  NmpcConfig c = s.linear_mpc;
+  c.delay = s.delay;
+  if (s.linear.prediction == LinearPrediction::kCommissioned) {
+    if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
+    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, c, s.linear_period,
+                                  limits, "linear-mpc");
+  }
+  if (!im.nonlinear) throw InputError("linear-mpc", "needs the reduced model (commissioning artifact)");
+  double u_lin = s.linear.linearize_at;
+  if (u_lin == 0) u_lin = im.linear ? im.linear->u_op : im.nonlinear->u_op;
+  return std::make_unique<Nmpc>(*im.nonlinear, tangent_model(*im.nonlinear, u_lin),
+                                s.linear_estimator, c, s.linear_period, limits, "linear-mpc");
+}
+
+}  // namespace
+
 std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSettings& s,
                                 const plant::Model& pm, const InternalModels& im,
                                 const Limits& limits_in) {
@@ -131,13 +165,7 @@ std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSetting
     if (pm.has_drive()) c.q_wave = 0;
     return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, c, s.period, limits, "nmpc");
   }
-  if (name == "linear-mpc") {
-    if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
-    NmpcConfig c = s.linear_mpc;
-    c.delay = s.delay;
-    return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, c,
-                                  s.linear_period, limits, "linear-mpc");
-  }
+  if (name == "linear-mpc") return make_linear_mpc(s, im, limits);
   throw InputError("controller", "'" + name + "' is not an optimizing controller");
 }
 

@@ -1,35 +1,20 @@
 // NMPC: the Controller that owns one problem, workspace and state (nmpc.hpp, nmpc_solve.hpp).
 #include "stickslip/control/nmpc.hpp"
 
-#include <cmath>
-
-#include "stickslip/common/error.hpp"
-
 namespace stickslip::control {
-
-model::ReducedModel as_reduced(const model::LinearReducedModel& lin) {
-  if (lin.order() == 0 || lin.C.rows() != 2)
-    throw InputError("linear model", "needs y = [bit speed; surface torque]");
-  if (std::abs(lin.D(0, 0)) > 1e-12)
-    throw InputError("linear model", "bit speed with direct feed-through is not supported");
-  model::ReducedModel m;
-  m.A = lin.A;
-  m.B = lin.B.col(0);
-  m.f0 = -lin.B.col(0) * lin.u_op;
-  m.c_bit = lin.C.row(0);
-  m.d_bit = lin.y_op(0);
-  m.c_torque = lin.C.row(1);
-  m.e_torque = lin.D(1, 0);
-  m.d_torque = lin.y_op(1) - lin.D(1, 0) * lin.u_op;
-  m.x_op = Eigen::VectorXd::Zero(lin.order());
-  m.u_op = lin.u_op;
-  return m;
-}
 
 Nmpc::Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConfig& cfg,
            double period, const Limits& limits, std::string_view label)
     : Controller(period, limits),
       problem_(std::move(model), cfg, period, limits),
+      label_(label),
+      ws_(problem_),
+      state_(problem_, est) {}
+
+Nmpc::Nmpc(model::ReducedModel model, model::ReducedModel prediction, const EstimatorConfig& est,
+           const NmpcConfig& cfg, double period, const Limits& limits, std::string_view label)
+    : Controller(period, limits),
+      problem_(std::move(model), std::move(prediction), cfg, period, limits),
       label_(label),
       ws_(problem_),
       state_(problem_, est) {}

@@ -60,16 +60,30 @@ double checked_delay(const NmpcConfig& cfg) {
   return cfg.delay;
 }
 
+model::ReducedModel same_order(const model::ReducedModel& est, model::ReducedModel pred) {
+  if (pred.order() != est.order())
+    throw InputError("prediction model", "has " + std::to_string(pred.order()) +
+                                             " states; the estimator's model has " +
+                                             std::to_string(est.order()));
+  return pred;
+}
+
 }  // namespace
 
 NmpcProblem::NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config,
                          double control_period, const Limits& hard_limits)
+    : NmpcProblem(reduced, reduced, config, control_period, hard_limits) {}
+
+NmpcProblem::NmpcProblem(model::ReducedModel reduced, model::ReducedModel predicting,
+                         const NmpcConfig& config, double control_period,
+                         const Limits& hard_limits)
     : model(std::move(reduced)),
+      prediction(same_order(model, std::move(predicting))),
       cfg(config),
       period(control_period),
       limits(hard_limits),
       moves(checked_moves(config, control_period)),
-      shooting(shooting_problem(model, cfg, limits)),
+      shooting(shooting_problem(prediction, cfg, limits)),
       horizon(shooting.horizon),
       pause_ticks(ticks(cfg.wave_pause, period)),
       steady_need(ticks(cfg.wave_steady, period)),

@@ -53,11 +53,11 @@ std::size_t arena_bytes(int n, int m) {
 }  // namespace
 
 NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
-    : cost(make_shooting_cost(pb.model, pb.shooting, pb.cfg.kernel)),
+    : cost(make_shooting_cost(pb.prediction, pb.shooting, pb.cfg.kernel)),
       arena(arena_bytes(pb.moves, 2 * pb.moves)),
-      ahead(pb.model, 0) {
+      ahead(pb.prediction, 0) {
   const int m = pb.moves;
-  x_ahead.setZero(pb.model.order());
+  x_ahead.setZero(pb.prediction.order());
   const auto n = static_cast<unsigned>(m);
   warm.setZero(m);
   best.setZero(m);

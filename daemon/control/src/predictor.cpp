@@ -62,6 +62,7 @@ void Predictor::step(Eigen::VectorXd& x, Eigen::MatrixXd* S, double h, double d,
 }
 
 Eigen::VectorXd disturbance_direction(const model::ReducedModel& m) {
+  if (m.e_disturbance.size() == m.order()) return m.e_disturbance;
   if (!m.channels.empty()) return m.channels[0].E;
   return 1e-3 * m.B;
 }

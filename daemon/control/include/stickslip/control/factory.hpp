@@ -11,6 +11,7 @@
 #include "stickslip/control/baselines.hpp"
 #include "stickslip/control/controller.hpp"
 #include "stickslip/control/estimator.hpp"
+#include "stickslip/control/linear_mpc.hpp"
 #include "stickslip/control/nmpc.hpp"
 #include "stickslip/model/reduced_model.hpp"
 #include "stickslip/plant/model.hpp"
@@ -28,6 +29,7 @@ struct ControllerSettings {
   NmpcConfig nmpc;
   EstimatorConfig linear_estimator;
   NmpcConfig linear_mpc;
+  LinearMpcConfig linear;     // [linear_mpc]'s prediction and linearization speed
   double linear_period = 0.02;
 };
 
@@ -38,8 +40,8 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file);
 
 // The internal models a controller can be given.
 struct InternalModels {
-  const model::ReducedModel* nonlinear = nullptr;      // for "nmpc"
-  const model::LinearReducedModel* linear = nullptr;   // for "linear-mpc"
+  const model::ReducedModel* nonlinear = nullptr;      // "nmpc", "linear-mpc" (tangent)
+  const model::LinearReducedModel* linear = nullptr;   // "linear-mpc" (commissioned; its u_op)
 };
 
 // Names: "stiff-pi", "softspeed", "impedance", "linear-mpc", "nmpc".
@@ -53,7 +55,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Contr
                                             const Limits& limits);
 
 // Builds an optimizing controller as its concrete type: "nmpc", or "linear-mpc" (the same NMPC
-// on the linear model), for a caller that steps it directly (stickslipd's solver worker).
+// with a linear prediction, linear_mpc.hpp), for a caller that steps it directly (stickslipd's solver worker).
 std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSettings& s,
                                 const plant::Model& plant, const InternalModels& im,
                                 const Limits& limits);

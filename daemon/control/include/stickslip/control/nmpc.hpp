@@ -58,6 +58,10 @@ class Nmpc final : public Controller {
   // The model is copied and owned. `label` names the controller ("nmpc", "linear-mpc").
   Nmpc(model::ReducedModel model, const EstimatorConfig& est, const NmpcConfig& cfg,
        double period, const Limits& limits, std::string_view label = "nmpc");
+  // The estimator on `model`, the prediction on `prediction` (same coordinates; the linear
+  // MPC, linear_mpc.hpp).
+  Nmpc(model::ReducedModel model, model::ReducedModel prediction, const EstimatorConfig& est,
+       const NmpcConfig& cfg, double period, const Limits& limits, std::string_view label);
   Nmpc(const Nmpc&) = delete;
   Nmpc& operator=(const Nmpc&) = delete;
 
@@ -105,9 +109,5 @@ class Nmpc final : public Controller {
   NmpcWorkspace ws_;
   NmpcState state_;  // its estimator refers to problem_.model
 };
-
-// The linear MPC of the thesis's comparison: the same optimiser and estimator on the linear
-// 4-state model (no friction channel; its prediction is linear, so each solve is a QP).
-model::ReducedModel as_reduced(const model::LinearReducedModel& lin);
 
 }  // namespace stickslip::control

@@ -48,11 +48,18 @@ struct NmpcConfig {
 
 // Fixed after construction: the owner keeps it const.
 struct NmpcProblem {
-  // Throws InputError for blocks the formulation cannot take.
+  // Throws InputError for blocks the formulation cannot take. The estimator and the
+  // prediction run on `reduced`.
   NmpcProblem(model::ReducedModel reduced, const NmpcConfig& config, double control_period,
               const Limits& hard_limits);
+  // The estimator on `reduced`, the cost's prediction on `prediction`, a model in the same
+  // coordinates (the linear MPC: the EKF on the nonlinear model, the prediction on its tangent,
+  // linear_mpc.hpp). Throws InputError if the orders differ.
+  NmpcProblem(model::ReducedModel reduced, model::ReducedModel prediction,
+              const NmpcConfig& config, double control_period, const Limits& hard_limits);
 
-  model::ReducedModel model;
+  model::ReducedModel model;       // the estimator's
+  model::ReducedModel prediction;  // the cost's and the prediction over the loop delay
   NmpcConfig cfg;
   double period = 0;          // control period [s]
   Limits limits;

@@ -51,8 +51,9 @@ class Predictor {
   Eigen::RowVectorXd row_;
 };
 
-// Where the integrating disturbance d enters: the bit channel's E0; for a model without friction
-// channels (the linear MPC's), the input direction B scaled by 1e-3 (d then reads roughly in N m:
+// Where the integrating disturbance d enters: the model's e_disturbance where set (the linear
+// MPC's tangent model: its nonlinear model's E0); else the bit channel's E0; for a model without
+// friction channels (the commissioned linear model), the input direction B scaled by 1e-3 (d then reads roughly in N m:
 // 1 kN m of bit torque ~ 1 rad/s of top-drive speed on a 339 N m s/rad string).
 Eigen::VectorXd disturbance_direction(const model::ReducedModel& m);
 

@@ -46,6 +46,10 @@ struct ReducedModel {
   double d_torque = 0, e_torque = 0;
   Eigen::VectorXd x_op;      // reduced state at the operating point (zero)
   double u_op = 0;           // operating-point input [rad/s]
+  // Where a bit-torque disturbance enters, for a model whose bit channel was linearised away
+  // (the linear MPC's tangent, control/linear_mpc.hpp): the nonlinear model's E_0. Empty for
+  // commissioned models (then E_0 itself). Derived, never saved.
+  Eigen::VectorXd e_disturbance;
   int order() const { return static_cast<int>(A.rows()); }
 };
 
