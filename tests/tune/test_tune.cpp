@@ -27,7 +27,7 @@ TEST_CASE("tune: the search spaces, from the well where physical; others refused
   CHECK(s2.softspeed.a == 2.0);
   CHECK(s2.softspeed.inertia == 1000.0);
   CHECK(s2.softspeed.period == 1.5);
-  CHECK_THROWS_WITH(tune::search_space("nmpc", cs, pm), Catch::Contains("softspeed, impedance"));
+  CHECK_THROWS_WITH(tune::search_space("nmpc", cs, pm), Catch::Contains("softspeed, impedance, linear-mpc"));
 }
 
 TEST_CASE("tune: a settled run costs its settle time, an unsettled one more than any settled", "[tune]") {
@@ -80,4 +80,60 @@ TEST_CASE("tune: a short search finds a SoftSpeed that cures at 10 rad/s^2", "[t
   CHECK(r.start_runs[0].kpi.settle < 0);  // shipped: never
   CHECK(r.best_runs[0].kpi.settle >= 0);  // tuned: cures
   CHECK(r.best.cost < r.start.cost);
+}
+
+TEST_CASE("tune: the linear MPC's space (grid, weights on a log scale, its estimator's table)",
+          "[tune]") {
+  const ConfigDoc doc = ConfigDoc::load(kWell);
+  const plant::Model pm = plant::load_model(doc.root());
+  const auto cs = control::load_controller_settings(kControllers);
+  model::LinearReducedModel lin;
+  lin.u_op = 7.0;
+  control::InternalModels im;
+  im.linear = &lin;
+  const auto sp = tune::search_space("linear-mpc", cs, pm, im);
+  REQUIRE(sp.params.size() == 9);
+  CHECK(sp.section == "linear_mpc");
+  CHECK(sp.params[0].key == "linearize_at");
+  CHECK(sp.params[0].start == 7.0);  // the shipped 0: the commissioned linear model's speed
+  CHECK(sp.params[1].integer);
+  CHECK(sp.params[4].log);
+  CHECK(sp.params[7].section == "linear_estimator");
+  //                                  lin  moves block hold r_du  q_T   q_w   q_f  q_d
+  const auto s = tune::with_params(sp, cs, {9.0, 3.0, 0.3, 4.0, 0.01, 1e-6, 2e-5, 1e5, 2e5});
+  CHECK(s.linear.linearize_at == 9.0);
+  CHECK(s.linear_mpc.blocks == std::vector<double>{0.3, 0.3, 0.3});
+  CHECK(s.linear_mpc.hold == 4.0);
+  CHECK(s.linear_mpc.r_du == 0.01);
+  CHECK(s.linear_mpc.q_wave == 2e-5);
+  CHECK(s.linear_estimator.q_friction == 1e5);
+  CHECK(s.linear_estimator.q_disturbance == 2e5);
+  CHECK(s.estimator.q_friction == cs.estimator.q_friction);  // the NMPC's estimator untouched
+  // the TOML: the grid as blocks, a missing estimator table appended, other tables kept
+  tune::TuneResult r;
+  r.space = sp;
+  r.best.x = {9.0, 3.0, 0.3, 4.0, 0.01, 1e-6, 2e-5, 1e5, 2e5};
+  const std::string in = "[estimator]\nq_friction = 2.5e5\n[linear_mpc]\nblocks = [0.2]\nhold = 9.8\n";
+  const std::string out = tune::tuned_toml(in, r);
+  CHECK(out.find("[estimator]\nq_friction = 2.5e5\n") == 0);
+  CHECK(out.find("blocks = [0.3, 0.3, 0.3]   # stickslip tune (shipped: [0.2])") != std::string::npos);
+  CHECK(out.find("hold = 4.0   # stickslip tune (shipped: 9.8)") != std::string::npos);
+  CHECK(out.find("moves") == std::string::npos);
+  const auto est = out.find("[linear_estimator]");
+  REQUIRE(est != std::string::npos);
+  CHECK(out.find("q_friction = 100000.0", est) != std::string::npos);
+  CHECK(out.find("q_torque = 1e-06") < est);  // added inside [linear_mpc]
+  // and it reads back as what was tuned
+  const auto back = control::load_controller_settings(ConfigDoc::parse(out, "tuned.toml").root());
+  CHECK(back.linear_mpc.blocks == s.linear_mpc.blocks);
+  CHECK(back.linear_estimator.q_disturbance == 2e5);
+  CHECK(back.linear.linearize_at == 9.0);
+}
+
+TEST_CASE("tune: linear-mpc without an artifact is refused before any run", "[tune]") {
+  tune::TuneOptions o;
+  o.controller = "linear-mpc";
+  o.config = kWell;
+  o.controllers = kControllers;
+  CHECK_THROWS_WITH(tune::tune(o), Catch::Contains("--artifact"));
 }

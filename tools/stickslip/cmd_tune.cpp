@@ -71,8 +71,10 @@ void setup(CLI::App& app) {
   auto a = std::make_shared<Args>();
   tune::TuneOptions& o = a->o;
   auto* sub = app.add_subcommand("tune", "search a baseline's parameters over the main scenarios (NLopt DIRECT-L + BOBYQA)");
-  sub->add_option("CONTROLLER", o.controller, "softspeed or impedance")->required();
+  sub->add_option("CONTROLLER", o.controller, "softspeed, impedance or linear-mpc")->required();
   add_config(*sub, o.config);
+  sub->add_option("--artifact", o.artifact,
+                  "commissioning artifact (file or the directory of `stickslip commission --out`); linear-mpc needs it");
   sub->add_option("--controllers", o.controllers, "controller settings to start from (TOML)")
       ->check(CLI::ExistingFile);
   sub->add_option("--out", o.out, "directory for controllers.toml, report.md, history.csv, search.png (default out/tune/CONTROLLER)");
@@ -85,6 +87,9 @@ void setup(CLI::App& app) {
       "Examples:\n"
       "  stickslip tune softspeed config/thesis-1200m.toml --out out/tune/softspeed\n"
       "  stickslip tune impedance config/thesis-1200m.toml --global-evals 40 --local-evals 15\n"
+      "  stickslip commission config/thesis-1200m.toml --out out/commission/thesis-1200m\n"
+      "  stickslip tune linear-mpc config/thesis-1200m.toml --artifact out/commission/thesis-1200m "
+      "--out out/tune/linear-mpc --global-evals 90 --local-evals 40\n"
       "  stickslip eval config/thesis-1200m.toml --controllers out/tune/softspeed/controllers.toml "
       "--only softspeed --slews 10");
   sub->callback([a] { run(*a); });

@@ -32,8 +32,12 @@ def main(out):
     axes[0].set_ylabel("objective")
     axes[0].legend(fontsize=8)
     for ax, k in zip(axes[1:], keys):
-        ax.scatter(n, [float(r[k]) for r in rows], s=8, c="tab:gray")
+        v = [float(r[k]) for r in rows]
+        ax.scatter(n, v, s=8, c="tab:gray")
         ax.set_ylabel(k)
+        pos = [x for x in v if x > 0]
+        if pos and max(pos) > 100 * min(pos):  # searched on a log scale (weights, noise)
+            ax.set_yscale("log")
     axes[-1].set_xlabel("evaluation")
     fig.suptitle("stickslip tune: DIRECT-L then BOBYQA (in-process eval)")
     fig.tight_layout()

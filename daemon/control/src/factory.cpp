@@ -132,10 +132,13 @@ const std::vector<std::string>& controller_names() {
 namespace {
 
 // The linear MPC on its internal models (linear_mpc.hpp).
-std::unique_ptr<Nmpc> make_linear_mpc(const ControllerSettings& s, const InternalModels& im,
-                                      const Limits& limits) {
+std::unique_ptr<Nmpc> make_linear_mpc(const ControllerSettings& s, const plant::Model& pm,
+                                      const InternalModels& im, const Limits& limits) {
   NmpcConfig c = s.linear_mpc;
   c.delay = s.delay;
+  // The same cost as the NMPC's, its wave term included (make_nmpc).
+  if (c.z_wave == 0) c.z_wave = pm.impedance;
+  if (pm.has_drive()) c.q_wave = 0;
   if (s.linear.prediction == LinearPrediction::kCommissioned) {
     if (!im.linear) throw InputError("linear-mpc", "needs the linear model (commissioning artifact)");
     return std::make_unique<Nmpc>(as_reduced(*im.linear), s.linear_estimator, c, s.linear_period,
@@ -165,7 +168,7 @@ std::unique_ptr<Nmpc> make_nmpc(const std::string& name, const ControllerSetting
     if (pm.has_drive()) c.q_wave = 0;
     return std::make_unique<Nmpc>(*im.nonlinear, s.estimator, c, s.period, limits, "nmpc");
   }
-  if (name == "linear-mpc") return make_linear_mpc(s, im, limits);
+  if (name == "linear-mpc") return make_linear_mpc(s, pm, im, limits);
   throw InputError("controller", "'" + name + "' is not an optimizing controller");
 }
 

@@ -1,4 +1,5 @@
 // What `stickslip tune` writes (tune.hpp): the tuned controllers TOML and the report.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -34,83 +35,130 @@ std::string num(double v) {
 
 }  // namespace
 
-std::string tuned_toml(const std::string& text, const TuneResult& r) {
-  std::vector<std::pair<std::string, std::string>> kv;
-  for (std::size_t i = 0; i < r.space.params.size(); ++i)
-    kv.emplace_back(r.space.params[i].key, num(r.best.x[i]));
+namespace {
+
+// One tuned key: its table, its name and its TOML value.
+struct Entry {
+  std::string section, key, value;
+  bool done = false;
+};
+
+// The keys to write: each parameter in its table; the linear MPC's moves and block as its
+// blocks array; SoftSpeed's period switch.
+std::vector<Entry> tuned_entries(const TuneResult& r) {
+  std::vector<Entry> e;
+  double moves = 0, block = 0;
+  for (std::size_t i = 0; i < r.space.params.size(); ++i) {
+    const auto& p = r.space.params[i];
+    const double v = r.best.x[i];
+    if (r.space.controller == "linear-mpc" && (p.key == "moves" || p.key == "block")) {
+      (p.key == "moves" ? moves : block) = v;
+      continue;
+    }
+    e.push_back({p.section.empty() ? r.space.section : p.section, p.key, num(v)});
+  }
+  if (moves >= 1 && block > 0) {
+    std::string b = "[";
+    for (long k = 0; k < std::lround(moves); ++k) b += (k ? ", " : "") + num(block);
+    e.push_back({r.space.section, "blocks", b + "]"});
+  }
   if (r.space.controller == "softspeed")
-    kv.emplace_back("estimate_period", r.best.estimate_period ? "true" : "false");
+    e.push_back({r.space.section, "estimate_period", r.best.estimate_period ? "true" : "false"});
+  return e;
+}
+
+}  // namespace
+
+std::string tuned_toml(const std::string& text, const TuneResult& r) {
+  std::vector<Entry> kv = tuned_entries(r);
   std::istringstream in(text);
   std::ostringstream out;
-  std::vector<bool> done(kv.size(), false);
-  bool inside = false, found = false;
+  std::string section;  // the table the line is in
+  bool found = false;
   auto flush_missing = [&] {
-    for (std::size_t i = 0; i < kv.size(); ++i)
-      if (!done[i]) {
-        out << kv[i].first << " = " << kv[i].second << "   # set by stickslip tune\n";
-        done[i] = true;
+    for (auto& e : kv)
+      if (!e.done && e.section == section) {
+        out << e.key << " = " << e.value << "   # set by stickslip tune\n";
+        e.done = true;
       }
   };
   for (std::string line; std::getline(in, line);) {
     const std::string t = trim(line);
     if (!t.empty() && t[0] == '[') {
-      if (inside) flush_missing();
-      inside = t == "[" + r.space.section + "]";
-      found = found || inside;
+      flush_missing();
+      section = t.substr(1, t.find(']') - 1);
+      found = found || section == r.space.section;
       out << line << "\n";
       continue;
     }
     bool replaced = false;
-    if (inside)
-      for (std::size_t i = 0; i < kv.size(); ++i)
-        if (is_key(line, kv[i].first)) {
-          const std::string old = trim(trim(line).substr(trim(line).find('=') + 1));
-          out << kv[i].first << " = " << kv[i].second << "   # stickslip tune (shipped: "
-              << trim(old.substr(0, old.find('#'))) << ")\n";
-          done[i] = replaced = true;
-        }
+    for (auto& e : kv)
+      if (e.section == section && !e.done && is_key(line, e.key)) {
+        const std::string old = trim(trim(line).substr(trim(line).find('=') + 1));
+        out << e.key << " = " << e.value << "   # stickslip tune (shipped: "
+            << trim(old.substr(0, old.find('#'))) << ")\n";
+        e.done = replaced = true;
+      }
     if (!replaced) out << line << "\n";
   }
-  if (inside) flush_missing();
+  flush_missing();
   if (!found)
     throw InputError("--controllers", "has no [" + r.space.section + "] table to put the tuned " +
                                           r.space.controller + " settings in");
+  // Tables the file did not have (the linear MPC's [linear_estimator]): appended.
+  for (auto& e : kv)
+    if (!e.done) {
+      section = e.section;
+      out << "\n[" << section << "]   # set by stickslip tune\n";
+      flush_missing();
+    }
   return out.str();
 }
 
 std::string report_markdown(const TuneOptions& o, const TuneResult& r) {
   std::ostringstream m;
   m << "# `stickslip tune " << o.controller << "`\n\n";
-  m << "Well `" << o.config << "`, controllers `" << o.controllers << "`. Timing: in-process "
+  m << "Well `" << o.config << "`, controllers `" << o.controllers << "`";
+  if (!o.artifact.empty()) m << ", artifact `" << o.artifact << "`";
+  m << ". Timing: in-process "
     << "(eval's closed loop), loop delay " << 1e3 * (o.sensor_delay + o.actuation_delay)
     << " ms; machine: " << o.host << ". " << r.history.size() << " evaluations of "
     << r.start_runs.size() << " runs each (NLopt GN_DIRECT_L " << o.global_evals
     << ", then LN_BOBYQA " << o.local_evals;
   if (o.controller == "softspeed") m << ", for the period fixed and estimated online";
+  m << "; " << static_cast<long>(std::lround(r.seconds)) << " s wall";
   m << ").\n\nObjective, summed over the runs: the settle time if the run settles, else the time "
        "left in the run + 5 min(SSI, 2).\n\n";
   m << "| parameter | box | shipped | tuned |\n|---|---|---|---|\n";
   for (std::size_t i = 0; i < r.space.params.size(); ++i) {
     const auto& p = r.space.params[i];
     char line[256];
-    std::snprintf(line, sizeof line, "| %s | %.4g – %.4g | %.4g | %.4g |\n", p.key.c_str(), p.lo, p.hi,
-                  r.start.x[i], r.best.x[i]);
+    const std::string name = p.section.empty() ? p.key : p.section + "." + p.key;
+    std::snprintf(line, sizeof line, "| %s | %.4g – %.4g%s | %.4g | %.4g |\n", name.c_str(), p.lo,
+                  p.hi, p.log ? " (log)" : p.integer ? " (integer)" : "", r.start.x[i], r.best.x[i]);
     m << line;
   }
   if (o.controller == "softspeed")
     m << "| estimate_period | false, true | " << (r.start.estimate_period ? "true" : "false")
       << " | " << (r.best.estimate_period ? "true" : "false") << " |\n";
-  m << "\n| scenario | slew | shipped settle s | SSI | tuned settle s | SSI | overshoot % |\n"
-       "|---|---|---|---|---|---|---|\n";
+  const bool est = !r.start_runs.empty() && r.start_runs[0].kpi.est_rms >= 0;
+  m << "\n| scenario | slew | shipped settle s | SSI | tuned settle s | SSI | overshoot %"
+    << (est ? " | est RMS shipped / tuned rad/s" : "") << " |\n|---|---|---|---|---|---|---|"
+    << (est ? "---|" : "") << "\n";
   for (std::size_t i = 0; i < r.best_runs.size() && i < r.start_runs.size(); ++i) {
     const auto& a = r.start_runs[i];
     const auto& b = r.best_runs[i];
     char line[256];
-    std::snprintf(line, sizeof line, "| %s | %g | %s | %.3f | %s | %.3f | %s |\n", a.scenario.c_str(),
+    std::snprintf(line, sizeof line, "| %s | %g | %s | %.3f | %s | %.3f | %s", a.scenario.c_str(),
                   a.slew, eval::format_settle(a.kpi.settle).c_str(), a.kpi.ssi,
                   eval::format_settle(b.kpi.settle).c_str(), b.kpi.ssi,
                   b.kpi.overshoot_percent < 0 ? "-" : std::to_string(b.kpi.overshoot_percent).substr(0, 5).c_str());
     m << line;
+    if (est) {
+      std::snprintf(line, sizeof line, " | %.3f / %.3f", a.kpi.est_rms, b.kpi.est_rms);
+      m << line;
+    }
+    m << " |\n";
   }
   char costs[128];
   std::snprintf(costs, sizeof costs, "\nObjective: shipped %.3f, tuned %.3f.\n", r.start.cost, r.best.cost);

@@ -4,13 +4,17 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/eval/closed_loop.hpp"
+#include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/delay_line.hpp"
 
@@ -27,12 +31,14 @@ namespace {
 // The plant, the shipped settings and the runs every evaluation goes through.
 class Search {
  public:
+  Search(const Search&) = delete;  // the internal models point into art_
   explicit Search(const TuneOptions& o) : o_(o) {
     const ConfigDoc doc = ConfigDoc::load(o.config);
     pm_ = plant::load_model(doc.root());
     so_ = plant::load_sim_options(doc.root());
     base_ = control::load_controller_settings(o.controllers);
-    space_ = search_space(o.controller, base_, pm_);
+    load_models(o);
+    space_ = search_space(o.controller, base_, pm_, im_);
     plant::check_delay("--sensor-delay", o.sensor_delay);
     plant::check_delay("--actuation-delay", o.actuation_delay);
     jobs_ = eval::scenario_jobs(o.scenarios);
@@ -52,10 +58,9 @@ class Search {
     if (o_.controller == "softspeed") s.softspeed.estimate_period = estimate;
     double cost = 0;
     for (const auto& job : jobs_) {
-      const control::InternalModels none;
       const eval::RunResult r = eval::run_scenario(
           pm_, so_, job.spec,
-          [&](const control::Limits& l) { return control::make_controller(o_.controller, s, pm_, none, l); },
+          [&](const control::Limits& l) { return control::make_controller(o_.controller, s, pm_, im_, l); },
           s.omega_max);
       cost += run_cost(job.spec, r.kpi);
       if (runs) runs->push_back({job.spec.name, job.spec.slew, r.kpi});
@@ -110,15 +115,29 @@ class Search {
       std::fprintf(stderr, "tune: %s stopped with NLopt code %d; the best point so far is kept\n",
                    nlopt_algorithm_name(alg), static_cast<int>(res));
   }
+  // The artifact's models, for a controller that has one (the artifact checked against the well).
+  void load_models(const TuneOptions& o) {
+    if (!needs_artifact(o.controller)) return;
+    if (o.artifact.empty())
+      throw InputError("--artifact", o.controller + " needs the commissioning artifact (stickslip commission)");
+    std::filesystem::path p = o.artifact;
+    if (std::filesystem::is_directory(p)) p /= model::kArtifactFileName;
+    art_ = model::load_artifact(p, model::config_hash(pm_));
+    im_.nonlinear = &art_->nonlinear;
+    im_.linear = &art_->linear;
+  }
   double to_unit(std::size_t i, double v) const {
     const auto& p = space_.params[i];
+    if (p.log) return std::clamp(std::log(std::max(v, p.lo) / p.lo) / std::log(p.hi / p.lo), 0.0, 1.0);
     return std::clamp((v - p.lo) / (p.hi - p.lo), 0.0, 1.0);
   }
   std::vector<double> from_unit(const double* z) const {
     std::vector<double> x(space_.params.size());
     for (std::size_t i = 0; i < x.size(); ++i) {
       const auto& p = space_.params[i];
-      x[i] = p.lo + std::clamp(z[i], 0.0, 1.0) * (p.hi - p.lo);
+      const double u = std::clamp(z[i], 0.0, 1.0);
+      x[i] = p.log ? p.lo * std::pow(p.hi / p.lo, u) : p.lo + u * (p.hi - p.lo);
+      if (p.integer) x[i] = std::round(x[i]);
     }
     return x;
   }
@@ -140,6 +159,8 @@ class Search {
   plant::Model pm_;
   plant::SimOptions so_;
   control::ControllerSettings base_;
+  std::optional<model::Artifact> art_;  // the internal models point into it
+  control::InternalModels im_;
   SearchSpace space_;
   std::vector<eval::ScenarioJob> jobs_;
   std::vector<Sample> history_;
@@ -154,6 +175,7 @@ std::vector<double> starts(const SearchSpace& sp) {
 }  // namespace
 
 TuneResult tune(const TuneOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
   Search s(o);
   TuneResult r;
   r.space = s.space();
@@ -170,6 +192,7 @@ TuneResult tune(const TuneOptions& o) {
   s.evaluate(best.x, best.estimate_period, "best", &r.best_runs);
   r.best = best;
   r.history = s.history();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // What `stickslip tune` may change for each baseline: its own parameters, each a key of its
-// controllers.toml section with a box the search stays in (set from the well where the
-// parameter is physical: the drive inertia, the first fixed-top mode's period).
+// controllers.toml section (or of another: the linear MPC's estimator) with a box the search
+// stays in (set from the well where the parameter is physical: the drive inertia, the first
+// fixed-top mode's period). Weights and noise intensities spanning decades are searched on a
+// log scale; the number of moves is rounded to an integer.
 #include <string>
 #include <vector>
 
@@ -14,20 +16,27 @@ struct TuneParam {
   std::string key;            // in the controller's section of controllers.toml
   double lo = 0, hi = 1;      // the search box
   double start = 0;           // the shipped setting (resolved from the well where it is 0)
+  bool log = false;           // searched on log(lo)..log(hi) (lo > 0; a shipped 0 starts at lo)
+  bool integer = false;       // rounded to the nearest integer
+  std::string section = "";   // its table when not the space's own
 };
 
 struct SearchSpace {
-  std::string controller;     // "softspeed", "impedance"
+  std::string controller;     // "softspeed", "impedance", "linear-mpc"
   std::string section;        // its controllers.toml table
   std::vector<TuneParam> params;
 };
 
-// Throws InputError for a controller that has no search space (naming those that have).
+// Throws InputError for a controller that has no search space (naming those that have). The
+// linear MPC's linearization speed starts at the commissioned linear model's (im.linear) when
+// the shipped setting is 0.
 SearchSpace search_space(const std::string& controller, const control::ControllerSettings& s,
-                         const plant::Model& plant);
+                         const plant::Model& plant, const control::InternalModels& im = {});
 // The settings with x (one value per parameter, in order) in place.
 control::ControllerSettings with_params(const SearchSpace& sp, control::ControllerSettings s,
                                         const std::vector<double>& x);
 const std::vector<std::string>& tunable_controllers();
+// True for a controller that needs the commissioning artifact (an internal model).
+bool needs_artifact(const std::string& controller);
 
 }  // namespace stickslip::tune

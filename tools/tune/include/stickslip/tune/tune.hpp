@@ -2,7 +2,8 @@
 // `stickslip tune CONTROLLER CONFIG`: the baseline's parameters (search_space.hpp) searched over
 // eval's main scenario set (cure, 7->10, 10->15 at the given slew limits) with NLopt's DIRECT-L
 // (global, deterministic, in the box) and then BOBYQA from its best point; for SoftSpeed once
-// with the period fixed and once estimated online, keeping the better. The objective, per run:
+// with the period fixed and once estimated online, keeping the better. The linear MPC runs on
+// the artifact's models (its EKF on the reduced model, its prediction on the tangent). The objective, per run:
 //   settle time                                  if the run settles,
 //   time left in the run + 5 * min(SSI, 2)       if it never does,
 // summed over the runs: any settled run is better than any unsettled one, and among unsettled
@@ -18,6 +19,7 @@ namespace stickslip::tune {
 
 struct TuneOptions {
   std::string controller, config, controllers, out;
+  std::string artifact;        // commissioning artifact (file or directory): the linear MPC's models
   eval::SetOptions scenarios;  // sets {"main"}, slews {10}
   int global_evals = 60, local_evals = 25;
   bool try_estimated_period = true;  // SoftSpeed: search again with the period estimated online
@@ -44,6 +46,7 @@ struct TuneResult {
   std::vector<Sample> history;
   Sample start, best;
   std::vector<RunKpis> start_runs, best_runs;
+  double seconds = 0;  // wall time of the search
 };
 
 // The objective's term for one run (the header's formula).
