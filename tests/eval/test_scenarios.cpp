@@ -324,8 +324,15 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures and settles, bas
   common_checks(z);
   check_settle(z, 16.0);
   CHECK(cure.kpi.settle < z.kpi.settle);  // never worse than the best baseline
-  for (const char* n : {"stiff-pi", "softspeed", "linear-mpc"}) {
-    const auto r = run(n, cure_scenario(10));  // measured: none cures
+  // The linear MPC (its EKF on the reduced model, the prediction on the tangent): measured
+  // 11.30 s, est RMS 0.38 rad/s (12-20); the goal is the thesis's linear-MPC cure, 20 s.
+  const auto lin = run("linear-mpc", cure_scenario(10));
+  common_checks(lin);
+  check_settle(lin, 20.0);
+  CHECK(lin.kpi.est_rms < 1.0);
+  CHECK(cure.kpi.settle < lin.kpi.settle);
+  for (const char* n : {"stiff-pi", "softspeed"}) {
+    const auto r = run(n, cure_scenario(10));  // measured: neither cures
     common_checks(r);
     check_settle(r, -1);
   }
