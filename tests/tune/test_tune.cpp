@@ -137,3 +137,14 @@ TEST_CASE("tune: linear-mpc without an artifact is refused before any run", "[tu
   o.controllers = kControllers;
   CHECK_THROWS_WITH(tune::tune(o), Catch::Contains("--artifact"));
 }
+
+TEST_CASE("tune: --keep takes a parameter out of the search; an unknown one is named", "[tune]") {
+  tune::TuneOptions o;
+  o.controller = "impedance";
+  o.config = kWell;
+  o.controllers = kControllers;
+  o.keep = {"alpha", "tau_hp", "tau_lp"};
+  CHECK_THROWS_WITH(tune::tune(o), Catch::Contains("--keep") && Catch::Contains("nothing"));
+  o.keep = {"gain"};
+  CHECK_THROWS_WITH(tune::tune(o), Catch::Contains("'gain'") && Catch::Contains("tau_lp"));
+}

@@ -77,6 +77,7 @@ void setup(CLI::App& app) {
                   "commissioning artifact (file or the directory of `stickslip commission --out`); linear-mpc needs it");
   sub->add_option("--controllers", o.controllers, "controller settings to start from (TOML)")
       ->check(CLI::ExistingFile);
+  sub->add_option("--keep", o.keep, "parameters to leave at their shipped values (not searched)");
   sub->add_option("--out", o.out, "directory for controllers.toml, report.md, history.csv, search.png (default out/tune/CONTROLLER)");
   sub->add_option("--slews", o.scenarios.slews, "slew limits of the main set [rad/s^2]")->default_str("10");
   sub->add_option("--global-evals", o.global_evals, "DIRECT-L evaluations (each runs every scenario)")->default_str("60");
@@ -89,7 +90,9 @@ void setup(CLI::App& app) {
       "  stickslip tune impedance config/thesis-1200m.toml --global-evals 40 --local-evals 15\n"
       "  stickslip commission config/thesis-1200m.toml --out out/commission/thesis-1200m\n"
       "  stickslip tune linear-mpc config/thesis-1200m.toml --artifact out/commission/thesis-1200m "
-      "--out out/tune/linear-mpc --global-evals 90 --local-evals 40\n"
+      "--out out/tune/linear-mpc --global-evals 150 --local-evals 50\n"
+      "  stickslip tune linear-mpc config/thesis-1200m.toml --artifact out/commission/thesis-1200m "
+      "--keep q_torque q_wave   # the thesis's cost: bit-speed error and moves only\n"
       "  stickslip eval config/thesis-1200m.toml --controllers out/tune/softspeed/controllers.toml "
       "--only softspeed --slews 10");
   sub->callback([a] { run(*a); });

@@ -127,6 +127,10 @@ std::string report_markdown(const TuneOptions& o, const TuneResult& r) {
     << ", then LN_BOBYQA " << o.local_evals;
   if (o.controller == "softspeed") m << ", for the period fixed and estimated online";
   m << "; " << static_cast<long>(std::lround(r.seconds)) << " s wall";
+  if (!o.keep.empty()) {
+    m << "; kept at the shipped values:";
+    for (const auto& k : o.keep) m << " " << k;
+  }
   m << ").\n\nObjective, summed over the runs: the settle time if the run settles, else the time "
        "left in the run + 5 min(SSI, 2).\n\n";
   m << "| parameter | box | shipped | tuned |\n|---|---|---|---|\n";

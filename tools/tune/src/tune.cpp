@@ -39,6 +39,7 @@ class Search {
     base_ = control::load_controller_settings(o.controllers);
     load_models(o);
     space_ = search_space(o.controller, base_, pm_, im_);
+    keep_shipped(o.keep);
     plant::check_delay("--sensor-delay", o.sensor_delay);
     plant::check_delay("--actuation-delay", o.actuation_delay);
     jobs_ = eval::scenario_jobs(o.scenarios);
@@ -114,6 +115,21 @@ class Search {
     if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED)
       std::fprintf(stderr, "tune: %s stopped with NLopt code %d; the best point so far is kept\n",
                    nlopt_algorithm_name(alg), static_cast<int>(res));
+  }
+  // `--keep`: those parameters out of the search (their shipped values stay in the settings).
+  void keep_shipped(const std::vector<std::string>& keep) {
+    for (const auto& k : keep) {
+      const auto it = std::find_if(space_.params.begin(), space_.params.end(),
+                                   [&](const TuneParam& p) { return p.key == k; });
+      if (it == space_.params.end()) {
+        std::string names;
+        for (const auto& p : space_.params) names += (names.empty() ? "" : ", ") + p.key;
+        throw InputError("--keep", "'" + k + "' is not a parameter of " + space_.controller +
+                                       " (" + names + ")");
+      }
+      space_.params.erase(it);
+    }
+    if (space_.params.empty()) throw InputError("--keep", "leaves nothing to search");
   }
   // The artifact's models, for a controller that has one (the artifact checked against the well).
   void load_models(const TuneOptions& o) {

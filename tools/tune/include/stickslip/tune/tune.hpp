@@ -20,6 +20,7 @@ namespace stickslip::tune {
 struct TuneOptions {
   std::string controller, config, controllers, out;
   std::string artifact;        // commissioning artifact (file or directory): the linear MPC's models
+  std::vector<std::string> keep;  // parameters left out of the search, at their shipped values
   eval::SetOptions scenarios;  // sets {"main"}, slews {10}
   int global_evals = 60, local_evals = 25;
   bool try_estimated_period = true;  // SoftSpeed: search again with the period estimated online
