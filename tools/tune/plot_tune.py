@@ -26,7 +26,7 @@ def main(out):
     fig, axes = plt.subplots(1 + len(keys), 1, figsize=(9, 2.2 * (1 + len(keys))), sharex=True)
     est = [r["estimate_period"] == "1" for r in rows]
     axes[0].scatter(n, cost, s=10, c=["tab:red" if e else "tab:blue" for e in est],
-                    label="evaluation (red: period estimated online)")
+                    label="evaluation (red: period estimated online)" if any(est) else "evaluation")
     axes[0].plot(n, best, "k-", lw=1, label="best so far")
     axes[0].set_yscale("log")
     axes[0].set_ylabel("objective")
@@ -36,7 +36,7 @@ def main(out):
         ax.scatter(n, v, s=8, c="tab:gray")
         ax.set_ylabel(k)
         pos = [x for x in v if x > 0]
-        if pos and max(pos) > 100 * min(pos):  # searched on a log scale (weights, noise)
+        if pos and max(pos) >= 30 * min(pos):  # searched on a log scale (weights, noise)
             ax.set_yscale("log")
     axes[-1].set_xlabel("evaluation")
     fig.suptitle("stickslip tune: DIRECT-L then BOBYQA (in-process eval)")
