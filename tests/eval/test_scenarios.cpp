@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <string>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/control/factory.hpp"
@@ -204,10 +206,29 @@ double equilibrium_bit_speed(const model::ReducedModel& m, double u) {
 }
 
 // The tuned baselines' best settle time in one scenario (< 0: none settles), each run checked.
-double best_tuned_baseline(const ScenarioSpec& sp, std::string& who) {
+// A case that is met and its known miss (a [!mayfail] case) share their runs.
+const RunResult& tuned_run(const std::string& name, const ScenarioSpec& sp) {
+  static std::map<std::string, RunResult> cache;
+  const std::string key = name + "|" + sp.name + "|" + std::to_string(sp.slew) + "|" +
+                          std::to_string(sp.t_on) + "|" + std::to_string(sp.r1);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, fx().run_tuned(name, sp)).first;
+  return it->second;
+}
+
+const std::vector<std::string> kTunedLaws{"impedance", "softspeed"};
+const std::vector<std::string> kTunedLinearMpc{"linear-mpc"};
+// Robust scenarios where the NMPC is slower than the tuned impedance law today (docs/
+// controllers.md "On the model users get"): asserted in the [!mayfail] case below.
+bool known_robust_miss(const ScenarioSpec& sp) {
+  return sp.name == "WOB +30% at 7" || sp.name == "cure to 10 rad/s" || sp.name == "cure to 5 rad/s";
+}
+
+double best_tuned_baseline(const ScenarioSpec& sp, std::string& who,
+                           const std::vector<std::string>& names = kTunedLaws) {
   double best = -1;
-  for (const char* n : {"impedance", "softspeed"}) {
-    const auto r = fx().run_tuned(n, sp);
+  for (const std::string& n : names) {
+    const RunResult& r = tuned_run(n, sp);
     common_checks(r);
     if (r.kpi.settle >= 0 && (best < 0 || r.kpi.settle < best)) best = r.kpi.settle, who = n;
   }
@@ -222,6 +243,15 @@ void check_not_worse(const RunResult& nm, double best, const std::string& who) {
   if (best < 0) return;
   CHECK(nm.kpi.settle >= 0);
   CHECK(nm.kpi.settle <= best);
+}
+
+const RunResult& nmpc_run(const ScenarioSpec& sp) {
+  static std::map<std::string, RunResult> cache;
+  const std::string key = sp.name + "|" + std::to_string(sp.slew) + "|" + std::to_string(sp.t_on) +
+                          "|" + std::to_string(sp.r1);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, fx().run("nmpc", sp)).first;
+  return it->second;
 }
 
 std::vector<ScenarioJob> jobs(std::vector<std::string> sets) {
@@ -241,7 +271,7 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
   auto& f = fx();
   for (const auto& j : jobs({"main"})) {
     const ScenarioSpec& sp = j.spec;
-    const auto nm = f.run("nmpc", sp);
+    const RunResult& nm = nmpc_run(sp);
     common_checks(nm);
     std::string who;
     const double best = best_tuned_baseline(sp, who);
@@ -265,19 +295,41 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
   }
 }
 
+// The tuned linear MPC has the NMPC's estimator and cost (docs/controllers.md "The linear MPC"):
+// against it the NMPC is not ahead today. Asserted, and known to fail.
+TEST_CASE("main set: NMPC never worse than the tuned linear MPC (not met: cure 1.12 s against 1.10"
+          " s; issue 22)",
+          "[scenario][main][linear-mpc][!mayfail]") {
+  for (const auto& j : jobs({"main"})) {
+    std::string who;
+    check_not_worse(nmpc_run(j.spec), best_tuned_baseline(j.spec, who, kTunedLinearMpc), who);
+  }
+}
+
 // Eval's robust set (friction -+20 %, 1 % torque noise, WOB +30 %, switched on in stick-slip
 // towards 10 and 5 rad/s), all at 10 rad/s^2: the NMPC cures each and is never slower than the
-// best tuned baseline.
-TEST_CASE("robust set on the preset commissioned now: NMPC never worse than the best tuned baseline"
-          " (not met: WOB +30 %, switched on towards 10 and 5 rad/s; issue 22)",
-          "[scenario][robust][!mayfail]") {
-  auto& f = fx();
+// best tuned law (impedance, SoftSpeed) where it is ahead today; the known misses next.
+TEST_CASE("robust set on the preset commissioned now: NMPC cures each, never worse than the tuned"
+          " laws outside the known misses",
+          "[scenario][robust]") {
   for (const auto& j : jobs({"robust"})) {
-    const auto nm = f.run("nmpc", j.spec);
+    const RunResult& nm = nmpc_run(j.spec);
     common_checks(nm);
     CHECK(nm.kpi.settle >= 0);
+    if (known_robust_miss(j.spec)) continue;
     std::string who;
     check_not_worse(nm, best_tuned_baseline(j.spec, who), who);
+  }
+}
+
+TEST_CASE("robust set: NMPC never worse than the tuned laws and the tuned linear MPC (not met: WOB"
+          " +30 %, switched on towards 10 and 5 rad/s, against the tuned impedance law; issue 22)",
+          "[scenario][robust][!mayfail]") {
+  for (const auto& j : jobs({"robust"})) {
+    const RunResult& nm = nmpc_run(j.spec);
+    std::string who, who_lin;
+    if (known_robust_miss(j.spec)) check_not_worse(nm, best_tuned_baseline(j.spec, who), who);
+    check_not_worse(nm, best_tuned_baseline(j.spec, who_lin, kTunedLinearMpc), who_lin);
   }
 }
 
@@ -317,30 +369,46 @@ TEST_CASE("1 rad/s^2: no escape that fits into 10 s cures the stick-slip", "[sce
 // The thesis's NMPC controlled its own reduced model. Ours, put in that setting (through the
 // EKF still), on the preset's model commissioned now: the cure goal of 1.5 s, and no cure at
 // 1 rad/s^2 there. The final mean is the model's own static output at u = 7, computed.
-TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s, and not at 1 rad/s^2"
-          " (not met: 1.88 s; issue 22)",
-          "[scenario][own-model][!mayfail]") {
+const OwnModelRun& own_model_cure() {
+  static const OwnModelRun a = run_on_own_model("nmpc", 10);
+  return a;
+}
+
+TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 around its own output, and not at"
+          " 1 rad/s^2",
+          "[scenario][own-model]") {
   auto& f = fx();
   const double w_eq = equilibrium_bit_speed(f.art.nonlinear, 7.0);
-  const auto a = run_on_own_model("nmpc", 10);
+  const OwnModelRun& a = own_model_cure();
   INFO("own model, 10 rad/s^2: settle " << a.settle << " s around " << a.final_mean
                                         << " (model equilibrium at u = 7: " << w_eq << ")");
   CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
   CHECK(a.final_mean == Approx(w_eq).margin(0.01 * 7.0));  // sse <= 1 %, around its own output
   CHECK(a.settle >= 0);
-  CHECK(a.settle <= 1.5);
   const auto b = run_on_own_model("nmpc", 1);
   INFO("own model, 1 rad/s^2: settle " << b.settle << " around " << b.final_mean);
   CHECK((b.settle < 0 || std::abs(b.final_mean - w_eq) > 0.05 * 7.0));
+}
+
+TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s (not met: 1.88 s;"
+          " issue 22)",
+          "[scenario][own-model][!mayfail]") {
+  const OwnModelRun& a = own_model_cure();
+  INFO("own model, 10 rad/s^2: settle " << a.settle << " s");
+  CHECK(a.settle >= 0);
+  CHECK(a.settle <= 1.5);
 }
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
 // switch-on times in one stick-slip period the goal is the cure's 1.5 s on average and no phase
 // over 2 s, and the NMPC no slower on average than the tuned impedance law (the better tuned
 // baseline over the phases).
-TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases"
-          " (not met: mean 1.78 s, max 3.04 s; issue 22)",
-          "[scenario][phases][!mayfail]") {
+struct PhaseRuns {
+  double sum_n = 0, sum_i = 0, max_n = 0;
+};
+
+const PhaseRuns& phase_runs() {
+  static const PhaseRuns p = [] {
   auto& f = fx();
   double sum_n = 0, sum_i = 0, max_n = 0;
   SetOptions o;
@@ -358,11 +426,27 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases"
     sum_i += i.kpi.settle;
     max_n = std::max(max_n, n.kpi.settle);
   }
-  INFO("nmpc mean " << sum_n / kPhases << " s, max " << max_n << " s; tuned impedance mean "
-                    << sum_i / kPhases << " s");
-  CHECK(sum_n / kPhases <= 1.5);
-  CHECK(max_n <= 2.0);
-  CHECK(sum_n <= sum_i);
+  return PhaseRuns{sum_n, sum_i, max_n};
+  }();
+  return p;
+}
+
+TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases: every phase cured, no"
+          " slower on average than the tuned impedance law",
+          "[scenario][phases]") {
+  const PhaseRuns& p = phase_runs();
+  INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s; tuned impedance mean "
+                    << p.sum_i / kPhases << " s");
+  CHECK(p.sum_n <= p.sum_i);
+}
+
+TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: mean <= 1.5 s, max <= 2.0 s (not met:"
+          " mean 1.78 s, max 3.04 s; issue 22)",
+          "[scenario][phases][!mayfail]") {
+  const PhaseRuns& p = phase_runs();
+  INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s");
+  CHECK(p.sum_n / kPhases <= 1.5);
+  CHECK(p.max_n <= 2.0);
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
@@ -405,22 +489,44 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures within 3 s, base
   common_checks(z);
   CHECK(z.kpi.settle >= 0);
   CHECK(cure.kpi.settle <= z.kpi.settle);  // never worse than the (shipped) baseline
-  for (const char* n : {"stiff-pi", "softspeed", "linear-mpc"}) {
-    const auto r = w.run(n, cure_scenario(10));  // measured: none cures
+  // The linear MPC (its EKF on the reduced model, the prediction on the tangent): measured
+  // 11.30 s, est RMS 0.38 rad/s (12-20); the goal is the thesis's linear-MPC cure, 20 s.
+  const auto lin = w.run("linear-mpc", cure_scenario(10));
+  common_checks(lin);
+  check_settle(lin, 20.0);
+  CHECK(lin.kpi.est_rms < 1.0);
+  CHECK(cure.kpi.settle < lin.kpi.settle);
+  for (const char* n : {"stiff-pi", "softspeed"}) {
+    const auto r = w.run(n, cure_scenario(10));  // measured: neither cures
     common_checks(r);
     check_settle(r, -1);
   }
 }
 
-TEST_CASE("field-1200m: NMPC steps within 2 s (not met: 10->15 2.20 s; issue 22)",
-          "[scenario][field][!mayfail]") {
-  auto& w = field();
+const RunResult& field_step(double r0) {
+  static const RunResult a = field().run("nmpc", step_scenario(7, 10, 10));
+  static const RunResult b = field().run("nmpc", step_scenario(10, 15, 10));
+  return r0 == 7.0 ? a : b;
+}
+
+TEST_CASE("field-1200m: NMPC steps settle, 7->10 within 2 s", "[scenario][field]") {
   for (double r0 : {7.0, 10.0}) {
-    const auto s = w.run("nmpc", step_scenario(r0, r0 == 7.0 ? 10.0 : 15.0, 10));
+    const RunResult& s = field_step(r0);
     common_checks(s);
-    check_settle(s, 2.0);
+    if (r0 == 7.0) {
+      check_settle(s, 2.0);
+    } else {  // 10->15 settles, without offset or oscillation; its 2 s goal is the case below
+      CHECK(s.kpi.settle >= 0);
+      CHECK(s.kpi.sse_percent <= 1.0);
+      CHECK(s.kpi.ssi <= 0.1);
+    }
     CHECK(s.kpi.overshoot_percent <= 10.0);
   }
+}
+
+TEST_CASE("field-1200m: NMPC step 10->15 within 2 s (not met: 2.20 s; issue 22)",
+          "[scenario][field][!mayfail]") {
+  check_settle(field_step(10), 2.0);
 }
 
 // Loop delay (issue 21): the rig's status frames report the state half the delay late and its
