@@ -1,0 +1,508 @@
+#pragma once
+// The shooting kernel template (shooting.cpp has the method's description). Private to the
+// control library: shooting.cpp builds the dynamic kernel and dispatches; the fixed-size kernels
+// are instantiated in shooting_fixed_rN.cpp, one translation unit per order, so that a build
+// compiles them side by side (each order is 8 kernels: moves 1/3/5/any x channels 0/1).
+#include <array>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "stickslip/common/error.hpp"
+#include "stickslip/control/predictor.hpp"
+#include "stickslip/control/shooting.hpp"
+
+namespace stickslip::control::shooting_detail {
+
+
+constexpr int kStages = 4;
+constexpr std::array<int, kStages> kStageInput{0, 1, 1, 2};  // u at t, t + h/2, t + h/2, t + h
+
+// One step of size h as an affine map (see the top of the file), in dynamic sizes; each kernel
+// copies it into its own (Kernel::SegmentMap). Built once per segment, outside the template so
+// its matrix functions are compiled once.
+struct StepMap {
+  Eigen::MatrixXd Phi, MT, NU, Vx, VT, Vu, WA;
+  Eigen::VectorXd c1, cd, v1, vd, WB, w0, wa, wd;
+  double kappa = 0;
+};
+
+// The affine map of one step of size h (shooting.cpp).
+StepMap step_map(const model::ReducedModel& m, double h, Integrator integ);
+
+// C: friction channels (Eigen::Dynamic: any; nch_ at run time). Speeds and torques are indexed
+// stage-major, idx = i * nch + c, so what stage i may depend on is idx < i * nch.
+template <int R, int M, int C>
+class Kernel final : public ShootingCost {
+  static constexpr int NT = C == Eigen::Dynamic ? Eigen::Dynamic : kStages * C;
+  using Vec = Eigen::Matrix<double, R, 1>;
+  using Row = Eigen::Matrix<double, 1, R>;
+  using Mat = Eigen::Matrix<double, R, R>;
+  using Grad = Eigen::Matrix<double, 1, M>;
+  using VecT = Eigen::Matrix<double, NT, 1>;   // per (stage, channel)
+
+  struct Channel {
+    Row cy;
+    double du = 0, dy = 0, g_torque = 0;
+    plant::FrictionLaw law;
+  };
+  // The friction torque and slope last computed for a channel, at speed v. The state at a
+  // step's end, where the outputs are read, is the next step's first stage: the law is
+  // evaluated there once (reused only when the speed is bitwise the same).
+  struct Cached {
+    double v = NAN, T = 0, slope = 0;
+  };
+  // The input at a stage: u = (1 - th) v0 + th v1 on a block, du/dp_{i0} = w0,
+  // du/dp_{i1} = w1 (index < 0: none).
+  struct Input {
+    double u = 0, w0 = 0, w1 = 0;
+    int i0 = -1, i1 = -1;
+  };
+
+  // One RK4 step of size h as an affine map (see the top of the file).
+  struct SegmentMap {
+    Mat Phi;
+    Eigen::Matrix<double, R, NT> MT;
+    Eigen::Matrix<double, R, 3> NU;
+    Vec c1, cd;
+    Eigen::Matrix<double, NT, R> Vx;
+    Eigen::Matrix<double, NT, NT> VT;  // strictly lower by stage
+    Eigen::Matrix<double, NT, 3> Vu;
+    VecT v1, vd;
+    // The Rosenbrock step (Integrator::kRosenbrock): W = (I - h/2 A)^-1 times each forcing, and
+    // kappa = cy W E of the one friction channel.
+    Mat WA;
+    Vec WB, w0, wa, wd;
+    double kappa = 0;
+  };
+
+ public:
+  Kernel(const model::ReducedModel& m, const ShootingProblem& pb) : pb_(pb) {
+    r_ = m.order();
+    m_ = static_cast<int>(pb.blocks.size());
+    nch_ = static_cast<int>(m.channels.size());
+    nt_ = kStages * nch_;
+    c_bit_ = m.c_bit;
+    c_torque_ = m.c_torque;
+    e_bit_ = m.e_bit;
+    d_bit_ = m.d_bit;
+    e_torque_ = m.e_torque;
+    d_torque_ = m.d_torque;
+    for (const auto& c : m.channels) ch_.push_back(Channel{c.cy, c.du, c.dy, c.g_torque, c.law});
+    cache_.resize(ch_.size());
+    if (pb.integrator == Integrator::kAuto)
+      throw InputError("nmpc.integrator", "\"auto\" must be resolved before the kernel is built");
+    ros_ = pb.integrator == Integrator::kRosenbrock;
+    if (ros_ && nch_ > 1)
+      throw InputError("nmpc.integrator", "rosenbrock takes at most one friction channel");
+    for (double h : pb.h) maps_.push_back(build(m, h, pb.integrator));
+    for (int k : pb.steps) total_steps_ += k;
+    x_.setZero(r_);
+    xn_.setZero(r_);
+    lam_.setZero(r_);
+    lx_.setZero(r_);
+    lz_.setZero(r_);
+    if (ros_) {
+      ros_s_.setZero(total_steps_);
+      ros_c_.setZero(total_steps_);
+      ros_y_.setZero(total_steps_);
+      ros_d_.setZero(total_steps_);
+    }
+    vb_.setZero(nt_);
+    T_.setZero(nt_);
+    muT_.setZero(nt_);
+    slope_.setZero(nt_, total_steps_);
+    gx_.setZero(r_, total_steps_);
+    gu_.setZero(total_steps_);
+    g_.setZero(m_);
+    p_.setZero(m_);
+    x0_.setZero(r_);
+    shape_ = R == Eigen::Dynamic || C == Eigen::Dynamic
+                 ? "dynamic"
+                 : std::to_string(R) + "x" + (M == Eigen::Dynamic ? "n" : std::to_string(M));
+  }
+
+  const char* shape() const noexcept override { return shape_.c_str(); }
+
+  double evaluate(const double* p, double* grad, const ShootingStart& st) noexcept override {
+    const bool want = grad != nullptr;
+    // NLopt's SLSQP evaluates a line-search point without the gradient and, when the search
+    // accepts it, the same point again with it. The forward pass therefore always keeps what
+    // the backward sweep needs, and a repeat at the same knots and start only sweeps back.
+    double J = want && same_as_stored(p, st) ? stored_J_ : forward(p, st);
+    if (want) {
+      backward(p, st);
+      g_ /= pb_.horizon;
+    }
+    double prev = st.u_prev;
+    for (int j = 0; j < m_; ++j) {
+      const double du = p[j] - prev;
+      J += pb_.r_du * du * du;
+      if (want) {
+        g_(j) += 2.0 * pb_.r_du * du;
+        if (j > 0) g_(j - 1) -= 2.0 * pb_.r_du * du;
+      }
+      prev = p[j];
+    }
+    if (want)
+      for (int j = 0; j < m_; ++j) grad[j] = g_(j);
+    return J;
+  }
+
+ private:
+  bool same_as_stored(const double* p, const ShootingStart& st) const {
+    if (!stored_) return false;
+    for (int j = 0; j < m_; ++j)
+      if (p[j] != p_(j)) return false;
+    return st.x0->size() == x0_.size() && *st.x0 == x0_ && st.disturbance == st_.disturbance &&
+           st.bias == st_.bias && st.target == st_.target && st.u_prev == st_.u_prev &&
+           st.torque_ref == st_.torque_ref && st.wave_scale == st_.wave_scale;
+  }
+
+  // The prediction and its cost over the horizon (without the move penalty), keeping the
+  // friction slopes and the cost's direct derivatives at each step for backward().
+  double forward(const double* p, const ShootingStart& st) {
+    x_ = *st.x0;
+    for (auto& c : cache_) c = Cached{};
+    const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
+    const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
+    const double qw = pb_.q_wave * st.wave_scale;
+    const bool torque_on = limit_on || pb_.q_torque > 0 || qw > 0;
+    double J = 0;
+    const int segs = static_cast<int>(pb_.steps.size());
+    int n = 0;  // step index over the whole horizon
+    for (int s = 0; s < segs; ++s) {
+      const int k = pb_.steps[static_cast<std::size_t>(s)];
+      const double h = pb_.h[static_cast<std::size_t>(s)];
+      const SegmentMap& map = maps_[static_cast<std::size_t>(s)];
+      for (int i = 0; i < k; ++i, ++n) {
+        Input u[3];
+        inputs(s, i, p, st, u);
+        if (ros_)
+          ros_step(map, h, st.disturbance, u, n);
+        else
+          step(map, st.disturbance, u, n);
+        const Input& ue = u[2];  // the input at the step's end, where x_ now is
+        const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
+        double coef = pb_.q * e;
+        J += h * pb_.q * e * e;
+        const double over = std::abs(e) - band;
+        if (over > 0) {
+          J += h * pb_.rho_band * over * over;
+          coef += pb_.rho_band * over * (e > 0 ? 1.0 : -1.0);
+        }
+        // dJ/dx and the direct dJ/du at the step's end, for the backward sweep
+        double gu = 2.0 * h * coef * e_bit_;
+        gx_.col(n).noalias() = (2.0 * h * coef) * c_bit_.transpose();
+        if (torque_on) {
+          double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
+          for (std::size_t j = 0; j < ch_.size(); ++j) {
+            const Channel& c = ch_[j];
+            if (c.g_torque == 0) continue;
+            T += c.g_torque * friction(j, speed(c, x_, ue.u)).T;
+          }
+          // dJ/dT: the soft torque limit's hinge and the wave term
+          double cT = 0;
+          const double ot = T - tmax;
+          if (limit_on && ot > 0) {
+            J += h * pb_.rho_torque * ot * ot;
+            cT += pb_.rho_torque * ot;
+          }
+          if (pb_.q_torque > 0) {
+            const double dT = T - st.torque_ref;
+            J += h * pb_.q_torque * dT * dT;
+            cT += pb_.q_torque * dT;
+          }
+          double cW = 0;  // dJ/dT of the downward wave, which also depends on u
+          if (qw > 0) {
+            const double dW = T - st.torque_ref + pb_.z_wave * (ue.u - r);
+            J += h * qw * dW * dW;
+            cW = qw * dW;
+            cT += cW;
+          }
+          if (cT != 0) {
+            // dT/dx = c_torque + sum_c g_c slope_c cy_c, dT/du = e_torque + sum_c g_c slope_c du_c
+            const double w = 2.0 * h * cT;
+            gx_.col(n).noalias() += w * c_torque_.transpose();
+            gu += w * e_torque_;
+            for (std::size_t j = 0; j < ch_.size(); ++j) {
+              const Channel& c = ch_[j];
+              if (c.g_torque == 0) continue;
+              const double gs = c.g_torque * cache_[j].slope;  // friction() above set it
+              if (gs == 0) continue;
+              gx_.col(n).noalias() += (w * gs) * c.cy.transpose();
+              gu += w * gs * c.du;
+            }
+          }
+          gu += 2.0 * h * cW * pb_.z_wave;
+        }
+        gu_(n) = gu;
+      }
+    }
+    J /= pb_.horizon;
+    for (int j = 0; j < m_; ++j) p_(j) = p[j];
+    x0_ = *st.x0;
+    st_ = st;
+    st_.x0 = nullptr;
+    stored_J_ = J;
+    stored_ = true;
+    return J;
+  }
+
+  static double speed(const Channel& c, const Vec& x, double u) {
+    return c.cy.dot(x) + c.du * u + c.dy;
+  }
+  // The inputs at step i of segment s: linear on a block from its start knot to its end knot
+  // (the first block starts at the setpoint in force), constant on the hold segment.
+  void inputs(int s, int i, const double* p, const ShootingStart& st, Input u[3]) const {
+    const bool hold = s >= m_;
+    const double v0 = hold ? p[m_ - 1] : (s == 0 ? st.u_prev : p[s - 1]);
+    const double v1 = hold ? p[m_ - 1] : p[s];
+    const int k = pb_.steps[static_cast<std::size_t>(s)];
+    for (int q = 0; q < 3; ++q) {
+      const double th = (i + 0.5 * q) / k;
+      u[q].u = hold ? v1 : v0 + th * (v1 - v0);
+      u[q].i0 = hold ? m_ - 1 : s - 1;
+      u[q].w0 = hold ? 1.0 : 1.0 - th;
+      u[q].i1 = hold ? -1 : s;
+      u[q].w1 = th;
+    }
+  }
+  template <class G>
+  static void add_input(G&& row, const Input& u, double k) {
+    if (k == 0) return;
+    if (u.i0 >= 0) row(u.i0) += k * u.w0;
+    if (u.i1 >= 0) row(u.i1) += k * u.w1;
+  }
+  // Channel j's torque and slope at speed v, from the cache when v is the same.
+  const Cached& friction(std::size_t j, double v) {
+    Cached& f = cache_[j];
+    if (v != f.v) {
+      ch_[j].law.torque_and_slope(v, f.T, f.slope);
+      f.v = v;
+    }
+    return f;
+  }
+
+  // The step map in the kernel's sizes (step_map() builds it).
+  static SegmentMap build(const model::ReducedModel& m, double h, Integrator integ) {
+    const StepMap d = step_map(m, h, integ);
+    SegmentMap s;
+    s.Phi = d.Phi;
+    s.MT = d.MT;
+    s.NU = d.NU;
+    s.c1 = d.c1;
+    s.cd = d.cd;
+    s.Vx = d.Vx;
+    s.VT = d.VT;
+    s.Vu = d.Vu;
+    s.v1 = d.v1;
+    s.vd = d.vd;
+    s.WA = d.WA;
+    s.WB = d.WB;
+    s.w0 = d.w0;
+    s.wa = d.wa;
+    s.wd = d.wd;
+    s.kappa = d.kappa;
+    return s;
+  }
+
+  // The stage speeds and torques T_: the scalar chain. The friction slopes are kept for step
+  // n's backward sweep.
+  void stage_torques(const SegmentMap& mp, double d, const Input u[3], const Eigen::Vector3d& uq,
+                     int n) {
+    vb_.noalias() = mp.Vx * x_;
+    vb_.noalias() += mp.Vu * uq;
+    vb_ += mp.v1 + d * mp.vd;
+    const int nch = nch_;
+    for (int i = 0; i < kStages; ++i) {
+      for (int c = 0; c < nch; ++c) {
+        const int idx = i * nch + c;
+        // Stage 1 is the step's start: its speed computed as at the last step's end (cache).
+        const double v = i == 0 ? speed(ch_[static_cast<std::size_t>(c)], x_, u[0].u)
+                                : vb_(idx) + mp.VT.row(idx).head(i * nch).dot(T_.head(i * nch));
+        const Cached& f = friction(static_cast<std::size_t>(c), v);
+        T_(idx) = f.T;
+        slope_(idx, n) = f.slope;
+      }
+    }
+  }
+
+  // One RK4 step of x_ through the affine map, keeping what step n's backward sweep needs.
+  void step(const SegmentMap& mp, double d, const Input u[3], int n) {
+    const Eigen::Vector3d uq(u[0].u, u[1].u, u[2].u);
+    if constexpr (C != 0) stage_torques(mp, d, u, uq, n);
+    xn_.noalias() = mp.Phi * x_;
+    xn_.noalias() += mp.MT * T_;
+    xn_.noalias() += mp.NU * uq;
+    xn_ += mp.c1 + d * mp.cd;
+    x_ = xn_;
+  }
+
+  // One linearly implicit midpoint step (Integrator::kRosenbrock):
+  //   v = cy x + du u0 + dy, (T, s) = law(v), T~ = T + s du (u_mid - u0)
+  //   z = W (A x + B u_mid + f0 + E T~ + E0 d)        (f at t + h/2, friction linearised)
+  //   x+ = x + h (z + q W E),  q = (h/2) s (cy z) / (1 - (h/2) s kappa)
+  // the second line and the q term being (I - h/2 (A + s E cy))^-1 f by Sherman-Morrison. The
+  // law at the step's start is the one at the last step's end, where the cost read the outputs
+  // (cached): one law per step. Keeps s, the law's curvature, cy z and the denominator for the
+  // step's adjoint.
+  void ros_step(const SegmentMap& mp, double h, double d, const Input u[3], int n) {
+    const double u0 = u[0].u, um = u[1].u;
+    lz_.noalias() = mp.WA * x_;
+    lz_ += mp.WB * um + mp.w0 + d * mp.wd;
+    if (nch_ == 1) {
+      const Channel& c = ch_[0];
+      const double v = speed(c, x_, u0);
+      const Cached& f = friction(0, v);
+      const double sl = f.slope;
+      lz_ += (f.T + sl * c.du * (um - u0)) * mp.wa;
+      const double y = c.cy.dot(lz_);
+      const double D = 1.0 - 0.5 * h * sl * mp.kappa;
+      const double q = 0.5 * h * sl * y / D;
+      ros_s_(n) = sl;
+      ros_c_(n) = c.law.curvature(v);
+      ros_y_(n) = y;
+      ros_d_(n) = D;
+      x_ += h * lz_ + (h * q) * mp.wa;
+    } else {
+      x_ += h * lz_;
+    }
+  }
+
+  // The adjoint of ros_step: lam_ = dJ/dx+ in, dJ/dx out; the inputs' parts into g_.
+  void ros_adjoint(const SegmentMap& mp, double h, const Input u[3], int n) {
+    lx_ = lam_;
+    double g0 = 0, gm = 0;
+    if (nch_ == 1) {
+      const Channel& c = ch_[0];
+      const double sl = ros_s_(n), y = ros_y_(n), D = ros_d_(n);
+      const double alpha = h * lam_.dot(mp.wa);
+      lz_ = h * lam_;
+      lz_.noalias() += (alpha * 0.5 * h * sl / D) * c.cy.transpose();  // through y = cy z
+      double lam_s = alpha * 0.5 * h * y / (D * D);                     // through q's s and D
+      const double lam_t = mp.wa.dot(lz_);                              // dz/dT~ = W E
+      lam_s += lam_t * c.du * (u[1].u - u[0].u);
+      gm += lam_t * sl * c.du;
+      g0 -= lam_t * sl * c.du;
+      const double lam_v = lam_t * sl + lam_s * ros_c_(n);
+      lx_.noalias() += lam_v * c.cy.transpose();
+      g0 += lam_v * c.du;
+    } else {
+      lz_ = h * lam_;
+    }
+    lx_.noalias() += mp.WA.transpose() * lz_;
+    gm += mp.WB.dot(lz_);
+    add_input(g_, u[0], g0);
+    add_input(g_, u[1], gm);
+    lam_ = lx_;
+  }
+
+  // The gradient by the adjoint of the steps, last to first: lam_ is dJ/dx at a step's end.
+  // Through one step, x+ depends on x, the stage inputs and the stage torques; each torque on
+  // its stage speed (slope), and that on x, the inputs and the earlier stages' torques. So the
+  // torques' adjoints are taken latest stage first. Unlike forward sensitivities (one column
+  // per move), a step costs the same for any number of moves.
+  void backward(const double* p, const ShootingStart& st) {
+    g_.setZero();
+    lam_.setZero();
+    int n = total_steps_;
+    const int nch = nch_;
+    for (int s = static_cast<int>(pb_.steps.size()) - 1; s >= 0; --s) {
+      const SegmentMap& mp = maps_[static_cast<std::size_t>(s)];
+      for (int i = pb_.steps[static_cast<std::size_t>(s)] - 1; i >= 0; --i) {
+        --n;
+        Input u[3];
+        inputs(s, i, p, st, u);
+        lam_ += gx_.col(n);
+        add_input(g_, u[2], gu_(n));
+        if (ros_) {
+          ros_adjoint(mp, pb_.h[static_cast<std::size_t>(s)], u, n);
+          continue;
+        }
+        lx_.noalias() = mp.Phi.transpose() * lam_;
+        Eigen::Vector3d mu = mp.NU.transpose() * lam_;
+        if constexpr (C != 0) {
+          muT_.noalias() = mp.MT.transpose() * lam_;
+          for (int idx = nt_ - 1; idx >= 0; --idx) {
+            const double a = muT_(idx) * slope_(idx, n);  // adjoint of the stage speed
+            if (a == 0) continue;
+            lx_.noalias() += a * mp.Vx.row(idx).transpose();
+            mu.noalias() += a * mp.Vu.row(idx).transpose();
+            const int before = (idx / nch) * nch;  // the torques of earlier stages
+            if (before > 0) muT_.head(before) += a * mp.VT.row(idx).head(before).transpose();
+          }
+        }
+        for (int q = 0; q < 3; ++q) add_input(g_, u[q], mu(q));
+        lam_ = lx_;
+      }
+    }
+  }
+
+  ShootingProblem pb_;
+  int r_ = 0, m_ = 0, nch_ = 0, nt_ = 0;
+  Row c_bit_, c_torque_;
+  double e_bit_ = 0, d_bit_ = 0, e_torque_ = 0, d_torque_ = 0;
+  std::vector<Channel> ch_;
+  std::vector<Cached> cache_;
+  std::vector<SegmentMap> maps_;
+  Vec x_, xn_, lam_, lx_, lz_;
+  bool ros_ = false;
+  Eigen::RowVectorXd ros_s_, ros_c_, ros_y_, ros_d_;  // per step (ros_step)
+  VecT vb_, T_, muT_;
+  int total_steps_ = 0;
+  Eigen::Matrix<double, NT, Eigen::Dynamic> slope_;  // friction slope per (stage, channel), step
+  Eigen::Matrix<double, R, Eigen::Dynamic> gx_;      // dJ/dx at each step's end (direct terms)
+  Eigen::RowVectorXd gu_;                            // dJ/du at each step's end (direct terms)
+  Grad g_;
+  // The knots, start and cost of the last forward pass (same_as_stored()).
+  Grad p_;
+  Vec x0_;
+  ShootingStart st_;
+  double stored_J_ = 0;
+  bool stored_ = false;
+  std::string shape_;
+};
+
+template <int R, int C>
+std::unique_ptr<ShootingCost> by_moves(const model::ReducedModel& m, const ShootingProblem& pb) {
+  switch (pb.blocks.size()) {
+    case 1: return std::make_unique<Kernel<R, 1, C>>(m, pb);
+    case 3: return std::make_unique<Kernel<R, 3, C>>(m, pb);
+    case 5: return std::make_unique<Kernel<R, 5, C>>(m, pb);
+    // The adjoint's cost does not grow with the moves: a fixed order is what matters.
+    default: return std::make_unique<Kernel<R, Eigen::Dynamic, C>>(m, pb);
+  }
+}
+
+template <int R>
+std::unique_ptr<ShootingCost> by_channels(const model::ReducedModel& m,
+                                          const ShootingProblem& pb) {
+  switch (m.channels.size()) {
+    case 0: return by_moves<R, 0>(m, pb);  // the linear MPC's model
+    case 1: return by_moves<R, 1>(m, pb);  // the bit
+    default: return nullptr;
+  }
+}
+
+
+}  // namespace stickslip::control::shooting_detail
+
+// 0 (the fuzz build): only the dynamic kernel, which computes the same; its compile time is a
+// fraction of the 56 fixed-size ones'.
+#ifndef STICKSLIP_SHOOTING_FIXED_KERNELS
+#define STICKSLIP_SHOOTING_FIXED_KERNELS 1
+#endif
+
+#if STICKSLIP_SHOOTING_FIXED_KERNELS
+namespace stickslip::control::shooting_detail {
+// Instantiated in shooting_fixed_r<R>.cpp.
+extern template std::unique_ptr<ShootingCost> by_channels<2>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<3>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<4>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<5>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<6>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<7>(const model::ReducedModel&, const ShootingProblem&);
+extern template std::unique_ptr<ShootingCost> by_channels<8>(const model::ReducedModel&, const ShootingProblem&);
+}  // namespace stickslip::control::shooting_detail
+#endif
