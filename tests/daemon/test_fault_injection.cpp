@@ -31,7 +31,12 @@ TEST_CASE("--inject-solver KIND@T parses, bad specs name the option", "[faults]"
   CHECK(n.fault == SolverFault::Nan);
   CHECK(n.at == 0.0);
   CHECK(daemon::parse_solver_fault("diverge@2.5").at == 2.5);
-  for (const char* bad : {"bogus", "hang@", "hang@-1", "hang@x", "slow@inf"}) {
+  CHECK_FALSE(daemon::parse_solver_fault("diverge@2.5").after_engaged);
+  const FaultSpec r = daemon::parse_solver_fault("roundoff@+1.5");
+  CHECK(r.fault == SolverFault::Roundoff);
+  CHECK(r.at == 1.5);
+  CHECK(r.after_engaged);
+  for (const char* bad : {"bogus", "hang@", "hang@-1", "hang@x", "slow@inf", "hang@+", "hang@+-1", "hang@++1"}) {
     INFO(bad);
     CHECK_THROWS_WITH(daemon::parse_solver_fault(bad), Catch::Contains("--inject-solver"));
   }
@@ -129,4 +134,15 @@ TEST_CASE("fault injection wraps the real solver: kinds, `at`, tracking untouche
     CHECK(runtime::now_ns() - t0 >= budget + 5 * runtime::kNsPerMs);  // past the deadline + 5 ms
     CHECK(a.plan.solve_ns >= budget + 4 * runtime::kNsPerMs);        // the wait is in the solve time
   }
+}
+
+TEST_CASE("fault injection @+T counts from the first engaged solve, not from t = 0", "[faults]") {
+  Solvers sv;
+  FaultSpec f{SolverFault::Fail, 1.0};
+  f.after_engaged = true;
+  daemon::FaultInjectingSolver s(sv.real, f);
+  CHECK(solve(s, job(0.5, true, true)).plan.status == PlanStatus::Ok);  // tracking: not engaged
+  CHECK(solve(s, job(3.0, true)).plan.status == PlanStatus::Ok);        // first engaged solve
+  CHECK(solve(s, job(3.9)).plan.status == PlanStatus::Ok);              // 0.9 s after it
+  CHECK(solve(s, job(4.0)).plan.status == PlanStatus::SolverError);     // 1.0 s after it
 }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cctype>
 #include <cstdlib>
 #include <thread>
 
@@ -16,11 +17,15 @@ FaultSpec parse_solver_fault(const std::string& spec) {
   const auto p = spec.find('@');
   const std::string k = spec.substr(0, p);
   if (p != std::string::npos) {
-    const std::string ts = spec.substr(p + 1);
+    std::string ts = spec.substr(p + 1);
+    f.after_engaged = !ts.empty() && ts[0] == '+';
+    if (f.after_engaged) ts.erase(0, 1);
     char* end = nullptr;
     f.at = std::strtod(ts.c_str(), &end);
-    if (ts.empty() || *end != '\0' || !std::isfinite(f.at) || f.at < 0)
-      throw InputError("--inject-solver", "the time after '@' must be seconds >= 0, got '" + ts + "'");
+    const bool number = !ts.empty() && (std::isdigit(static_cast<unsigned char>(ts[0])) || ts[0] == '.');
+    if (!number || *end != '\0' || !std::isfinite(f.at) || f.at < 0)
+      throw InputError("--inject-solver",
+                       "the time after '@' must be seconds >= 0 (or +seconds), got '" + spec.substr(p + 1) + "'");
   }
   if (k == "hang") f.fault = SolverFault::Hang;
   else if (k == "nan") f.fault = SolverFault::Nan;
@@ -31,15 +36,16 @@ FaultSpec parse_solver_fault(const std::string& spec) {
   else if (k == "diverge") f.fault = SolverFault::Diverge;
   else
     throw InputError("--inject-solver",
-                     "expected hang|nan|slow|fail|infeasible|roundoff|diverge[@T], got '" + spec + "'");
+                     "expected hang|nan|slow|fail|infeasible|roundoff|diverge[@T|@+T], got '" + spec + "'");
   return f;
 }
 
 void FaultInjectingSolver::solve(const SolveJob& job, SolveAnswer& out,
                                  const supervisor::SolveContext& ctx) noexcept {
   // Faults hit real solves only: not a kind without an optimizer, not tracking.
-  const bool faulty = f_.fault != SolverFault::None && inner_->has(job.optimizer) && !job.track &&
-                      job.t >= f_.at;
+  const bool engaged = f_.fault != SolverFault::None && inner_->has(job.optimizer) && !job.track;
+  if (engaged && std::isnan(from_)) from_ = job.t + f_.at;
+  const bool faulty = engaged && job.t >= from_;
   if (!faulty) {
     inner_->solve(job, out, ctx);
     return;

@@ -389,7 +389,7 @@ int main(int argc, char** argv) {
                  "the loop delay the MPCs predict over [ms] (overrides controllers.toml [controller] delay)");
   app.add_flag("--no-delay-compensation", a.no_delay_compensation,
                "the MPCs predict as if measurements were fresh and setpoints acted at once");
-  app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail|infeasible|roundoff|diverge[@T] from time T");
+  app.add_option("--inject-solver", a.inject, "test only: hang|nan|slow|fail|infeasible|roundoff|diverge[@T] from time T (@+T: T after the first engaged solve)");
   app.footer(
       "Examples:\n"
       "  stickslipd --config config/stickslipd.toml --interface vcan0 --telemetry /tmp/telemetry.csv\n"

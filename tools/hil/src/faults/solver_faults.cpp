@@ -1,5 +1,7 @@
-// Real time with the NMPC: solver faults injected into stickslipd from t = 2 s on
-// (`--inject-solver KIND@2`), one short run per kind. Read from the telemetry (tick times).
+// Real time with the NMPC: solver faults injected into stickslipd 1.5 s after it engaged
+// (`--inject-solver KIND@+1.5`), one short run per kind. Read from the telemetry (tick times).
+// Counted from the engagement, not from t = 0: on a loaded CI machine plant_sim came up 2-5 s
+// late (a 12-20 run engaged at 2.2-5.2 s), and a fault at a fixed time met stickslipd in FAULT.
 #include <algorithm>
 #include <cstdio>
 
@@ -20,11 +22,13 @@ const Kind kKinds[] = {
     {"roundoff", "roundoff-limited stop, feasible x", false},
     {"diverge", "estimator covariance blow-up", true},
 };
-constexpr double kAt = 2.0, kDur = 5.0, kCheck = 2.0;
+constexpr double kAfter = 1.5, kDur = 5.0, kCheck = 2.0;
 
-// The ticks from the injection until well before plant_sim's scenario ends (it stops at kDur).
+// The ticks from the injection (kAfter after the first engaged tick, where stickslipd's first
+// real solve is) for kCheck, well before plant_sim's scenario ends (kDur after plant_sim started).
 struct Window {
   double engaged = std::nan(""), first_off = std::nan(""), fb = std::nan("");
+  double at() const { return engaged + kAfter; }
   std::string first_off_source = "none";
   std::size_t missing = 0, rows = 0, on_solver = 0, disengaged = 0;
   double timeouts0 = std::nan(""), timeouts1 = 0;
@@ -45,7 +49,7 @@ Window scan(const Csv& tele) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     const bool on = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
     if (on && !std::isfinite(w.engaged)) w.engaged = t[i];
-    if (t[i] < kAt - 1e-9 || t[i] > kAt + kCheck + 1e-9 || !std::isfinite(w.engaged)) continue;
+    if (!std::isfinite(w.engaged) || t[i] < w.at() - 1e-9 || t[i] > w.at() + kCheck + 1e-9) continue;
     ++w.rows;
     if (!std::isfinite(w.timeouts0)) w.timeouts0 = timeouts[i];
     w.timeouts1 = timeouts[i];
@@ -70,10 +74,10 @@ std::string setpoint_share(const Window& w) {
 
 void judge_refused(const Window& w, Verdict& r) {
   r.expect = "result refused: shifted plan, then FALLBACK (SoftSpeed); a setpoint every tick";
-  r.detect_ms = 1e3 * (w.first_off - kAt);
+  r.detect_ms = 1e3 * (w.first_off - w.at());
   r.recover_ms = std::nan("");
   r.reaction = w.first_off_source +
-               (std::isfinite(w.fb) ? ", FALLBACK after " + std::to_string(static_cast<int>(std::lround(1e3 * (w.fb - kAt)))) + " ms" : ", no FALLBACK") +
+               (std::isfinite(w.fb) ? ", FALLBACK after " + std::to_string(static_cast<int>(std::lround(1e3 * (w.fb - w.at())))) + " ms" : ", no FALLBACK") +
                ", " + setpoint_share(w);
   fail_if(r, !std::isfinite(w.first_off), "the faulty result was used");
   fail_if(r, std::isfinite(w.first_off) && r.detect_ms > r.bound_ms + 1e-6, "detected too late");
@@ -93,16 +97,15 @@ void judge_used(const Window& w, Verdict& r) {
 
 // The fault must meet the NMPC driving: ACTIVE on the last tick before it, and the solver's own
 // answer applied on some tick of the 0.5 s before it (a single deadline miss there is fine).
-// Engaged late (a 12-17 CI run: at 2.96 and 2.46 s, against ~0.6 s here), the first engaged
-// solve is already faulty, and "detection" would time the engagement instead.
+// A stall after the engagement (FAULT on plant status timeouts) can still break this.
 void check_driven_before(const Csv& tele, const Window& w, Verdict& r) {
   const auto& t = tele.col("t");
   const auto& mode = tele.txt("mode");
   const auto& src = tele.txt("source");
   bool driven = false;
   std::string last_mode = "none", last_src = "none";
-  for (std::size_t i = 0; i < t.size() && t[i] < kAt - 1e-9; ++i) {
-    driven = driven || (t[i] >= kAt - 0.5 && mode[i] == "ACTIVE" && src[i] == "solver");
+  for (std::size_t i = 0; i < t.size() && !(t[i] >= w.at() - 1e-9); ++i) {
+    driven = driven || (t[i] >= w.at() - 0.5 && mode[i] == "ACTIVE" && src[i] == "solver");
     last_mode = mode[i];
     last_src = src[i];
   }
@@ -140,10 +143,11 @@ Verdict judge(const Kind& k, const Csv& tele) {
 
 Verdict run_kind(Suite& s, const Kind& k, const fs::path& dir) {
   RigSetup setup = fault_rig(s.opts, dir, false);
-  setup.daemon_extra = {"--inject-solver", std::string(k.name) + "@" + std::to_string(kAt)};
+  char spec[32], what[64];
+  std::snprintf(spec, sizeof spec, "%s@+%.1f", k.name, kAfter);
+  setup.daemon_extra = {"--inject-solver", spec};
   RigProcesses rig(setup);
-  char what[64];
-  std::snprintf(what, sizeof what, "NMPC, --inject-solver %s@%.0f", k.name, kAt);
+  std::snprintf(what, sizeof what, "NMPC, --inject-solver %s", spec);
   start_steady_run(rig, "nmpc", kDur, what);
   const std::string why = finish(rig, kDur + 30);
   // Even with a hung solver thread (detached at shutdown), stickslipd must end on SIGTERM.

@@ -1,7 +1,8 @@
 #pragma once
 // Solver faults injected for tests (`stickslipd --inject-solver KIND@T`, `stickslip faults`):
-// a solver that wraps stickslipd's OptimizerSolver and, from controller time T on, makes every
-// solve misbehave. Not part of the production solver; linked only by stickslipd and the tests.
+// a solver that wraps stickslipd's OptimizerSolver and, from controller time T on (or, with
+// `KIND@+T`, from T seconds after the first engaged solve), makes every solve misbehave. Not part of the production solver; linked only by stickslipd and the tests.
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -19,10 +20,13 @@ enum class SolverFault : int { None = 0, Hang, Nan, Slow, Fail, Infeasible, Roun
 struct FaultSpec {
   SolverFault fault = SolverFault::None;
   double at = 0;  // controller time [s] from which every solve does `fault`
+  // `at` counts from the first engaged solve, not from t = 0: a test's fault then meets the
+  // optimizer driving however late the plant came up (a loaded CI machine: 2-5 s).
+  bool after_engaged = false;
 };
 
-// "KIND[@T]" (KIND: hang|nan|slow|fail|infeasible|roundoff|diverge; T seconds >= 0, default 0);
-// "" is no fault. Throws InputError naming --inject-solver.
+// "KIND[@T]" or "KIND@+T" (KIND: hang|nan|slow|fail|infeasible|roundoff|diverge; T seconds
+// >= 0, default 0; "+": after the first engaged solve); "" is no fault. Throws InputError naming --inject-solver.
 FaultSpec parse_solver_fault(const std::string& spec);
 
 class FaultInjectingSolver final {
@@ -30,12 +34,14 @@ class FaultInjectingSolver final {
   using Job = SolveJob;
   using Answer = SolveAnswer;
   FaultInjectingSolver(std::shared_ptr<OptimizerSolver> inner, FaultSpec fault)
-      : inner_(std::move(inner)), f_(fault) {}
+      : inner_(std::move(inner)), f_(fault), from_(fault.after_engaged ? std::nan("") : fault.at) {}
   void solve(const SolveJob& job, SolveAnswer& out, const supervisor::SolveContext& ctx) noexcept;
 
  private:
   std::shared_ptr<OptimizerSolver> inner_;
   FaultSpec f_;
+  double from_ = std::nan("");  // controller time the faults start; set on the first engaged solve
+                                // with after_engaged (one solver thread calls solve)
 };
 
 }  // namespace stickslip::daemon
