@@ -450,14 +450,14 @@ TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: mean <= 1.5 s, max <= 2
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
-// (tests/control/data/field-1200m-commission.toml: 4-state residualization), then run with the
+// (its [commission] table: 4-state residualization), then run with the
 // same controller settings. The goals: the cure within 3.0 s as first set for this well, the
 // steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
 // has tuned them for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml
 // --slews 10`.
 struct FieldWell {
   model::Artifact art =
-      reduction::commission(std::string(CONTROL_DATA) + "/field-1200m-commission.toml", nullptr)
+      reduction::commission(kSrc + "/config/field-1200m.toml", nullptr)
           .artifact;
   ConfigDoc doc = ConfigDoc::load(kSrc + "/config/field-1200m.toml");
   plant::Model pm = plant::load_model(doc.root());
@@ -480,7 +480,7 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures within 3 s, base
           "[scenario][field]") {
   auto& w = field();
   REQUIRE(w.art.nonlinear.order() == 4);
-  // The preset and the commissioning copy describe the same well.
+  // The artifact belongs to the plant the runs use.
   REQUIRE(w.art.config_hash == model::config_hash(w.pm));
   const auto cure = w.run("nmpc", cure_scenario(10));
   common_checks(cure);
