@@ -54,6 +54,7 @@ TEST_CASE("daemon config: the shipped file loads with its documented values", "[
   CHECK(c.period() == Approx(0.020));
   CHECK(c.phase_lock);
   CHECK(c.phase.margin_ns == 2500000);
+  CHECK(c.max_bit_variance_growth == 25.0);
   const daemon::DaemonConfig off = daemon::load_daemon_config(variant("phase_lock = true", "phase_lock = false"));
   CHECK_FALSE(off.phase_lock);
 }
@@ -68,4 +69,9 @@ TEST_CASE("daemon config: bad values are refused naming the key", "[config]") {
   CHECK_THAT(error_of(variant("budget_ms = 10.0", "budget_ms = 25.0")), Catch::Contains("daemon.budget_ms"));
   CHECK_THAT(error_of(variant("[daemon]", "[daemon]\nbudget_msec = 3")), Catch::Contains("daemon.budget_msec"));
   CHECK_THAT(error_of(variant("slew = 10.0", "slew = 0")), Catch::Contains("limits.slew"));
+  CHECK_THAT(error_of(variant("max_bit_variance_growth = 25.0", "max_bit_variance_growth = 0.5")),
+             Catch::Contains("controller.max_bit_variance_growth"));
+  // The old absolute bound is refused with what replaced it, not silently ignored.
+  const std::string old = error_of(variant("max_bit_variance_growth = 25.0", "max_bit_variance = 25.0"));
+  CHECK_THAT(old, Catch::Contains("controller.max_bit_variance") && Catch::Contains("max_bit_variance_growth"));
 }

@@ -64,10 +64,13 @@ struct FakeSolver final {
   std::atomic<bool> release{false};
   std::mt19937_64 rng{3};
   std::atomic<double> measured_delay{-1};  // of the last job
+  std::atomic<double> bit_variance{0};     // answered with a converged variance of 4
   void solve(const daemon::SolveJob& j, daemon::SolveAnswer& a,
              const daemon::supervisor::SolveContext&) noexcept {
     a = daemon::SolveAnswer{};
     measured_delay = j.m.measured_delay;
+    a.bit_variance = bit_variance;
+    a.bit_variance_converged = 4.0;
     if (mode == 1)
       while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     a.plan.length = 4;
@@ -194,6 +197,28 @@ TEST_CASE("core: the optimizer gets the measured loop delay: status age + drive 
     REQUIRE(any);
     CHECK(row.status_age_ns == 3 * runtime::kNsPerMs);
     CHECK(row.loop_delay == Approx(comp ? 0.010 : 0.0).margin(1e-12));
+  }
+}
+
+// Divergence is the bit-speed variance against the estimator's converged one (max_bit_variance_growth
+// 25): the 2.9x of ordinary stick-slip keeps the NMPC driving, a blow-up hands over to SoftSpeed.
+TEST_CASE("core: estimator divergence judged against its converged variance", "[daemon]") {
+  const int nmpc = static_cast<int>(proto::ControllerKind::Nmpc);
+  for (const double growth : {2.9, 24.0, 26.0, 1e12}) {
+    Rig r(nmpc);
+    for (int k = 0; k < 10; ++k) {
+      r.status(7.0, 1800);
+      if (k % 5 == 0) r.driller(true, nmpc, 7.0);
+      r.tick();
+    }
+    REQUIRE(r.core->mode() == Mode::Active);
+    r.solver->bit_variance = growth * 4.0;
+    for (int k = 0; k < 5; ++k) {
+      r.status(7.0, 1800);
+      r.tick();
+    }
+    INFO("variance " << growth << "x the converged one");
+    CHECK(r.core->mode() == (growth > 25.0 ? Mode::Fallback : Mode::Active));
   }
 }
 

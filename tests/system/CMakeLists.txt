@@ -24,6 +24,8 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   set(DAEMON_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/vcan)
   set(DAEMON_TEST_ARTIFACT ${STICKSLIP_DAEMON_TEST_ARTIFACT})
   file(READ ${PROJECT_SOURCE_DIR}/config/stickslipd.toml SSD_CFG)
+  # Re-run cmake when the shipped file changes, or the test copy goes stale in a build tree.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/stickslipd.toml)
   string(REGEX REPLACE "\nwell = \"[^\"]*\"" "\nwell = \"${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml\"" SSD_CFG "${SSD_CFG}")
   string(REGEX REPLACE "\nartifact = \"[^\"]*\"" "\nartifact = \"${DAEMON_TEST_ARTIFACT}\"" SSD_CFG "${SSD_CFG}")
   string(REGEX REPLACE "\ncontrollers = \"[^\"]*\"" "\ncontrollers = \"${PROJECT_SOURCE_DIR}/config/controllers.toml\"" SSD_CFG "${SSD_CFG}")

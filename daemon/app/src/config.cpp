@@ -80,7 +80,12 @@ DaemonConfig load_daemon_config(const fs::path& file) {
     const std::string name = k->choice("default", proto::controller_names(), "nmpc");
     c.controller = proto::controller_kind(name);
     c.target = k->number_in_or("target", 0.0, 50.0, c.target);
-    c.max_bit_variance = k->number_in_or("max_bit_variance", 1e-6, 1e6, c.max_bit_variance);
+    if (k->has("max_bit_variance"))
+      k->fail("max_bit_variance",
+              "was replaced by max_bit_variance_growth, a ratio to the estimator's converged "
+              "variance (an absolute (rad/s)^2 bound tripped in ordinary stick-slip)");
+    c.max_bit_variance_growth =
+        k->number_in_or("max_bit_variance_growth", 1.0, 1e6, c.max_bit_variance_growth);
     k->reject_unknown();
   }
   root.reject_unknown();

@@ -35,6 +35,7 @@ void fill_estimate(const control::Nmpc& mpc, SolveAnswer& out) {
   const control::BitEstimate be = mpc.bit_estimate();
   out.bit_speed = be.speed;
   out.bit_variance = be.variance;
+  out.bit_variance_converged = be.converged_variance;
   out.innovation = mpc.estimator().innovation();
   out.innovation_variance = mpc.estimator().innovation_variance();
 }

@@ -36,6 +36,15 @@ Optimizer optimizer_for(int kind) {
     default: return Optimizer::None;
   }
 }
+
+// Divergence: the bit-speed variance far above the estimator's own converged value. An absolute
+// bound does not carry from well to well (converged SD: thesis-1200m 4.1 rad/s, field-1200m 0.5,
+// deviated-3000m 3.0), and the old 25 (rad/s)^2 tripped on every switch-on in stick-slip,
+// where the thesis preset's variance peaks at 2.9x its converged value (docs/daemon.md).
+bool diverged(const SolveAnswer& a, double max_growth) {
+  return !(a.bit_variance <= max_growth * a.bit_variance_converged) &&
+         !(a.bit_variance <= 0);  // no estimator (fakes, laws): nothing to judge
+}
 }  // namespace
 
 CoreBase::CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
@@ -266,7 +275,7 @@ void CoreBase::on_tracking_answer(Exchange e, const SolveAnswer& ans) {
   if (e == Exchange::Answered && ans.plan.status == supervisor::PlanStatus::Ok) {
     ++good_streak_;
     note_estimate(ans);
-    estimator_ok_ = !(ans.bit_variance > cfg_.max_bit_variance);
+    estimator_ok_ = !diverged(ans, cfg_.max_bit_variance_growth);
   } else {
     good_streak_ = 0;
     ++stats_.misses;
@@ -285,8 +294,8 @@ supervisor::Source CoreBase::on_optimizer_answer(Exchange e, const SolveAnswer& 
     fail_streak_ = 0;
     last_solve_ns_ = ans.plan.solve_ns;
     note_estimate(ans);
-    estimator_ok_ = (ans.flags & control::kEstimatorReset) == 0 &&
-                    !(ans.bit_variance > cfg_.max_bit_variance);
+    estimator_ok_ =
+        (ans.flags & control::kEstimatorReset) == 0 && !diverged(ans, cfg_.max_bit_variance_growth);
     u = policy_.on_answer(ans.plan);
     return Source::Solver;
   }

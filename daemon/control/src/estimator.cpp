@@ -46,6 +46,7 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
     update(m.u_op, m.u_op, meas);
   }
   P0_ = P_;
+  var0_ = bit_speed_variance();
 }
 
 double Ekf::bit_speed() const { return model::bit_speed(m_, x_, u_) + bias_; }

@@ -20,7 +20,8 @@ Nmpc::Nmpc(model::ReducedModel model, model::ReducedModel prediction, const Esti
       state_(problem_, est) {}
 
 BitEstimate Nmpc::bit_estimate() const {
-  return {state_.est.bit_speed(), state_.est.bit_speed_variance()};
+  return {state_.est.bit_speed(), state_.est.bit_speed_variance(),
+          state_.est.converged_bit_speed_variance()};
 }
 
 void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) {

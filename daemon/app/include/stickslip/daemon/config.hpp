@@ -29,7 +29,9 @@ struct DaemonConfig {
   double bad_frame_window = 0.2;   // s; a burst is more than half the frames in it rejected
   int controller = 0;              // default ControllerKind (proto numbering)
   double target = 0;               // default target until the driller sends one [rad/s]
-  double max_bit_variance = 25.0;  // (rad/s)^2: above it the estimator counts as diverged
+  // The estimator counts as diverged when its bit-speed variance exceeds this many times its
+  // converged variance at the operating point (docs/daemon.md "Estimator divergence").
+  double max_bit_variance_growth = 25.0;
   bool torque_compensation = false;// drive reports motor torque: subtract J * d(setpoint)/dt
   runtime::RealtimeOptions rt;
   bool phase_lock = true;          // real time: wake phase_lock.margin after the plant's status

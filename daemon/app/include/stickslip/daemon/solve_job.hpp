@@ -26,6 +26,7 @@ struct SolveAnswer {
   supervisor::Plan plan;
   uint32_t flags = 0;
   double bit_speed = 0, bit_variance = 0;
+  double bit_variance_converged = 0;  // the estimator's in steady running (BitEstimate)
   // The estimator's last torque innovation and its predicted variance (model mismatch).
   double innovation = 0, innovation_variance = 0;
 };

@@ -56,6 +56,9 @@ struct Limits {
 struct BitEstimate {
   double speed = std::numeric_limits<double>::quiet_NaN();     // [rad/s]
   double variance = std::numeric_limits<double>::quiet_NaN();  // [(rad/s)^2]
+  // The estimator's converged variance at the operating point: what `variance` is in steady
+  // running; divergence is judged against it (stickslipd's max_bit_variance_growth).
+  double converged_variance = std::numeric_limits<double>::quiet_NaN();  // [(rad/s)^2]
 };
 
 class Controller {

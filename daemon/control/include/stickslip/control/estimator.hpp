@@ -56,6 +56,8 @@ class Ekf {
   double bias() const { return bias_; }
   double bit_speed() const;           // with the bias, at the last input (reset/update)
   double bit_speed_variance() const;  // c_bit P_xx c_bit^T
+  // c_bit P0 c_bit^T, P0 the covariance converged at the operating point (the constructor's).
+  double converged_bit_speed_variance() const { return var0_; }
   double predicted_torque(double u) const;  // model::surface_torque(x, u)
   double last_input() const { return u_; }
   // The last update's torque innovation (measured - predicted before the update) [N m] and
@@ -76,7 +78,7 @@ class Ekf {
   void output_jacobian(double u);
 
   double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
-  double innov_ = 0, innov_var_ = 0;
+  double innov_ = 0, innov_var_ = 0, var0_ = 0;
   Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
   Eigen::VectorXd H_, PH_;
   Eigen::VectorXd x_init_;
