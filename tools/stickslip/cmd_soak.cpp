@@ -1,8 +1,8 @@
 // `stickslip soak --duration D`: plant_sim and stickslipd in real time on vcan for D, the driller
 // panel cycling the controller through its work (disable/stick-slip/cure, target steps, a WOB
 // step), then per-episode KPIs, the safety guarantees, misses by cause, FAULT episodes with their
-// reason and the timing figures (tools/hil/include/stickslip/hil/soak.hpp). `--max-misses N`
-// makes the misses a pass/fail check too. The harness is tools/hil.
+// reason and the timing figures (tools/hil/include/stickslip/hil/soak.hpp). Deadline misses are
+// judged against `--max-misses` (default 0, the goal; -1 reports them only). The harness is tools/hil.
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
@@ -56,7 +56,7 @@ void setup(CLI::App& app) {
   hil::SoakOptions& o = a->o;
   sub->add_option("--duration", o.duration, "seconds of real time")->required();
   sub->add_option("--controller", o.controller, "controller (default nmpc)");
-  sub->add_option("--max-misses", o.max_misses, "fail if more deadline misses than this");
+  sub->add_option("--max-misses", o.max_misses, "fail if more deadline misses than this (default 0, the goal; -1: report them only)");
   sub->add_option("--max-solver-failures", o.max_solver_failures,
                   "fail if the solver answered with a failed status more often (default 0; -1: report only)");
   sub->add_option("--max-cure", o.max_cure_s,
@@ -90,7 +90,7 @@ void setup(CLI::App& app) {
       "percentiles and histograms of loop lateness, solve time and status-to-setpoint latency.\n\n"
       "Examples (from the repository root, after `stickslip commission` wrote the model):\n"
       "  build/tools/stickslip soak --duration 120 --out out/soak\n"
-      "  build/tools/stickslip soak --duration 120 --controller nmpc --max-misses 300 --fifo 40 \\\n"
+      "  build/tools/stickslip soak --duration 120 --controller nmpc --max-misses -1 --fifo 40 \\\n"
       "      --daemon-config build/tests/system/vcan/stickslipd.toml --bin-dir build/bin\n"
       "  build/tools/stickslip soak --duration 3600 --controller nmpc --fifo 40 --json soak.json\n"
       "  build/tools/stickslip soak --duration 120 --fifo 40 --inject-solver fail@0   # must fail\n"

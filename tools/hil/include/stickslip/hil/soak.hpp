@@ -16,7 +16,7 @@ struct SoakOptions {
   std::string controller = "nmpc", out = "out/soak", json, bin_dir;
   std::string daemon_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/stickslipd.toml";
   std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
-  long max_misses = -1;           // < 0: misses are reported, not judged
+  long max_misses = 0;            // the goal: no miss; < 0: misses are reported, not judged
   long max_solver_failures = 0;   // < 0: reported, not judged
   double max_cure_s = 4.0;        // an episode's settle time bound [s of plant time]
   int fifo = 0;                   // SCHED_FIFO priority for stickslipd (0: none)
