@@ -1,6 +1,6 @@
 # Model reduction (issue 3): thesis Examples 3.1/3.2, empirical vs Lyapunov Gramians, the
 # artifact, real-time safety of the reduced dynamics, and the full-string commissioning.
-foreach(t balance empirical artifact commission)
+foreach(t balance empirical artifact commission channel_merge)
   add_executable(test_reduction_${t} test_${t}.cpp)
   target_link_libraries(test_reduction_${t} PRIVATE stickslip_reduction stickslip_test_main)
   add_test(NAME reduction_${t} COMMAND test_reduction_${t})

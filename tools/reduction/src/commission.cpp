@@ -70,6 +70,7 @@ CommissionOptions load_commission_options(const ConfigTable& root) {
   if (t->has("validation")) o.validation = parse_cases(*t, "validation");
   if (t->has("stability_speeds")) o.stability_speeds = t->numbers("stability_speeds");
   o.solve_budget_ms = t->number_in_or("solve_budget_ms", 0.0, 1e4, o.solve_budget_ms);
+  o.merge_wall_channels = t->number_in_or("merge_wall_channels", 0.0, 1.0, o.merge_wall_channels);
   t->reject_unknown();
   return o;
 }

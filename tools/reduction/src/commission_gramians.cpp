@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "commission_steps.hpp"
+#include "stickslip/reduction/channel_merge.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/dynamics.hpp"
 
@@ -50,6 +51,7 @@ OperatingPoint operating_point(const Well& w, CommissionResult& R, const Progres
   tick("operating point", 0, 1);
   const plant::Params& p = w.m.nominal;
   OperatingPoint op;
+  op.merge_tol = w.O.merge_wall_channels;
   op.lin = plant::linearize(w.m, p, w.O.omega);
   R.modes = plant::modes(op.lin.A);
   R.fixed_top = plant::fixed_top_frequencies(w.m);
@@ -118,6 +120,8 @@ Reduced build_reduced(const OperatingPoint& op, const Balancing& b, int r, const
     out.rm = project_truncation(op.pa, out.V, out.W, op.lin.x0, op.u_ss);
   else
     out.rm = project_residualization(op.pa, Tp, Tip, r, op.lin.x0, op.u_ss, &out.loop);
+  out.channels_unmerged = static_cast<int>(out.rm.channels.size());
+  merge_wall_channels(out.rm, op.merge_tol);
   return out;
 }
 

@@ -37,6 +37,7 @@ struct OperatingPoint {
   Eigen::Matrix2d Sy;
   Eigen::MatrixXd At, Ct;  // scaled linearization
   Eigen::VectorXd Bt;
+  double merge_tol = 0;  // [commission] merge_wall_channels, applied to every reduced model
 };
 OperatingPoint operating_point(const Well& w, CommissionResult& R, const Progress& tick);
 
@@ -56,6 +57,7 @@ struct Reduced {
   model::ReducedModel rm;
   Eigen::MatrixXd V, W;
   double loop = 0;  // residualization's dropped loop gain
+  int channels_unmerged = 0;  // friction channels before merge_wall_channels
 };
 Reduced build_reduced(const OperatingPoint& op, const Balancing& b, int r, const std::string& method);
 // The reduced state a full-model trace starts from.

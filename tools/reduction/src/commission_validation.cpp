@@ -112,6 +112,7 @@ Reduced validate_models(const Well& w, const OperatingPoint& op, const Gramians&
   const Candidate& best = R.chosen;
   Reduced chosen = build_reduced(op, bch, best.order, best.method);
   R.residual_loop_gain = chosen.loop;
+  R.channels_before_merge = chosen.channels_unmerged;
   char lab[160];
   std::snprintf(lab, sizeof lab, "chosen: empirical, %s, r = %d", best.method.c_str(), best.order);
   report_model(w, op, chosen, lab, best.method, R);

@@ -170,6 +170,11 @@ void report_choice(const CommissionResult& r, std::ostringstream& o) {
     o << " Loop gain s T_b'(w_ss) of the bit torque on the bit speed through the discarded states "
          "(linearized at the operating point and solved, docs/commissioning.md): "
       << fmt("%.3g", r.residual_loop_gain) << ".";
+  const int nch = static_cast<int>(r.artifact.nonlinear.channels.size());
+  if (r.channels_before_merge > nch)
+    o << " Friction channels: " << nch << ", merged from " << r.channels_before_merge
+      << " (`merge_wall_channels` = " << r.options.merge_wall_channels
+      << ": wall channels whose speed maps agree within that share; the fits below are of the merged model).";
   o << "\n\n| sizes | method | order | selection fit % (steps) | stick-slip fit % | stick-slip ok |\n|---|---|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
     if (c.order > 12 && c.order != r.chosen.order) continue;

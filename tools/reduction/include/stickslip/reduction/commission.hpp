@@ -42,6 +42,9 @@ struct CommissionOptions {
   // [ms] the NMPC solve's predicted p99 (thesis grid) the chosen order must fit: the best
   // candidate within it is taken (0: no bound). commission_compute.cpp.
   double solve_budget_ms = 0;
+  // Wall-friction channels merged where their speed maps agree within this relative tolerance
+  // (channel_merge.hpp; 0: every element in wall contact keeps its own channel).
+  double merge_wall_channels = 0;
 };
 CommissionOptions load_commission_options(const ConfigTable& root);
 
@@ -120,6 +123,7 @@ struct CommissionResult {
   int unbudgeted_order = 0;            // the order chosen without solve_budget_ms
   bool budget_unmet = false;           // no candidate fits solve_budget_ms: the cheapest taken
   double residual_loop_gain = 0;
+  int channels_before_merge = 0;       // friction channels of the chosen model before merging
   // validation
   std::vector<Case> cases;
   std::vector<Trace> full_traces;
