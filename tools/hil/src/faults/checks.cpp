@@ -162,6 +162,17 @@ void sleep_until_unix(double t) {
   if (d > 0) std::this_thread::sleep_for(std::chrono::duration<double>(d));
 }
 
+double wait_until_active(const RigProcesses& rig, double since, double timeout, double fallback) {
+  const double until = unix_now() + timeout;
+  auto active = [](int m) { return m == static_cast<int>(proto::ControllerMode::Active); };
+  for (;;) {
+    const double t = first_status(read_bus(rig.bus_log()), since, until, active);
+    if (std::isfinite(t)) return t;
+    if (unix_now() > until) return fallback;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
 void Suite::add_logs(const RigProcesses& rig) {
   buses.push_back(rig.bus_log());
   telemetry.insert(telemetry.end(), rig.telemetries().begin(), rig.telemetries().end());

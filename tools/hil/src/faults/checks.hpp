@@ -77,6 +77,11 @@ double first_drive_bit(const Bus& b, double t, uint16_t bit);
 // ---- the runs --------------------------------------------------------------------------------
 double unix_now();
 void sleep_until_unix(double t);
+// Polls candump's log until stickslipd's ControllerStatus says ACTIVE at or after `since` (unix
+// time) and returns that frame's time; `fallback` if not by `timeout` seconds from now. Real-time
+// faults are scheduled from it: on a loaded machine plant_sim came up 2-5 s late (CI of 12-20),
+// and a fault at a fixed time after the start met stickslipd still in FAULT.
+double wait_until_active(const RigProcesses& rig, double since, double timeout, double fallback);
 
 // The suites' shared state: options, the process errors so far, and every run's bus log and
 // stickslipd telemetry for the invariant check at the end.

@@ -7,10 +7,13 @@
 namespace stickslip::hil::faults {
 namespace {
 
-// Seconds after plant_sim starts.
-constexpr double kKillPlantAt = 3.0, kRestartPlantAfter = 1.0;
-constexpr double kKillDaemonAt = 7.0, kRestartDaemonAfter = 1.5;
-constexpr double kRtKillDuration = 12.0;
+// plant_sim is killed kKillPlantAt after stickslipd went ACTIVE, stickslipd kKillDaemonAfter
+// after it was ACTIVE again on the restarted plant_sim (wait_until_active: start-up takes up to
+// 5 s on a loaded machine), each restarted after its pause.
+constexpr double kKillPlantAt = 2.4, kRestartPlantAfter = 1.0;
+constexpr double kKillDaemonAfter = 2.6, kRestartDaemonAfter = 1.5;
+constexpr double kRtKillDuration = 12.0;  // the first plant_sim run
+constexpr double kRtKillRestartDuration = 11.0;  // the restarted plant_sim's
 
 struct Kills {
   double plant_killed = 0, plant_restarted = 0, daemon_killed = 0, daemon_restarted = 0;  // unix time
@@ -18,13 +21,15 @@ struct Kills {
 
 Kills kill_and_restart(RigProcesses& rig, const fs::path& sc, double t0) {
   Kills k;
-  sleep_until_unix(t0 + kKillPlantAt);
+  const double on = wait_until_active(rig, t0, 6.0, t0 + 0.6);
+  sleep_until_unix(on + kKillPlantAt);
   k.plant_killed = unix_now();
   rig.kill_plant();
   sleep_until_unix(k.plant_killed + kRestartPlantAfter);
   k.plant_restarted = unix_now();
-  start_plant(rig, sc, kRtKillDuration - kKillPlantAt - kRestartPlantAfter);
-  sleep_until_unix(t0 + kKillDaemonAt);
+  start_plant(rig, sc, kRtKillRestartDuration);
+  const double again = wait_until_active(rig, k.plant_restarted, 6.0, k.plant_restarted + 0.6);
+  sleep_until_unix(again + kKillDaemonAfter);
   k.daemon_killed = unix_now();
   rig.kill_daemon();
   sleep_until_unix(k.daemon_killed + kRestartDaemonAfter);

@@ -9,10 +9,11 @@
 namespace stickslip::hil::faults {
 namespace {
 
-// Seconds after plant_sim starts.
-constexpr double kLinkDownAt = 3.0, kLinkDownFor = 0.5;
-constexpr double kFloodForeignAt = 6.0, kFloodOwnAt = 9.0;
-constexpr double kRtBusDuration = 12.5;
+// Seconds after stickslipd went ACTIVE (wait_until_active; ~0.6 s after plant_sim started on an
+// idle machine, up to 5 s on a loaded one: the run is long enough for that).
+constexpr double kLinkDownAt = 2.4, kLinkDownFor = 0.5;
+constexpr double kFloodForeignAt = 5.4, kFloodOwnAt = 8.4;
+constexpr double kRtBusDuration = 15.0;
 
 struct LinkDown {
   double down_at = 0, up_at = 0;  // unix time
@@ -63,7 +64,8 @@ Verdict judge_link_down(const LinkDown& l, const RigProcesses& rig, const Csv& t
 
 std::vector<Verdict> link_and_flood_faults(Suite& s, const fs::path& dir) {
   RigProcesses rig(fault_rig(s.opts, dir, false));
-  const double t0 = start_steady_run(rig, s.opts.controller, kRtBusDuration, "link down/up, floods").t0;
+  const double start = start_steady_run(rig, s.opts.controller, kRtBusDuration, "link down/up, floods").t0;
+  const double t0 = wait_until_active(rig, start, 6.0, start + 0.6);
   const LinkDown link = take_link_down(s, rig, t0);
   Flood floods[] = {{"cangen flood 1.5 s, foreign id 0x5A5", 0x5A5u}, {"cangen flood 1.5 s, own id 0x200", 0x200u}};
   sleep_until_unix(t0 + kFloodForeignAt);

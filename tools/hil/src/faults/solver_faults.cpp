@@ -49,6 +49,9 @@ Window scan(const Csv& tele) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     const bool on = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
     if (on && !std::isfinite(w.engaged)) w.engaged = t[i];
+    // The status timeouts are counted from 0.5 s before the injection: a FAULT that began just
+    // before it (a stall) still shows its timeout.
+    if (std::isfinite(w.engaged) && t[i] < w.at() - 0.5) w.timeouts0 = timeouts[i];
     if (!std::isfinite(w.engaged) || t[i] < w.at() - 1e-9 || t[i] > w.at() + kCheck + 1e-9) continue;
     ++w.rows;
     if (!std::isfinite(w.timeouts0)) w.timeouts0 = timeouts[i];
