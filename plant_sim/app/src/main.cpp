@@ -21,6 +21,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/depth.hpp"
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/controller_names.hpp"
@@ -126,7 +127,10 @@ int run(const Args& a) {
   const bool lockstep = a.lockstep || mode == "lockstep";
 
   const ConfigDoc wdoc = ConfigDoc::load(well_path);
-  const plant::Model model = plant::load_model(wdoc.root());
+  const plant::WellConfig wcfg = plant::load_well_config(wdoc.root());
+  const plant::Model model = plant::build_model(wcfg);
+  // The string at other bit depths, for a scenario's bit_depth events (the string is drilled).
+  const std::shared_ptr<const plant::WellAtDepth> well = plant::well_at_depth(wcfg);
   const plant::SimOptions sopt = plant::load_sim_options(wdoc.root());
   rig::Scenario sc;
   if (!a.scenario.empty()) {
@@ -152,7 +156,7 @@ int run(const Args& a) {
   if (a.actuation_delay_ms >= 0) sc.actuation_delay = 1e-3 * a.actuation_delay_ms;
   if (sc.sensor_delay) plant::check_delay("--sensor-delay", *sc.sensor_delay);
   if (sc.actuation_delay) plant::check_delay("--actuation-delay", *sc.actuation_delay);
-  rig::Rig rig(model, sopt, rc, sc);
+  rig::Rig rig(model, sopt, rc, sc, well);
   proto::CanSocket sock;
   const uint32_t ids[] = {proto::SpeedSetpoint::kId, proto::ControllerStatus::kId,
                           proto::ControllerHeartbeat::kId};

@@ -54,12 +54,12 @@ struct Rig::Rx {
 };
 
 Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
-         Scenario scenario)
-    : model_(model), cfg_(cfg), scenario_(std::move(scenario)),
+         Scenario scenario, std::shared_ptr<const plant::WellAtDepth> well)
+    : model_(&model), opts_(opts), well_(std::move(well)), cfg_(cfg), scenario_(std::move(scenario)),
       delays_(run_delays(cfg_, scenario_)),
       sensed_(delays_.sensor, shortest_step(cfg_)),
       arriving_(delays_.actuation, kMaxSetpointRate),
-      sim_(model, opts), rx_(std::make_unique<Rx>(stats_)) {
+      sim_(std::make_unique<plant::Simulator>(model, opts)), rx_(std::make_unique<Rx>(stats_)) {
   // A `delay` fault holds frames in a fixed queue: refuse one it cannot hold (it would turn
   // into loss). Status frames go out at rate_hz (real time) or every 1/rate_hz of plant time.
   for (const Event& e : scenario_.events)
@@ -68,31 +68,59 @@ Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConf
                                           std::to_string(static_cast<int>(e.fault_delay * cfg_.rate_hz)) +
                                           " frames at " + std::to_string(cfg_.rate_hz) +
                                           " Hz; at most " + std::to_string(kMaxDelayed - 1) + " fit");
+  // Every depth the scenario drills to must be a string the well can give: refused before the
+  // run, naming the event, rather than plant_sim stopping at the event.
+  if (well_)
+    for (const Event& e : scenario_.events)
+      if (e.bit_depth) {
+        try {
+          (void)well_->at(*e.bit_depth);
+        } catch (const InputError& err) {
+          throw InputError("bit_depth", "the event at t = " + std::to_string(e.t) + " s: " + err.what());
+        }
+      }
   top_drive_ = scenario_.start_speed;
   cmd_ = top_drive_;
   if (scenario_.start_rest)
-    sim_.reset_rest();  // string at rest; the drive ramps to the driller's speed at its slew
+    sim_->reset_rest();  // string at rest; the drive ramps to the driller's speed at its slew
   else
-    sim_.reset_steady(cmd_);
+    sim_->reset_steady(cmd_);
   apply_events();
   sense();
-  sample_ = RigSample{0, cmd_, sim_.command(), sim_.outputs().top_drive_speed,
-                      sim_.outputs().motor_torque, sim_.outputs().surface_torque,
-                      sim_.outputs().bit_speed, sim_.outputs().bit_torque, 0};
+  sample_ = RigSample{0, cmd_, sim_->command(), sim_->outputs().top_drive_speed,
+                      sim_->outputs().motor_torque, sim_->outputs().surface_torque,
+                      sim_->outputs().bit_speed, sim_->outputs().bit_torque, 0};
 }
 
 Rig::~Rig() = default;
 
-double Rig::time() const { return sim_.time(); }
+// The string at the new depth, from the state now: the elements below keep their speeds and
+// twists, the ones added at the top take the old top element's (plant::state_at_depth); the
+// bit's friction parameters in force (a weight-on-bit or mu event) carry over. Allocates: a
+// scenario event, not the step loop.
+void Rig::move_bit_to(double depth) {
+  auto m = std::make_unique<plant::Model>(well_->at(depth));
+  auto sim = std::make_unique<plant::Simulator>(*m, opts_);
+  sim->reset(plant::state_at_depth(*model_, sim_->state(), *m), sim_->command(), sim_->time());
+  plant::Params p = sim->params();
+  p.bit.normal = sim_->params().bit.normal;
+  p.bit.mu = sim_->params().bit.mu;
+  sim->set_params(p);
+  sim_ = std::move(sim);
+  deeper_ = std::move(m);
+  model_ = deeper_.get();
+}
+
+double Rig::time() const { return sim_->time(); }
 
 void Rig::on_frame(const can_frame& f) {
   ++stats_.rx_frames;
   const uint32_t id = f.can_id & CAN_SFF_MASK;
   if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG)) == 0 && id == proto::SpeedSetpoint::kId) {
     if (fault_ == Fault::IgnoreSetpoints || driller_drives_) return;
-    const uint64_t now = static_cast<uint64_t>(std::llround(sim_.time() * 1e9));
+    const uint64_t now = static_cast<uint64_t>(std::llround(sim_->time() * 1e9));
     if (rx_->setpoint.on_frame(f, now) == proto::RxResult::Ok) {
-      arriving_.push(sim_.time(), rx_->setpoint.latest().speed);
+      arriving_.push(sim_->time(), rx_->setpoint.latest().speed);
       take_due_setpoints();  // at once when there is no actuation delay
       ++setpoints_;
     }
@@ -107,7 +135,7 @@ void Rig::on_frame(const can_frame& f) {
 }
 
 void Rig::apply_events() {
-  const double t = sim_.time();
+  const double t = sim_->time();
   while (next_event_ < scenario_.events.size() &&
          scenario_.events[next_event_].t <= t + 1e-9) {
     const Event& e = scenario_.events[next_event_++];
@@ -119,12 +147,15 @@ void Rig::apply_events() {
     if (e.controller) controller_ = *e.controller;
     if (e.target) target_ = *e.target;
     if (e.top_drive) top_drive_ = *e.top_drive;
-    if (e.bit_depth) bit_depth_ = *e.bit_depth;
+    if (e.bit_depth) {
+      bit_depth_ = *e.bit_depth;
+      if (well_) move_bit_to(bit_depth_);
+    }
     if (e.weight_on_bit || e.mu) {
-      plant::Params p = sim_.params();
+      plant::Params p = sim_->params();
       if (e.weight_on_bit) p.bit.normal = *e.weight_on_bit;
       if (e.mu) p.bit.mu = *e.mu;
-      sim_.set_params(p);
+      sim_->set_params(p);
     }
     if (e.fault != Fault::None) {
       fault_ = e.fault;
@@ -140,7 +171,7 @@ void Rig::apply_events() {
 // less the receive window: from the arrival, to the step).
 void Rig::take_due_setpoints() {
   double v = 0, te = 0;
-  if (!arriving_.due(sim_.time(), v, te) || driller_drives_) return;  // in flight when disabled: dropped
+  if (!arriving_.due(sim_->time(), v, te) || driller_drives_) return;  // in flight when disabled: dropped
   setpoint_ = v;
   last_sp_t_ = te - rx_window_;
   have_setpoint_ = true;
@@ -148,12 +179,12 @@ void Rig::take_due_setpoints() {
 
 // What the drive's sensors read now, for the status frames sensor_delay later.
 void Rig::sense() {
-  const auto& o = sim_.outputs();
-  sensed_.push(sim_.time(), {o.top_drive_speed, o.surface_torque, o.motor_torque});
+  const auto& o = sim_->outputs();
+  sensed_.push(sim_->time(), {o.top_drive_speed, o.surface_torque, o.motor_torque});
 }
 
 double Rig::drive_command(double dt) {
-  const double t = sim_.time();
+  const double t = sim_->time();
   status_word_ = proto::TopDriveStatus::kStatusWordEnabled;
   if (!have_setpoint_) {
     cmd_ = top_drive_;
@@ -182,14 +213,14 @@ bool Rig::advance(double dt) {
   apply_events();
   take_due_setpoints();
   const double u = drive_command(dt);
-  if (!sim_failed_ && sim_.step(dt, u) != plant::SimStatus::Ok) sim_failed_ = true;
+  if (!sim_failed_ && sim_->step(dt, u) != plant::SimStatus::Ok) sim_failed_ = true;
   sense();
   apply_events();  // events due at the new time are in force for what is published now
   if (sim_failed_) status_word_ |= proto::TopDriveStatus::kStatusWordFault;
-  const auto& o = sim_.outputs();
-  if (std::abs(o.motor_torque) >= model_.drive.torque_limit)
+  const auto& o = sim_->outputs();
+  if (std::abs(o.motor_torque) >= model_->drive.torque_limit)
     status_word_ |= proto::TopDriveStatus::kStatusWordTorqueLimit;
-  sample_ = RigSample{sim_.time(), have_setpoint_ ? setpoint_ : top_drive_, sim_.command(),
+  sample_ = RigSample{sim_->time(), have_setpoint_ ? setpoint_ : top_drive_, sim_->command(),
                       o.top_drive_speed, o.motor_torque, o.surface_torque, o.bit_speed,
                       o.bit_torque, status_word_};
   return !sim_failed_;
@@ -201,8 +232,8 @@ double clampv(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? h
 
 int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
   int n = 0;
-  const auto& o = sim_.outputs();
-  const double now = sim_.time();
+  const auto& o = sim_->outputs();
+  const double now = sim_->time();
   // Delayed frames whose time has come go first (in order), also after the fault has ended.
   while (delayed_n_ > 0 && delayed_[0].release <= now + 1e-9) {
     out[n++] = delayed_[0].f;
@@ -280,7 +311,7 @@ int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
 can_frame Rig::heartbeat_frame() {
   proto::PlantHeartbeat h;
   h.state = sim_failed_ ? proto::NodeState::Error : proto::NodeState::Run;
-  h.uptime = std::floor(sim_.time());
+  h.uptime = std::floor(sim_->time());
   can_frame f{};
   proto::encode(h, ctr_hb_++, f);
   return f;

@@ -20,6 +20,7 @@
 
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/delay_line.hpp"
+#include "stickslip/plant/depth.hpp"
 #include "stickslip/plant/simulator.hpp"
 #include "stickslip/proto/bus_stats.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -53,8 +54,11 @@ struct RigSample {  // one row of truth for telemetry / KPIs
 class Rig {
  public:
   static constexpr int kMaxDelayed = 16;  // TopDriveStatus frames in flight under `delay`
+  // well: the string at other bit depths; given, a scenario's `bit_depth` event moves the
+  // simulated bit there (the string cut or extended at the top, plant::state_at_depth), else
+  // the string keeps its length and only the panel reports the depth.
   Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConfig& cfg,
-      Scenario scenario);
+      Scenario scenario, std::shared_ptr<const plant::WellAtDepth> well = nullptr);
   ~Rig();
 
   // A frame from the bus (setpoints, controller heartbeat); others are counted and ignored.
@@ -82,6 +86,7 @@ class Rig {
   double time() const;
   bool finished() const { return time() >= scenario_.duration - 1e-9; }
   const RigSample& sample() const { return sample_; }
+  const plant::Model& model() const { return *model_; }  // the string simulated now
   const Scenario& scenario() const { return scenario_; }
   const plant::LoopDelays& delays() const { return delays_; }
   const RigConfig& config() const { return cfg_; }
@@ -98,13 +103,17 @@ class Rig {
   double drive_command(double dt);
   void take_due_setpoints();
   void sense();
-  const plant::Model& model_;
+  void move_bit_to(double depth);
+  const plant::Model* model_;  // the string simulated now (the given one, or deeper_'s)
+  plant::SimOptions opts_;
+  std::shared_ptr<const plant::WellAtDepth> well_;
+  std::unique_ptr<plant::Model> deeper_;  // the string after a bit_depth event
   RigConfig cfg_;
   Scenario scenario_;
   plant::LoopDelays delays_;
   plant::SensorDelay<3> sensed_;   // top-drive speed, surface torque, motor torque
   plant::ActuationDelay arriving_; // setpoints received, not yet in effect
-  plant::Simulator sim_;
+  std::unique_ptr<plant::Simulator> sim_;
   std::unique_ptr<Rx> rx_;
   proto::BusStats stats_;
   std::size_t next_event_ = 0;

@@ -18,9 +18,10 @@
 //                              #   while no controller setpoint is in force)
 //   weight_on_bit = 180000.0   # N (bit friction normal force)
 //   mu = 0.12                  # bit friction coefficient
-//   bit_depth = 1400.0         # m: the bit depth the panel reports (DrillerCommand BitDepth;
-//                              #   0 until set: the controller keeps its model). The
-//                              #   simulated string keeps its length (docs/daemon.md)
+//   bit_depth = 1400.0         # m: the bit moves there (the simulated string cut or extended
+//                              #   at the top, the survey followed) and the panel reports it
+//                              #   (DrillerCommand BitDepth; 0 until set: the controller keeps
+//                              #   its model)
 //   fault = "mute_status"      # injected fault for `fault_duration` s, one of:
 //                              #   mute_status     plant_sim stops publishing TopDriveStatus
 //                              #   bad_crc         TopDriveStatus sent with a wrong CRC
