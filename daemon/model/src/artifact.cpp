@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "stickslip/common/atomic_file.hpp"
@@ -11,6 +10,8 @@
 #include "stickslip/common/hash.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/linearize.hpp"
+
+#include "model_file.hpp"
 
 namespace stickslip::model {
 namespace {
@@ -202,19 +203,13 @@ Artifact parse_artifact(const std::string& text, const std::string& src,
   const ConfigDoc doc = ConfigDoc::parse(body, src);
   const ConfigTable root = doc.root();
   Artifact a;
-  a.format = static_cast<int>(root.integer_in("format", 0, 1000000));
-  if (a.format != kArtifactFormat)
-    root.fail("format", "is version " + std::to_string(a.format) + ", this program reads version " +
-                            std::to_string(kArtifactFormat) + " (re-run stickslip commission)");
+  const detail::Head head = detail::read_head(
+      root, {kArtifactFormat, expected_config_hash, "artifact", "stickslip commission"});
+  a.format = head.format;
+  a.config_name = head.config_name;
+  a.config_hash = head.config_hash;
   a.tool_version = root.string("tool_version");
-  a.config_name = root.string("config_name");
-  a.config_hash = root.string("config_hash");
   a.created_utc = root.string("created_utc");
-  if (!expected_config_hash.empty() && a.config_hash != expected_config_hash)
-    root.fail("config_hash",
-              "the artifact was commissioned from config '" + a.config_name + "' (hash " +
-                  a.config_hash + "), but this config's plant hashes to " + expected_config_hash +
-                  ": the plant changed since commissioning; re-run stickslip commission");
   a.method = root.choice("method", {"truncation", "residualization"}, "truncation");
   a.omega_op = root.number("omega_op");
   const long n = root.integer_in("full_order", 1, 100000);
@@ -296,11 +291,9 @@ Artifact parse_artifact(const std::string& text, const std::string& src,
 }
 
 Artifact load_artifact(const std::filesystem::path& path, const std::string& expected_config_hash) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "cannot open the commissioning artifact (run stickslip commission CONFIG --out DIR first)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_artifact(ss.str(), path.string(), expected_config_hash);
+  return parse_artifact(
+      detail::read_model_file(path, "cannot open the commissioning artifact (run stickslip commission CONFIG --out DIR first)"),
+      path.string(), expected_config_hash);
 }
 
 Eigen::VectorXd to_reduced(const Artifact& a, const plant::Model& m, const double* x_layout) {

@@ -1,11 +1,12 @@
 #include "stickslip/model/bank.hpp"
 
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
+
+#include "model_file.hpp"
 
 namespace stickslip::model {
 
@@ -32,16 +33,11 @@ Bank parse_bank(const std::string& text, const std::string& src, const std::stri
   const ConfigDoc doc = ConfigDoc::parse(text, src);
   const ConfigTable root = doc.root();
   Bank b;
-  b.format = static_cast<int>(root.integer_in("format", 0, 1000000));
-  if (b.format != kBankFormat)
-    root.fail("format", "is version " + std::to_string(b.format) + ", this program reads version " +
-                            std::to_string(kBankFormat) + " (re-run stickslip commission --depths)");
-  b.config_name = root.string("config_name");
-  b.config_hash = root.string("config_hash");
-  if (!expected.empty() && b.config_hash != expected)
-    root.fail("config_hash", "the bank was commissioned from config '" + b.config_name + "' (hash " +
-                                 b.config_hash + "), but this config's plant hashes to " + expected +
-                                 ": re-run stickslip commission --depths");
+  const detail::Head head =
+      detail::read_head(root, {kBankFormat, expected, "bank", "stickslip commission --depths"});
+  b.format = head.format;
+  b.config_name = head.config_name;
+  b.config_hash = head.config_hash;
   b.own_depth = root.positive("own_depth");
   const auto ms = root.tables("model");
   if (ms.empty()) root.fail("model", "missing: a bank has at least one [[model]]");
@@ -67,11 +63,8 @@ Bank parse_bank(const std::string& text, const std::string& src, const std::stri
 
 Bank load_bank(const fs::path& dir, const std::string& expected) {
   const fs::path p = dir / kBankFileName;
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string(), "cannot open the model bank's index");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_bank(ss.str(), p.string(), expected);
+  return parse_bank(detail::read_model_file(p, "cannot open the model bank's index"), p.string(),
+                    expected);
 }
 
 fs::path member_path(const fs::path& dir, const BankEntry& e) {
