@@ -15,6 +15,7 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/nmpc_bench.hpp"
 #include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/plant/config.hpp"
@@ -108,29 +109,14 @@ void tail_cost(GridResult& g) {
   g.tail_per_eval_s = pct(per, 0.5);
 }
 
-// One evaluation with gradient of the NMPC's cost, called in a loop at two alternating plans
-// (so none is the repeat of the point just evaluated, which costs the backward sweep alone),
-// from its estimate at rest at 7 rad/s: the fastest of 40 batches of 200 calls, per call.
+// One evaluation with gradient of the NMPC's cost, hot, from its estimate at rest at 7 rad/s:
+// the fastest of 40 batches of 200 calls, per call (control::hot_evaluation_seconds); 0 for a
+// controller that is no NMPC or a cost that was not finite.
 double kernel_cost(control::Controller& c) {
   auto* nm = dynamic_cast<control::Nmpc*>(&c);
   if (!nm) return 0;
-  control::Measurement m;
-  m.top_drive_speed = 7.0;
-  nm->reset(m, 7.0, 7.0);
-  const int n = nm->moves();
-  std::vector<double> p0(static_cast<std::size_t>(n), 7.0), p1(p0), g(p0);
-  for (double& v : p1) v += 0.5;
-  double best = INFINITY, sink = 0;
-  for (int b = 0; b < 40; ++b) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < 100; ++i) {
-      sink += nm->evaluate(p0.data(), g.data());
-      sink += nm->evaluate(p1.data(), g.data());
-    }
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    best = std::min(best, dt / 200.0);
-  }
-  return std::isfinite(sink) ? best : 0;
+  const double s = control::hot_evaluation_seconds(*nm, {7.0, 40, 100});
+  return std::isfinite(s) ? s : 0;
 }
 
 GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOptions& so,

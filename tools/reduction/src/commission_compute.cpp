@@ -19,6 +19,7 @@
 
 #include "commission_steps.hpp"
 #include "stickslip/control/factory.hpp"
+#include "stickslip/control/nmpc_bench.hpp"
 
 namespace stickslip::reduction::steps {
 
@@ -63,24 +64,12 @@ double thread_cpu_seconds() {
 SolveCost predicted_solve_cost(const Well& w, const model::ReducedModel& rm) {
   const control::ControllerSettings s = bench_settings(kThesisGrid);
   auto nm = bench_nmpc(w, rm, s);
-  control::Measurement m;
-  m.top_drive_speed = rm.u_op;
-  nm->reset(m, rm.u_op, rm.u_op);
-  std::vector<double> p0(static_cast<std::size_t>(nm->moves()), rm.u_op), p1(p0), g(p0);
-  for (double& v : p1) v += 0.5;  // two plans in turn: neither is the repeat of the last point
-  double best = INFINITY, sink = 0;
-  for (int b = 0; b < 8; ++b) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < 10; ++i) {
-      sink += nm->evaluate(p0.data(), g.data());
-      sink += nm->evaluate(p1.data(), g.data());
-    }
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 20);
-  }
+  // 8 batches of 20 calls: enough for the fastest to be a hot one, short for every order tried
+  const double evaluation = control::hot_evaluation_seconds(*nm, {rm.u_op, 8, 10});
   SolveCost c;
   c.order = rm.order();
   c.kernel = nm->kernel_shape();
-  c.evaluation_s = std::isfinite(sink) ? best : NAN;
+  c.evaluation_s = evaluation;
   c.max_eval = s.nmpc.max_eval;
   c.predicted_p99_ms = 1e3 * c.max_eval * c.evaluation_s;
   return c;
