@@ -3,6 +3,7 @@
 add_library(stickslip_common STATIC
   src/atomic_file.cpp
   src/config_reader.cpp
+  src/config_layers.cpp
   src/json_writer.cpp
   src/hash.cpp)
 target_include_directories(stickslip_common PUBLIC include)

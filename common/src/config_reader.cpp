@@ -17,13 +17,20 @@ std::string fmt(double v) {
 }
 }  // namespace
 
-ConfigTable::ConfigTable(const toml::table* t, std::string path) : t_(t), path_(std::move(path)) {}
+ConfigTable::ConfigTable(const toml::table* t, std::string path, bool layered)
+    : t_(t), path_(std::move(path)), layered_(layered) {}
 
 std::string ConfigTable::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
 void ConfigTable::fail(std::string_view key, const std::string& why) const {
+  if (layered_ && has(key)) {  // which of the files set it
+    const toml::source_region& at = t_->get(key)->source();
+    if (at.path)
+      throw InputError(key_path(key), why + " (set in " + *at.path + ":" +
+                                          std::to_string(at.begin.line) + ")");
+  }
   throw InputError(key_path(key), why);
 }
 
@@ -192,7 +199,7 @@ std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
   if (!has(key)) return std::nullopt;
   auto t = t_->get(key)->as_table();
   if (!t) fail(key, "must be a table");
-  return ConfigTable(t, key_path(key));
+  return ConfigTable(t, key_path(key), layered_);
 }
 
 ConfigTable ConfigTable::required_table(std::string_view key) const {
@@ -210,9 +217,16 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
   for (size_t i = 0; i < a->size(); ++i) {
     auto t = a->get(i)->as_table();
     if (!t) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a table");
-    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]");
+    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]", layered_);
   }
   return out;
+}
+
+std::optional<std::string> ConfigTable::value_text(std::string_view key) const {
+  if (!has(key)) return std::nullopt;
+  std::ostringstream o;
+  t_->get(key)->visit([&o](const auto& n) { o << n; });
+  return o.str();
 }
 
 void ConfigTable::reject_unknown() const {
@@ -231,6 +245,7 @@ ConfigDoc ConfigDoc::parse(std::string_view text, std::string source_name) {
   ConfigDoc d;
   d.source_ = std::move(source_name);
   d.text_ = std::string(text);
+  d.layers_ = {d.source_};
   try {
     d.doc_ = std::make_unique<toml::table>(toml::parse(d.text_, d.source_));
   } catch (const toml::parse_error& e) {
@@ -249,6 +264,6 @@ ConfigDoc ConfigDoc::load(const std::filesystem::path& file) {
   return parse(ss.str(), file.string());
 }
 
-ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), ""); }
+ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", layers_.size() > 1); }
 
 }  // namespace stickslip

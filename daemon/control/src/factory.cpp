@@ -124,7 +124,7 @@ ControllerSettings load_controller_settings(const ConfigTable& root) {
 }
 
 ControllerSettings load_controller_settings(const std::filesystem::path& file) {
-  auto doc = ConfigDoc::load(file);
+  auto doc = ConfigDoc::load_layered(file);  // `base = "..."`: docs/controllers.md, "Settings"
   return load_controller_settings(doc.root());
 }
 

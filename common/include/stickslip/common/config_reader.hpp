@@ -19,7 +19,9 @@ namespace stickslip {
 
 class ConfigTable {
  public:
-  ConfigTable(const toml::table* t, std::string path);
+  // `layered`: the table is of a merged document (ConfigDoc::load_layered), whose values come
+  // from several files; a failure then names the file and line the value was set in.
+  ConfigTable(const toml::table* t, std::string path, bool layered = false);
 
   bool has(std::string_view key) const;
   const std::string& path() const { return path_; }
@@ -49,6 +51,9 @@ class ConfigTable {
   std::optional<ConfigTable> table(std::string_view key) const;
   ConfigTable required_table(std::string_view key) const;
   std::vector<ConfigTable> tables(std::string_view key) const;  // array of tables
+  // The value of `key` as TOML text (e.g. "1.0", "[ 0.2 ]"), nullopt if it is absent; for a
+  // tool that writes a value next to another. Does not count as reading the key.
+  std::optional<std::string> value_text(std::string_view key) const;
 
   // Refuse any key in this table that was not read (typos, misplaced keys).
   void reject_unknown() const;
@@ -58,6 +63,7 @@ class ConfigTable {
  private:
   const toml::table* t_;
   std::string path_;
+  bool layered_ = false;
   mutable std::set<std::string, std::less<>> seen_;
 };
 
@@ -66,17 +72,27 @@ class ConfigDoc {
  public:
   static ConfigDoc load(const std::filesystem::path& file);
   static ConfigDoc parse(std::string_view text, std::string source_name);
+  // A file whose top level says `base = "OTHER.toml"` is OTHER (a path relative to the file's
+  // folder, or absolute) with the file's own keys laid over it: tables merged key by key, a
+  // value (or array) of the file replacing the base's. OTHER may have a base of its own. The
+  // `base` key is consumed here; the root holds the merged settings only, so a loader reads and
+  // validates them once, unknown keys refused as in any file. A missing or unreadable base and a
+  // cycle are InputErrors naming the file and its `base` key. Without `base`: as load().
+  static ConfigDoc load_layered(const std::filesystem::path& file);
   ConfigDoc(ConfigDoc&&) noexcept;
   ConfigDoc& operator=(ConfigDoc&&) noexcept;
   ~ConfigDoc();
   ConfigTable root() const;
   const std::string& source() const { return source_; }
-  const std::string& text() const { return text_; }
+  const std::string& text() const { return text_; }  // of the file itself (not its bases)
+  // The files merged, the file itself first, then its base, its base's base, ...
+  const std::vector<std::string>& layers() const { return layers_; }
 
  private:
   ConfigDoc();
   std::unique_ptr<toml::table> doc_;
   std::string source_, text_;
+  std::vector<std::string> layers_;
 };
 
 }  // namespace stickslip

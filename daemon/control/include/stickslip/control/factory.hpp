@@ -34,9 +34,13 @@ struct ControllerSettings {
 };
 
 // Reads [controller], [softspeed], [impedance], [estimator], [nmpc], [linear_mpc] of `root`
-// (unknown keys are refused). Missing tables keep the defaults.
+// (unknown keys are refused). Missing tables keep the defaults. A file may be layered: `base =
+// "controllers.toml"` and only the keys that differ (ConfigDoc::load_layered).
 ControllerSettings load_controller_settings(const ConfigTable& root);
 ControllerSettings load_controller_settings(const std::filesystem::path& file);
+// Every setting a controllers file can give, as one file of TOML without a base: the effective
+// settings of a layered file (`stickslip config controllers FILE`). It reads back as `s`.
+std::string controller_settings_toml(const ControllerSettings& s);
 
 // The internal models a controller can be given.
 struct InternalModels {

@@ -1,0 +1,125 @@
+// Layered controllers files (`base = "controllers.toml"` and the keys that differ,
+// ConfigDoc::load_layered): what the shipped layered files come to, how a layer merges, and the
+// errors that name the file and key.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "stickslip/common/config_reader.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/control/factory.hpp"
+
+using namespace stickslip;
+using namespace stickslip::control;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSrc = STICKSLIP_SOURCE_DIR;
+const fs::path kRecords = kSrc / "tests/control/data/layering";
+
+// A fresh folder for one test's files.
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("stickslip-layers-" + std::to_string(getpid()) + "-" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string effective(const fs::path& file) {
+  return controller_settings_toml(load_controller_settings(file));
+}
+
+std::string error_of(const fs::path& file) {
+  try {
+    load_controller_settings(file);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// The shipped layered files over the controllers.toml they were made from (recorded 12-20, the
+// day they were full copies) load to exactly what the full copies did: the records are frozen;
+// controllers.toml itself may move on, and these files with it.
+TEST_CASE("layers: the deviated and tuned files over the 12-20 base are their full copies", "[layers]") {
+  const fs::path d = scratch("records");
+  fs::copy_file(kRecords / "controllers-12-20.toml", d / "controllers.toml");
+  for (const char* name : {"controllers-deviated-3000m", "controllers-tuned-thesis-1200m"}) {
+    INFO(name);
+    fs::copy_file(kSrc / "config" / (std::string(name) + ".toml"), d / (std::string(name) + ".toml"));
+    const std::string layered = effective(d / (std::string(name) + ".toml"));
+    CHECK(layered == effective(kRecords / (std::string(name) + "-full.toml")));
+    CHECK(layered != effective(d / "controllers.toml"));  // it does override something
+  }
+  const auto dev = load_controller_settings(d / "controllers-deviated-3000m.toml");
+  CHECK(dev.torque_max == 30000.0);
+  CHECK(dev.nmpc.q_wave == load_controller_settings(d / "controllers.toml").nmpc.q_wave);  // from the base
+  fs::remove_all(d);
+}
+
+TEST_CASE("layers: the effective settings read back as themselves", "[layers]") {
+  for (const char* f : {"controllers.toml", "controllers-deviated-3000m.toml",
+                        "controllers-tuned-thesis-1200m.toml"}) {
+    INFO(f);
+    const std::string text = effective(kSrc / "config" / f);
+    const ConfigDoc back = ConfigDoc::parse(text, "printed.toml");
+    CHECK(controller_settings_toml(load_controller_settings(back.root())) == text);
+  }
+}
+
+TEST_CASE("layers: tables merge key by key, the layer wins, a base may have a base", "[layers]") {
+  const fs::path d = scratch("merge");
+  fs::create_directories(d / "sub");
+  write(d / "a.toml", "[controller]\nomega_max = 20.0\ntorque_max = 5000.0\n[nmpc]\nblocks = [1.0, 1.0]\nq = 2.0\n");
+  write(d / "sub" / "b.toml", "base = \"../a.toml\"\n[controller]\ntorque_max = 7000.0\n[nmpc]\nblocks = [0.5]\n");
+  write(d / "c.toml", "base = \"sub/b.toml\"\n[nmpc]\nq = 3.0\n");
+  const auto s = load_controller_settings(d / "c.toml");
+  CHECK(s.omega_max == 20.0);                            // a
+  CHECK(s.torque_max == 7000.0);                         // b over a
+  CHECK(s.nmpc.blocks == std::vector<double>{0.5});      // an array is replaced, not merged
+  CHECK(s.nmpc.q == 3.0);                                // c over a
+  const ConfigDoc doc = ConfigDoc::load_layered(d / "c.toml");
+  REQUIRE(doc.layers().size() == 3);
+  CHECK(doc.layers()[0] == (d / "c.toml").string());
+  CHECK(doc.layers()[2] == (d / "sub" / "../a.toml").string());
+  fs::remove_all(d);
+}
+
+TEST_CASE("layers: a missing, cyclic or mistyped base and a bad key are named with their file", "[layers]") {
+  const fs::path d = scratch("errors");
+  write(d / "missing.toml", "base = \"nope.toml\"\n");
+  CHECK_THAT(error_of(d / "missing.toml"), Catch::Contains((d / "missing.toml").string() + ": base") &&
+                                               Catch::Contains("nope.toml") && Catch::Contains("no such file"));
+  write(d / "x.toml", "base = \"y.toml\"\n");
+  write(d / "y.toml", "base = \"x.toml\"\n");
+  CHECK_THAT(error_of(d / "x.toml"), Catch::Contains((d / "y.toml").string() + ": base") &&
+                                         Catch::Contains("cycle"));
+  write(d / "self.toml", "base = \"./self.toml\"\n");
+  CHECK_THAT(error_of(d / "self.toml"), Catch::Contains("cycle"));
+  write(d / "number.toml", "base = 3\n");
+  CHECK_THAT(error_of(d / "number.toml"), Catch::Contains((d / "number.toml").string() + ": base") &&
+                                              Catch::Contains("must be a string"));
+  // keys are checked once, on the merged settings: unknown ones refused wherever they stand,
+  // and a bad value names the file it was set in
+  write(d / "base.toml", "[nmpc]\nq = 1.0\n");
+  write(d / "typo.toml", "base = \"base.toml\"\n[nmpc]\nqq = 1.0\n");
+  CHECK_THAT(error_of(d / "typo.toml"), Catch::Contains("nmpc.qq") && Catch::Contains("unknown key") &&
+                                            Catch::Contains((d / "typo.toml").string() + ":3"));
+  write(d / "bad_base.toml", "[nmpc]\nq = -1.0\n");
+  write(d / "over_bad.toml", "base = \"bad_base.toml\"\n[controller]\nomega_max = 20.0\n");
+  CHECK_THAT(error_of(d / "over_bad.toml"), Catch::Contains("nmpc.q") &&
+                                                Catch::Contains((d / "bad_base.toml").string() + ":2"));
+  write(d / "inner.toml", "base = \"base.toml\"\n[nmpc]\nbase = \"base.toml\"\n");  // top level only
+  CHECK_THAT(error_of(d / "inner.toml"), Catch::Contains("nmpc.base") && Catch::Contains("unknown key"));
+  // a loader that does not layer (a plain document) refuses `base` as any unknown key
+  CHECK_THROWS_WITH(load_controller_settings(ConfigDoc::parse("base = \"a.toml\"\n", "plain.toml").root()),
+                    Catch::Contains("base") && Catch::Contains("unknown key"));
+  fs::remove_all(d);
+}
