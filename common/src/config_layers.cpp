@@ -47,7 +47,7 @@ ConfigDoc ConfigDoc::load_layered(const std::filesystem::path& file) {
     if (!name)
       throw InputError(where, "must be a string: the file this one overrides, relative to its folder");
     fs::path next = name->get();
-    if (next.is_relative()) next = at.parent_path() / next;
+    if (next.is_relative()) next = (at.parent_path() / next).lexically_normal();
     if (!fs::is_regular_file(next))
       throw InputError(where, "\"" + name->get() + "\" (" + next.string() +
                                   "): no such file; the file this one overrides");

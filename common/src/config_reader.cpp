@@ -1,5 +1,6 @@
 #include "stickslip/common/config_reader.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -222,11 +223,29 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
   return out;
 }
 
+namespace {
+// A value as TOML, floats in the fewest digits that read back the same (toml++ prints 17).
+std::string toml_text(const toml::node& n) {
+  if (const auto* f = n.as_floating_point(); f && std::isfinite(f->get())) {
+    char b[32];
+    const auto r = std::to_chars(b, b + sizeof b, f->get());
+    std::string s(b, r.ptr);
+    return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
+  }
+  if (const auto* a = n.as_array()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + toml_text(*a->get(i));
+    return s + "]";
+  }
+  std::ostringstream o;
+  n.visit([&o](const auto& v) { o << v; });
+  return o.str();
+}
+}  // namespace
+
 std::optional<std::string> ConfigTable::value_text(std::string_view key) const {
   if (!has(key)) return std::nullopt;
-  std::ostringstream o;
-  t_->get(key)->visit([&o](const auto& n) { o << n; });
-  return o.str();
+  return toml_text(*t_->get(key));
 }
 
 void ConfigTable::reject_unknown() const {

@@ -88,7 +88,7 @@ TEST_CASE("layers: tables merge key by key, the layer wins, a base may have a ba
   const ConfigDoc doc = ConfigDoc::load_layered(d / "c.toml");
   REQUIRE(doc.layers().size() == 3);
   CHECK(doc.layers()[0] == (d / "c.toml").string());
-  CHECK(doc.layers()[2] == (d / "sub" / "../a.toml").string());
+  CHECK(doc.layers()[2] == (d / "a.toml").string());  // sub/../a.toml, as a path
   fs::remove_all(d);
 }
 

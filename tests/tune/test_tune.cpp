@@ -1,6 +1,9 @@
 // `stickslip tune` (tools/tune): what it may change, how it scores a run, what it writes, and
 // that its search improves on a shipped baseline.
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
@@ -58,6 +61,32 @@ TEST_CASE("tune: the tuned TOML changes the section's keys and keeps everything 
   CHECK(out.find("[nmpc]\nq = 1.0\n") != std::string::npos);
   CHECK(out.find("tau_lp") < out.find("[nmpc]"));  // added inside its own table
   CHECK_THROWS_WITH(tune::tuned_toml("[nmpc]\nq = 1\n", r), Catch::Contains("[impedance]"));
+}
+
+// What `stickslip tune` writes: a layer over the settings it started from, the tuned keys only.
+TEST_CASE("tune: the tuned file is base + the tuned keys, and loads as the base with them set", "[tune]") {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("stickslip-tune-layer-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "out");
+  std::ofstream(d / "start.toml") << "[impedance]\nalpha = 1.0  # gain\ntau_hp = 1.0\n[nmpc]\nq = 2.0\n";
+  tune::TuneResult r;
+  r.space.controller = "impedance";
+  r.space.section = "impedance";
+  r.space.params = {{"alpha", 0.1, 2, 1}, {"tau_hp", 0.2, 6, 1}, {"tau_lp", 0, 0.2, 0.04}};
+  r.best.x = {0.8, 2.0, 0.05};
+  const std::string out = tune::tuned_layer(ConfigDoc::load_layered(d / "start.toml"), "../start.toml", r);
+  CHECK(out.find("base = \"../start.toml\"\n") != std::string::npos);
+  CHECK(out.find("alpha = 0.8   # stickslip tune (shipped: 1.0)") != std::string::npos);
+  CHECK(out.find("tau_lp = 0.05   # set by stickslip tune\n") != std::string::npos);
+  CHECK(out.find("[nmpc]") == std::string::npos);  // the rest stays in the base
+  std::ofstream(d / "out" / "controllers.toml") << out;
+  const auto s = control::load_controller_settings(d / "out" / "controllers.toml");
+  CHECK(s.impedance.alpha == 0.8);
+  CHECK(s.impedance.tau_hp == 2.0);
+  CHECK(s.impedance.tau_lp == 0.05);
+  CHECK(s.nmpc.q == 2.0);
+  fs::remove_all(d);
 }
 
 // A short search (14 evaluations of the three main runs, the period fixed): SoftSpeed as

@@ -2,8 +2,8 @@
 // scenario set with NLopt's derivative-free methods; writes the tuned controllers TOML, a report
 // and the search's history and plot (tools/tune, stickslip/tune/tune.hpp).
 #include <cstdio>
+#include <iterator>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "command.hpp"
@@ -27,12 +27,14 @@ struct Args {
   double delay_ms = 0;
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path, "cannot open for reading");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+// The settings tune started from, as the tuned layer names its base: a path from the output
+// folder where both are in one tree (out/tune/X -> ../../config/controllers.toml), else absolute.
+std::string base_path(const fs::path& controllers, const fs::path& out) {
+  const fs::path from = fs::weakly_canonical(controllers), dir = fs::weakly_canonical(out);
+  const bool one_tree = std::distance(from.begin(), from.end()) > 1 &&
+                        std::distance(dir.begin(), dir.end()) > 1 &&
+                        *std::next(from.begin()) == *std::next(dir.begin());
+  return (one_tree ? from.lexically_relative(dir) : from).generic_string();
 }
 
 std::string history_csv(const tune::TuneResult& r) {
@@ -54,11 +56,12 @@ void run(Args& a) {
   if (o.out.empty()) o.out = "out/tune/" + o.controller;
   o.sensor_delay = o.actuation_delay = 0.5e-3 * a.delay_ms;
   o.host = describe_host();
-  const std::string text = read_text(o.controllers);  // before the search: a bad path fails now
+  const ConfigDoc from = ConfigDoc::load_layered(o.controllers);  // before the search: a bad file fails now
   const tune::TuneResult r = tune::tune(o);
   const fs::path out = o.out;
   fs::create_directories(out);
-  write_file_atomic(out / "controllers.toml", tune::tuned_toml(text, r));
+  const std::string base = base_path(o.controllers, out);
+  write_file_atomic(out / "controllers.toml", tune::tuned_layer(from, base, r));
   write_file_atomic(out / "report.md", tune::report_markdown(o, r));
   write_file_atomic(out / "history.csv", history_csv(r));
   std::printf("%s", tune::report_markdown(o, r).c_str());

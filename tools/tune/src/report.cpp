@@ -1,4 +1,5 @@
 // What `stickslip tune` writes (tune.hpp): the tuned controllers TOML and the report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -113,6 +114,36 @@ std::string tuned_toml(const std::string& text, const TuneResult& r) {
       flush_missing();
     }
   return out.str();
+}
+
+namespace {
+std::string toml_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) o += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return o + "\"";
+}
+}  // namespace
+
+std::string tuned_layer(const ConfigDoc& started_from, const std::string& base, const TuneResult& r) {
+  // The tuned keys' tables with the values they replace, as tuned_toml's input: it writes each
+  // tuned value over its old one ("shipped: ...") and adds the keys the settings did not give.
+  const std::vector<Entry> kv = tuned_entries(r);
+  std::vector<std::string> tables{r.space.section};
+  for (const Entry& e : kv)
+    if (std::find(tables.begin(), tables.end(), e.section) == tables.end()) tables.push_back(e.section);
+  std::ostringstream in;
+  in << "# `stickslip tune " << r.space.controller << "`: " << base
+     << " with the tuned keys below over it\n# (docs/controllers.md, \"Settings\": layered files)\n"
+     << "base = " << toml_string(base) << "\n";
+  const ConfigTable root = started_from.root();
+  for (const std::string& t : tables) {
+    in << "\n[" << t << "]\n";
+    const auto given = root.table(t);
+    for (const Entry& e : kv)
+      if (e.section == t && given)
+        if (const auto v = given->value_text(e.key)) in << e.key << " = " << *v << "\n";
+  }
+  return tuned_toml(in.str(), r);
 }
 
 std::string report_markdown(const TuneOptions& o, const TuneResult& r) {

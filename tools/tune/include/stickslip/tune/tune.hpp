@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "stickslip/common/config_reader.hpp"
 #include "stickslip/eval/kpis.hpp"
 #include "stickslip/eval/scenario_sets.hpp"
 #include "stickslip/tune/search_space.hpp"
@@ -59,6 +60,10 @@ TuneResult tune(const TuneOptions& o);
 // The controllers TOML text with the tuned keys of `r` set in their section (comments and every
 // other line kept). Throws InputError if the text has no such section.
 std::string tuned_toml(const std::string& controllers_text, const TuneResult& r);
+// What `stickslip tune` writes: a layered controllers file, `base = "<base>"` (the settings the
+// search started from, `started_from`, as a path from the written file's folder) and the tuned
+// keys only, each with the value it replaces. Loads as started_from with the tuned keys set.
+std::string tuned_layer(const ConfigDoc& started_from, const std::string& base, const TuneResult& r);
 // Markdown: the objective, the box, the shipped and the tuned settings with their KPIs.
 std::string report_markdown(const TuneOptions& o, const TuneResult& r);
 
