@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "stickslip/common/error.hpp"
+#include "stickslip/common/toml_float.hpp"
 
 namespace stickslip {
 
@@ -223,15 +224,19 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
   return out;
 }
 
+std::string toml_float(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  std::string s(b, r.ptr);
+  return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;  // a float, not an integer
+}
+
 namespace {
-// A value as TOML, floats in the fewest digits that read back the same (toml++ prints 17).
+// A value as TOML, floats in their shortest form (toml++ prints 17 digits).
 std::string toml_text(const toml::node& n) {
-  if (const auto* f = n.as_floating_point(); f && std::isfinite(f->get())) {
-    char b[32];
-    const auto r = std::to_chars(b, b + sizeof b, f->get());
-    std::string s(b, r.ptr);
-    return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
-  }
+  if (const auto* f = n.as_floating_point()) return toml_float(f->get());
   if (const auto* a = n.as_array()) {
     std::string s = "[";
     for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + toml_text(*a->get(i));

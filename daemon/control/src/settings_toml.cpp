@@ -1,22 +1,15 @@
 // The effective controller settings written out as TOML (factory.hpp): what a layered
 // controllers file comes to, every key loaded from the file or its bases, or defaulted.
-#include <charconv>
 #include <sstream>
 
+#include "stickslip/common/toml_float.hpp"
 #include "stickslip/control/factory.hpp"
 
 namespace stickslip::control {
 
 namespace {
 
-// The shortest text that reads back as v, always a TOML float.
-std::string num(double v) {
-  char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
-  std::string s(b, r.ptr);
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";  // not "inf"/"nan": finite here
-  return s;
-}
+std::string num(double v) { return toml_float(v); }
 
 std::string nums(const std::vector<double>& v) {
   std::string s = "[";
