@@ -69,3 +69,13 @@ TEST_CASE("daemon config: bad values are refused naming the key", "[config]") {
   CHECK_THAT(error_of(variant("[daemon]", "[daemon]\nbudget_msec = 3")), Catch::Contains("daemon.budget_msec"));
   CHECK_THAT(error_of(variant("slew = 10.0", "slew = 0")), Catch::Contains("limits.slew"));
 }
+
+// The deviated well's daemon config names a layered controllers file (its base resolved from
+// the controllers file's own folder): the daemon gets the raised torque limit and the base's rest.
+TEST_CASE("daemon config: a layered controllers file loads through its base", "[config]") {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(kConfigDir / "stickslipd-deviated-3000m.toml");
+  const daemon::DaemonConfig plain = daemon::load_daemon_config(variant("", ""));
+  CHECK(c.settings.torque_max == 30000.0);
+  CHECK(plain.settings.torque_max == 6000.0);
+  CHECK(c.settings.nmpc.blocks == plain.settings.nmpc.blocks);  // from controllers.toml
+}
