@@ -1,11 +1,13 @@
 #include "stickslip/common/config_reader.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "stickslip/common/error.hpp"
+#include "stickslip/common/toml_float.hpp"
 
 namespace stickslip {
 
@@ -17,13 +19,20 @@ std::string fmt(double v) {
 }
 }  // namespace
 
-ConfigTable::ConfigTable(const toml::table* t, std::string path) : t_(t), path_(std::move(path)) {}
+ConfigTable::ConfigTable(const toml::table* t, std::string path, bool layered)
+    : t_(t), path_(std::move(path)), layered_(layered) {}
 
 std::string ConfigTable::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
 void ConfigTable::fail(std::string_view key, const std::string& why) const {
+  if (layered_ && has(key)) {  // which of the files set it
+    const toml::source_region& at = t_->get(key)->source();
+    if (at.path)
+      throw InputError(key_path(key), why + " (set in " + *at.path + ":" +
+                                          std::to_string(at.begin.line) + ")");
+  }
   throw InputError(key_path(key), why);
 }
 
@@ -192,7 +201,7 @@ std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
   if (!has(key)) return std::nullopt;
   auto t = t_->get(key)->as_table();
   if (!t) fail(key, "must be a table");
-  return ConfigTable(t, key_path(key));
+  return ConfigTable(t, key_path(key), layered_);
 }
 
 ConfigTable ConfigTable::required_table(std::string_view key) const {
@@ -210,9 +219,38 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
   for (size_t i = 0; i < a->size(); ++i) {
     auto t = a->get(i)->as_table();
     if (!t) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a table");
-    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]");
+    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]", layered_);
   }
   return out;
+}
+
+std::string toml_float(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  std::string s(b, r.ptr);
+  return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;  // a float, not an integer
+}
+
+namespace {
+// A value as TOML, floats in their shortest form (toml++ prints 17 digits).
+std::string toml_text(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return toml_float(f->get());
+  if (const auto* a = n.as_array()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) s += (i ? ", " : "") + toml_text(*a->get(i));
+    return s + "]";
+  }
+  std::ostringstream o;
+  n.visit([&o](const auto& v) { o << v; });
+  return o.str();
+}
+}  // namespace
+
+std::optional<std::string> ConfigTable::value_text(std::string_view key) const {
+  if (!has(key)) return std::nullopt;
+  return toml_text(*t_->get(key));
 }
 
 void ConfigTable::reject_unknown() const {
@@ -231,6 +269,7 @@ ConfigDoc ConfigDoc::parse(std::string_view text, std::string source_name) {
   ConfigDoc d;
   d.source_ = std::move(source_name);
   d.text_ = std::string(text);
+  d.layers_ = {d.source_};
   try {
     d.doc_ = std::make_unique<toml::table>(toml::parse(d.text_, d.source_));
   } catch (const toml::parse_error& e) {
@@ -249,6 +288,6 @@ ConfigDoc ConfigDoc::load(const std::filesystem::path& file) {
   return parse(ss.str(), file.string());
 }
 
-ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), ""); }
+ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", layers_.size() > 1); }
 
 }  // namespace stickslip

@@ -75,3 +75,13 @@ TEST_CASE("daemon config: bad values are refused naming the key", "[config]") {
   const std::string old = error_of(variant("max_bit_variance_growth = 25.0", "max_bit_variance = 25.0"));
   CHECK_THAT(old, Catch::Contains("controller.max_bit_variance") && Catch::Contains("max_bit_variance_growth"));
 }
+
+// The deviated well's daemon config names a layered controllers file (its base resolved from
+// the controllers file's own folder): the daemon gets the raised torque limit and the base's rest.
+TEST_CASE("daemon config: a layered controllers file loads through its base", "[config]") {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(kConfigDir / "stickslipd-deviated-3000m.toml");
+  const daemon::DaemonConfig plain = daemon::load_daemon_config(variant("", ""));
+  CHECK(c.settings.torque_max == 30000.0);
+  CHECK(plain.settings.torque_max == 6000.0);
+  CHECK(c.settings.nmpc.blocks == plain.settings.nmpc.blocks);  // from controllers.toml
+}
