@@ -127,6 +127,29 @@ TEST_CASE("NMPC step allocates nothing: NLopt's work arrays come from its arena"
   }
 }
 
+// The torque reference towards the model's steady torque at the target (Newton on the model
+// each period, nmpc.hpp), with the wave term on: as shipped in config/controllers.toml.
+TEST_CASE("NMPC step with the steady torque reference allocates nothing", "[alloc]") {
+  if (!hook_present()) return;
+  const auto m = control::test::residualized_small_model();
+  NmpcConfig cfg;
+  cfg.blocks = {0.1, 0.1, 0.2};
+  cfg.q_torque = 2e-6;
+  cfg.q_wave = 3e-5;
+  cfg.z_wave = 400;
+  cfg.torque_ref = TorqueReference::kSteady;
+  cfg.torque_ref_weight = 0.5;
+  Nmpc n(m, EstimatorConfig{}, cfg, 0.02, Limits{});
+  n.reset(Measurement{7.0, 1700.0}, 7.0, 7.0);  // at the speed in force: no wave pause
+  n.step(Measurement{7.0, 1700.0}, 0.0);
+  AllocGuard g;
+  for (int i = 1; i <= 20; ++i) {
+    const Command c = n.step(Measurement{7.0 + 0.01 * i, 1700.0 + 20.0 * i}, 0.02 * i);
+    CHECK(c.setpoint > 0);
+  }
+  CHECK(g.count() == 0);
+}
+
 TEST_CASE("NMPC step with a loop delay allocates nothing (history, prediction over the delay)",
           "[alloc][delay]") {
   if (!hook_present()) return;

@@ -367,6 +367,20 @@ TEST_CASE("controllers evaluate du, e_bit and g_torque exactly as model::", "[nm
   REQUIRE(steady_state(m, 9.0, 0.0, xs));
   model::rhs(m, xs, 9.0, xr);
   CHECK(xr.norm() <= 1e-8);
+  // SteadyTorque (the NMPC's torque reference): the surface torque at steady_state's state,
+  // with and without a disturbance, across targets and back (warm starts from the last one).
+  {
+    SteadyTorque st(m);
+    for (double u : {9.0, 12.0, 5.0, 9.0}) {
+      for (double d : {0.0, 100.0}) {
+        Eigen::VectorXd xe = m.x_op;
+        REQUIRE(steady_state(m, u, d, xe));
+        double T = 0;
+        CHECK(st.torque(u, d, T));
+        CHECK(T == Approx(model::surface_torque(m, xe, u)).epsilon(1e-8));
+      }
+    }
+  }
   // EKF outputs: model::surface_torque and model::bit_speed at the last input.
   Ekf e(m, EstimatorConfig{}, 0.02);
   e.reset(9.0, model::surface_torque(m, xs, 9.0));

@@ -218,10 +218,11 @@ const RunResult& tuned_run(const std::string& name, const ScenarioSpec& sp) {
 
 const std::vector<std::string> kTunedLaws{"impedance", "softspeed"};
 const std::vector<std::string> kTunedLinearMpc{"linear-mpc"};
+const std::vector<std::string> kTunedAll{"impedance", "softspeed", "linear-mpc"};
 // Robust scenarios where the NMPC is slower than the tuned impedance law today (docs/
 // controllers.md "On the model users get"): asserted in the [!mayfail] case below.
 bool known_robust_miss(const ScenarioSpec& sp) {
-  return sp.name == "WOB +30% at 7" || sp.name == "cure to 10 rad/s" || sp.name == "cure to 5 rad/s";
+  return sp.name == "WOB +30% at 7" || sp.name == "cure to 5 rad/s";
 }
 
 double best_tuned_baseline(const ScenarioSpec& sp, std::string& who,
@@ -264,7 +265,8 @@ std::vector<ScenarioJob> jobs(std::vector<std::string> sets) {
 }  // namespace
 
 // Eval's main set (cure, 7->10, 10->15 at 10 and 1 rad/s^2): the goals, and never worse than the
-// best tuned baseline. The shipped stiff drive and SoftSpeed (a = 1, J = 2900 kg m^2) never cure
+// best tuned baseline (impedance, SoftSpeed and the linear MPC, which has the NMPC's estimator and
+// cost: docs/controllers.md "The linear MPC"; cure 1.10 s each, 12-20). The shipped stiff drive and SoftSpeed (a = 1, J = 2900 kg m^2) never cure
 // (reported, docs/controllers.md); tuned, SoftSpeed does.
 TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse than the best tuned baseline",
           "[scenario][main]") {
@@ -274,7 +276,7 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
     const RunResult& nm = nmpc_run(sp);
     common_checks(nm);
     std::string who;
-    const double best = best_tuned_baseline(sp, who);
+    const double best = best_tuned_baseline(sp, who, kTunedAll);
     check_not_worse(nm, best, who);
     const bool cure = sp.t_step < 0;
     if (sp.slew == 10) {
@@ -295,41 +297,76 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
   }
 }
 
-// The tuned linear MPC has the NMPC's estimator and cost (docs/controllers.md "The linear MPC"):
-// against it the NMPC is not ahead today. Asserted, and known to fail.
-TEST_CASE("main set: NMPC never worse than the tuned linear MPC (not met: cure 1.12 s against 1.10"
-          " s; issue 22)",
-          "[scenario][main][linear-mpc][!mayfail]") {
-  for (const auto& j : jobs({"main"})) {
-    std::string who;
-    check_not_worse(nmpc_run(j.spec), best_tuned_baseline(j.spec, who, kTunedLinearMpc), who);
-  }
+// The cure's estimate error: 0.15 rad/s rms was the limit on the model committed before 12-20
+// (measured 0.104 there). On the preset commissioned now the EKF tracks the open-loop stick-slip
+// worse (1.21 against 0.67 rad/s rms before switch-on, same settings) and the faster bias of
+// tau_bias 0.5 adds to the first seconds after switch-on (docs/controllers.md "The estimate
+// error"). Asserted, and known to fail.
+TEST_CASE("main set: the NMPC's cure estimate error within 0.15 rad/s rms (not met: 0.283;"
+          " issue 22)",
+          "[scenario][main][estimate][!mayfail]") {
+  const RunResult& nm = nmpc_run(cure_scenario(10));
+  INFO("cure est RMS " << nm.kpi.est_rms << " rad/s");
+  CHECK(nm.kpi.est_rms >= 0);
+  CHECK(nm.kpi.est_rms <= 0.15);
 }
 
 // Eval's robust set (friction -+20 %, 1 % torque noise, WOB +30 %, switched on in stick-slip
-// towards 10 and 5 rad/s), all at 10 rad/s^2: the NMPC cures each and is never slower than the
-// best tuned law (impedance, SoftSpeed) where it is ahead today; the known misses next.
-TEST_CASE("robust set on the preset commissioned now: NMPC cures each, never worse than the tuned"
-          " laws outside the known misses",
+// towards 10 and 5 rad/s), all at 10 rad/s^2: the NMPC cures each within the case's goal (set per
+// case when the robust tests were written: friction 1.45 s, noise 1.6 s, WOB 1.75 s after the WOB
+// step, towards 10 / 5 rad/s 2.6 / 3.6 s), faster than the impedance law as shipped where that
+// was asserted (WOB, the two switch-ons; the shipped law within its own measured bounds, 2.2 /
+// 3.1 / 4.5 s), and never slower than the best tuned law (impedance, SoftSpeed) outside the
+// known misses, which are the case after it.
+namespace {
+double robust_goal(const ScenarioSpec& sp) {
+  if (sp.name == "cure torque noise 1%") return 1.6;
+  if (sp.name == "WOB +30% at 7") return 1.75;
+  if (sp.name == "cure to 10 rad/s") return 2.6;
+  if (sp.name == "cure to 5 rad/s") return 3.6;
+  return 1.45;  // friction -20 % and +20 %
+}
+
+// The shipped impedance law's bound where the NMPC is asserted against it (< 0: not asserted).
+double shipped_impedance_bound(const ScenarioSpec& sp) {
+  if (sp.name == "WOB +30% at 7") return 2.2;
+  if (sp.name == "cure to 10 rad/s") return 3.1;
+  if (sp.name == "cure to 5 rad/s") return 4.5;
+  return -1;
+}
+}  // namespace
+
+TEST_CASE("robust set on the preset commissioned now: NMPC within each case's goal, faster than the"
+          " shipped impedance law, never worse than the tuned laws outside the known misses",
           "[scenario][robust]") {
+  auto& f = fx();
   for (const auto& j : jobs({"robust"})) {
     const RunResult& nm = nmpc_run(j.spec);
     common_checks(nm);
-    CHECK(nm.kpi.settle >= 0);
+    check_settle(nm, robust_goal(j.spec));
+    const double bound = shipped_impedance_bound(j.spec);
+    if (bound > 0) {
+      const auto z = f.run("impedance", j.spec);
+      common_checks(z);
+      check_settle(z, bound);
+      CHECK(nm.kpi.settle < z.kpi.settle);
+    }
+    std::string who_lin;
+    check_not_worse(nm, best_tuned_baseline(j.spec, who_lin, kTunedLinearMpc), who_lin);
     if (known_robust_miss(j.spec)) continue;
     std::string who;
     check_not_worse(nm, best_tuned_baseline(j.spec, who), who);
   }
 }
 
-TEST_CASE("robust set: NMPC never worse than the tuned laws and the tuned linear MPC (not met: WOB"
-          " +30 %, switched on towards 10 and 5 rad/s, against the tuned impedance law; issue 22)",
+TEST_CASE("robust set: NMPC never worse than the tuned laws (not met: WOB +30 % 1.28 s and"
+          " switched on towards 5 rad/s 2.42 s against the tuned impedance law's 1.10 / 2.06 s;"
+          " issue 22)",
           "[scenario][robust][!mayfail]") {
   for (const auto& j : jobs({"robust"})) {
-    const RunResult& nm = nmpc_run(j.spec);
-    std::string who, who_lin;
-    if (known_robust_miss(j.spec)) check_not_worse(nm, best_tuned_baseline(j.spec, who), who);
-    check_not_worse(nm, best_tuned_baseline(j.spec, who_lin, kTunedLinearMpc), who_lin);
+    if (!known_robust_miss(j.spec)) continue;
+    std::string who;
+    check_not_worse(nmpc_run(j.spec), best_tuned_baseline(j.spec, who), who);
   }
 }
 
@@ -374,8 +411,8 @@ const OwnModelRun& own_model_cure() {
   return a;
 }
 
-TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 around its own output, and not at"
-          " 1 rad/s^2",
+TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s around its own"
+          " output, and not at 1 rad/s^2",
           "[scenario][own-model]") {
   auto& f = fx();
   const double w_eq = equilibrium_bit_speed(f.art.nonlinear, 7.0);
@@ -385,18 +422,10 @@ TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 around its own 
   CHECK(a.swing_open >= 0.9);  // the reduced model is in stick-slip before switch-on
   CHECK(a.final_mean == Approx(w_eq).margin(0.01 * 7.0));  // sse <= 1 %, around its own output
   CHECK(a.settle >= 0);
+  CHECK(a.settle <= 1.5);  // the cure goal (measured 1.50 s, 12-20)
   const auto b = run_on_own_model("nmpc", 1);
   INFO("own model, 1 rad/s^2: settle " << b.settle << " around " << b.final_mean);
   CHECK((b.settle < 0 || std::abs(b.final_mean - w_eq) > 0.05 * 7.0));
-}
-
-TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s (not met: 1.88 s;"
-          " issue 22)",
-          "[scenario][own-model][!mayfail]") {
-  const OwnModelRun& a = own_model_cure();
-  INFO("own model, 10 rad/s^2: settle " << a.settle << " s");
-  CHECK(a.settle >= 0);
-  CHECK(a.settle <= 1.5);
 }
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
@@ -431,21 +460,20 @@ const PhaseRuns& phase_runs() {
   return p;
 }
 
-TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases: every phase cured, no"
-          " slower on average than the tuned impedance law",
+TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases: every phase cured,"
+          " mean <= 1.5 s, no slower on average than the tuned impedance law",
           "[scenario][phases]") {
   const PhaseRuns& p = phase_runs();
   INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s; tuned impedance mean "
                     << p.sum_i / kPhases << " s");
+  CHECK(p.sum_n / kPhases <= 1.5);
   CHECK(p.sum_n <= p.sum_i);
 }
 
-TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: mean <= 1.5 s, max <= 2.0 s (not met:"
-          " mean 1.78 s, max 3.04 s; issue 22)",
+TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: max <= 2.0 s (not met: 2.08 s; issue 22)",
           "[scenario][phases][!mayfail]") {
   const PhaseRuns& p = phase_runs();
   INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s");
-  CHECK(p.sum_n / kPhases <= 1.5);
   CHECK(p.max_n <= 2.0);
 }
 

@@ -56,6 +56,11 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.rho_torque = t.nonnegative_or("rho_torque", c.rho_torque);
   c.q_torque = t.nonnegative_or("q_torque", c.q_torque);
   c.tau_torque = t.positive_or("tau_torque", c.tau_torque);
+  const bool steady = c.torque_ref == TorqueReference::kSteady;
+  c.torque_ref = t.choice("torque_ref", {"mean", "steady"}, steady ? "steady" : "mean") == "steady"
+                     ? TorqueReference::kSteady
+                     : TorqueReference::kMean;
+  c.torque_ref_weight = t.number_in_or("torque_ref_weight", 0.0, 1.0, c.torque_ref_weight);
   c.q_wave = t.nonnegative_or("q_wave", c.q_wave);
   c.z_wave = t.nonnegative_or("z_wave", c.z_wave);
   c.wave_pause = t.nonnegative_or("wave_pause", c.wave_pause);

@@ -26,6 +26,17 @@ void note_steadiness(const NmpcProblem& pb, NmpcState& st, double setpoint_in_fo
 
 void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
   st.torque_mean += pb.period / (pb.cfg.tau_torque + pb.period) * (torque - st.torque_mean);
+  st.torque_ref = st.torque_mean;
+}
+
+// The torque the wave terms hold the top to for this solve: the low-passed measurement, or the
+// model's steady torque at the target (the mean lags a new target's torque for tau_torque).
+void set_torque_ref(const NmpcProblem& pb, NmpcState& st, double target) {
+  const bool wave_on = pb.cfg.q_wave > 0 && st.ticks_since_target >= pb.pause_ticks;
+  if (pb.cfg.torque_ref == TorqueReference::kMean || !wave_on) return;
+  double steady = 0;
+  st.steady.torque(target, st.est.disturbance(), steady);
+  st.torque_ref += pb.cfg.torque_ref_weight * (steady - st.torque_mean);
 }
 
 // The estimator starts at rest at the setpoint in force.
@@ -33,7 +44,7 @@ void start_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
                     double setpoint_in_force) {
   st.est.reset(setpoint_in_force, m.torque);
   st.inputs.setConstant(setpoint_in_force);
-  st.torque_mean = m.torque;
+  st.torque_mean = st.torque_ref = m.torque;
   st.steady_ticks = pb.steady_need;
 }
 
@@ -214,7 +225,7 @@ double first_move(const NmpcProblem& pb, double in_force, double p0, std::uint32
 }  // namespace
 
 NmpcState::NmpcState(const NmpcProblem& pb, const EstimatorConfig& est_cfg)
-    : est(pb.model, est_cfg, pb.period), ticks_since_target(pb.pause_ticks) {  // no pause running
+    : est(pb.model, est_cfg, pb.period), steady(pb.prediction), ticks_since_target(pb.pause_ticks) {  // no pause running
   plan.setZero(pb.moves);
   inputs.setZero(pb.history);
   delay = pb.cfg.delay;
@@ -275,7 +286,7 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
   s.bias = st.est.bias();
   s.target = target;
   s.u_prev = in_force;
-  s.torque_ref = st.torque_mean;
+  s.torque_ref = st.torque_ref;
   s.wave_scale = st.ticks_since_target >= pb.pause_ticks ? 1.0 : 0.0;
   const double J = ws.cost->evaluate(p, grad, s);
   ++st.stats.evaluations;
@@ -302,6 +313,7 @@ Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const
   shift_plan(pb, st, in, ws.warm);
   note_steadiness(pb, st, in.current);
   advance_wave_pause(pb, st, target);
+  set_torque_ref(pb, st, target);
   c.flags |= solve(pb, ws, st, target, in.current, t0);
   const double u = first_move(pb, in.current, st.plan(0), c.flags);
   st.plan_start = in.current;

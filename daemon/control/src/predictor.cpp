@@ -104,4 +104,28 @@ bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::Vecto
   return false;
 }
 
+SteadyTorque::SteadyTorque(const model::ReducedModel& m)
+    : m_(m), p_(m, 0), x_(m.x_op), xn_(m.x_op), F_(m.order()), dx_(m.order()),
+      J_(m.order(), m.order()), lu_(m.order()) {
+  steady_state(m, m.u_op, 0.0, x_);
+}
+
+bool SteadyTorque::torque(double u, double d, double& out) {
+  constexpr int kIterations = 8;  // from the last steady state: 1-3 on a slow target or d
+  xn_ = x_;
+  bool ok = false;
+  for (int it = 0; it < kIterations && !ok; ++it) {
+    p_.f(xn_, u, d, F_);
+    jac(m_, xn_, u, J_);
+    lu_.compute(J_);
+    dx_.noalias() = lu_.solve(F_);
+    if (!dx_.allFinite()) break;
+    xn_ -= dx_;
+    ok = dx_.norm() <= 1e-9 * (1.0 + xn_.norm());
+  }
+  if (ok) x_ = xn_;
+  out = model::surface_torque(m_, x_, u);
+  return ok;
+}
+
 }  // namespace stickslip::control

@@ -16,7 +16,11 @@
 //                     + q_torque * (T_surface - T_mean)^2
 //                     + q_wave * (T_surface - T_mean + Z (u - r))^2 ] dt  +  R sum_j (p_j - p_{j-1})^2
 // T_mean is the measured surface torque low-passed over tau_torque: the q_torque term penalises
-// the torsional wave arriving at the top. The q_wave term penalises the wave the top drive sends
+// the torsional wave arriving at the top. With torque_ref "steady", while the wave term is on,
+// T_mean is replaced by T_mean + w (T_ss - T_mean), T_ss the prediction model's steady surface
+// torque at the target with the estimated disturbance (Newton each period from the last one):
+// the mean lags the torque a new target or a cured stick-slip settles to and holds the drive
+// off it; w = torque_ref_weight (1: T_ss alone, which slowed the cure and the noisy cure). The q_wave term penalises the wave the top drive sends
 // back down: on a pipe of impedance Z (z_wave) the downward wave is (dT + Z du)/2, which an
 // impedance law u = r - dT/Z sets to zero. A target change has to send a wave down, so q_wave is
 // off for wave_pause seconds after one (not after a switch-on at the speed in force), when the

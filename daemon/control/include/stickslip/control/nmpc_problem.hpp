@@ -11,6 +11,13 @@
 
 namespace stickslip::control {
 
+// What the q_torque and q_wave terms take as the torque the top should settle to (nmpc.hpp).
+enum class TorqueReference {
+  kMean,    // the measured surface torque low-passed over tau_torque
+  kSteady,  // towards the prediction model's steady torque at the target (estimated
+            // disturbance): (1 - torque_ref_weight) * mean + torque_ref_weight * steady
+};
+
 struct NmpcConfig {
   std::vector<double> blocks{1.5, 1.5, 1.5};  // move-block lengths [s]
   double hold = 0.0;          // prediction past the last move, input held [s]
@@ -23,6 +30,8 @@ struct NmpcConfig {
   double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
   double q_torque = 0;        // weight on (T_surface - its slow mean)^2 [(rad/s)^2/(N m)^2]
   double tau_torque = 1.0;    // time constant of that mean [s]
+  TorqueReference torque_ref = TorqueReference::kMean;
+  double torque_ref_weight = 1.0;  // kSteady's share of the steady torque, in [0, 1]
   double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
   double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
   double wave_pause = 0;      // q_wave is off for this long after a target change [s]

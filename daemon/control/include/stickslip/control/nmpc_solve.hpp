@@ -60,6 +60,8 @@ struct NmpcState {
   double plan_start = 0;          // the setpoint in force when the plan was solved (its start)
   double command = 0;             // the last command (after reset or track: the setpoint in force)
   double torque_mean = 0;         // low-passed measured surface torque (tau_torque)
+  SteadyTorque steady;            // the prediction model at rest at the target (TorqueReference)
+  double torque_ref = 0;          // what the q_torque and q_wave terms hold the torque to
   double wave_target = 0;         // the target the wave pause last restarted for
   long ticks_since_target = 0;    // solves since the target last changed (up to pause_ticks)
   long steady_ticks = 0;          // periods the bit estimate has been in band (up to steady_need)

@@ -70,4 +70,23 @@ double rk4_stable_step(const model::ReducedModel& m, double h_max);
 // (allocates; not for the real-time path). Returns false if it did not converge.
 bool steady_state(const model::ReducedModel& m, double u, double d, Eigen::VectorXd& x);
 
+// The surface torque of the model at rest at input u with disturbance d (its steady state, by
+// Newton from the last one found): what the torque settles to once the string turns steadily at
+// u. Preallocated, for the real-time path: `torque` allocates nothing. Where Newton does not
+// converge within its few iterations it keeps the last converged state and says so.
+class SteadyTorque {
+ public:
+  explicit SteadyTorque(const model::ReducedModel& m);
+  // Returns false (and the torque at the last converged state) if Newton did not converge.
+  bool torque(double u, double d, double& out);
+  const Eigen::VectorXd& state() const { return x_; }
+
+ private:
+  const model::ReducedModel& m_;
+  Predictor p_;
+  Eigen::VectorXd x_, xn_, F_, dx_;
+  Eigen::MatrixXd J_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+};
+
 }  // namespace stickslip::control
