@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
+# RelWithDebInfo with line tables only (-g1): file:line in backtraces and sanitizer reports, but
+# no descriptions of local variables, which cost 20-40 % of g++'s time on the Eigen-heavy files
+# (the NMPC kernels: 30.6 -> 18.5 s, measured 12-20). Full -g for a debugging session:
+# -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" at the first configure of a build dir.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "Flags for RelWithDebInfo (line tables only)")
 project(stickslip VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -16,6 +21,7 @@ option(STICKSLIP_TSAN "Build with ThreadSanitizer" OFF)
 option(STICKSLIP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 include(cmake/Warnings.cmake)
+include(cmake/Pch.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode)
@@ -39,3 +45,4 @@ add_subdirectory(proto)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(tests)
+stickslip_apply_pch()

@@ -1,0 +1,122 @@
+# Precompiled headers for the third-party headers that dominate parsing: <Eigen/Dense> (2.1 s of
+# g++ per translation unit at -O2 -g, 0.4 s from a PCH), <catch2/catch.hpp> (1.7 s) and
+# <CLI/CLI.hpp> (4.1 s of parsing alone). Measured 12-20 (docs/reliability.md, "Test time").
+#
+# One PCH per header set, built once and reused by every target that links the library the
+# headers come from (directly or through other targets), so a source only ever gets a header it
+# could already include: a missing #include of the project's own code is not hidden.
+#
+# Off when a compiler launcher (ccache) is set: ccache does not cache PCH builds unless its
+# sloppiness is configured, and a developer's rebuild would then compile every file again.
+# Off in the fuzz build (clang refuses a PCH built without the fuzzer flags its libraries add).
+set(_pch_default ON)
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache" OR STICKSLIP_FUZZ OR NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(_pch_default OFF)
+endif()
+option(STICKSLIP_PCH "Precompiled headers for Eigen, Catch2 and CLI11 (off with ccache)" ${_pch_default})
+
+# Every target defined in DIR and below.
+function(_stickslip_targets dir out)
+  get_property(_t DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(_subs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(_s ${_subs})
+    _stickslip_targets(${_s} _st)
+    list(APPEND _t ${_st})
+  endforeach()
+  set(${out} ${_t} PARENT_SCOPE)
+endfunction()
+
+# The libraries TGT links, transitively (names as written; generator expressions dropped).
+function(_stickslip_link_closure tgt out)
+  get_property(_done GLOBAL PROPERTY _stickslip_closure_${tgt} SET)
+  if(_done)
+    get_property(_c GLOBAL PROPERTY _stickslip_closure_${tgt})
+    set(${out} ${_c} PARENT_SCOPE)
+    return()
+  endif()
+  set_property(GLOBAL PROPERTY _stickslip_closure_${tgt} "")  # cycles end here
+  set(_c)
+  get_target_property(_type ${tgt} TYPE)
+  set(_libs)
+  if(NOT _type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(_l ${tgt} LINK_LIBRARIES)
+    if(_l)
+      list(APPEND _libs ${_l})
+    endif()
+  endif()
+  get_target_property(_il ${tgt} INTERFACE_LINK_LIBRARIES)
+  if(_il)
+    list(APPEND _libs ${_il})
+  endif()
+  foreach(_lib ${_libs})
+    if(_lib MATCHES "^\\$<")
+      continue()
+    endif()
+    list(APPEND _c ${_lib})
+    if(TARGET ${_lib})
+      _stickslip_link_closure(${_lib} _sub)
+      list(APPEND _c ${_sub})
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES _c)
+  set_property(GLOBAL PROPERTY _stickslip_closure_${tgt} "${_c}")
+  set(${out} ${_c} PARENT_SCOPE)
+endfunction()
+
+# The PCH of one header set, on an object library of one empty source that links LIBS (for the
+# include paths and usage requirements), with the project's compile options like every target.
+function(_stickslip_pch_owner name libs headers)
+  set(_src ${CMAKE_BINARY_DIR}/pch/${name}.cpp)
+  if(NOT EXISTS ${_src})
+    file(WRITE ${_src} "// Owner of the precompiled header ${name} (cmake/Pch.cmake).\n")
+  endif()
+  add_library(${name} OBJECT ${_src})
+  target_link_libraries(${name} PRIVATE ${libs})
+  target_precompile_headers(${name} PRIVATE ${headers})
+endfunction()
+
+# After every add_subdirectory: give each compiled target the PCH of the heavy libraries it links.
+function(stickslip_apply_pch)
+  if(NOT STICKSLIP_PCH)
+    return()
+  endif()
+  _stickslip_targets(${CMAKE_SOURCE_DIR} _all)
+  # Header sets by what a target links; the key lists which of Eigen, Catch2, CLI11.
+  foreach(_tgt ${_all})
+    get_target_property(_type ${_tgt} TYPE)
+    if(NOT _type MATCHES "^(STATIC_LIBRARY|SHARED_LIBRARY|MODULE_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$")
+      continue()
+    endif()
+    # test_main.cpp defines CATCH_CONFIG_MAIN before its include: a PCH would take the main away.
+    if(_tgt STREQUAL "stickslip_test_main")
+      continue()
+    endif()
+    _stickslip_link_closure(${_tgt} _c)
+    set(_key)
+    set(_libs)
+    set(_headers)
+    if("Eigen3::Eigen" IN_LIST _c)
+      string(APPEND _key "eigen")
+      list(APPEND _libs Eigen3::Eigen)
+      list(APPEND _headers <Eigen/Dense>)
+    endif()
+    if("Catch2::Catch2" IN_LIST _c)
+      string(APPEND _key "catch")
+      list(APPEND _libs Catch2::Catch2)
+      list(APPEND _headers <catch2/catch.hpp>)
+    endif()
+    if("CLI11::CLI11" IN_LIST _c)
+      string(APPEND _key "cli")
+      list(APPEND _libs CLI11::CLI11)
+      list(APPEND _headers <CLI/CLI.hpp>)
+    endif()
+    if(NOT _key)
+      continue()
+    endif()
+    set(_owner stickslip_pch_${_key})
+    if(NOT TARGET ${_owner})
+      _stickslip_pch_owner(${_owner} "${_libs}" "${_headers}")
+    endif()
+    target_precompile_headers(${_tgt} REUSE_FROM ${_owner})
+  endforeach()
+endfunction()
