@@ -21,7 +21,6 @@ option(STICKSLIP_TSAN "Build with ThreadSanitizer" OFF)
 option(STICKSLIP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 include(cmake/Warnings.cmake)
-include(cmake/Pch.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode)
@@ -45,4 +44,3 @@ add_subdirectory(proto)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(tests)
-stickslip_apply_pch()
