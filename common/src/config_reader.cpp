@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -16,6 +17,22 @@ std::string fmt(double v) {
   std::ostringstream o;
   o << v;
   return o.str();
+}
+
+// A TOML integer or float as a double; nothing for any other kind of node.
+std::optional<double> as_number(const toml::node& n) {
+  if (auto f = n.as_floating_point()) return f->get();
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
+// An array element that must be a finite number; `what` prefixes the complaint ("entry 2 ").
+double finite_element(const ConfigTable& t, const toml::node& n, const std::string& at,
+                      const std::string& what) {
+  auto v = as_number(n);
+  if (!v) t.fail(at, what + "must be a number");
+  if (!std::isfinite(*v)) t.fail(at, what + "must be finite");
+  return *v;
 }
 }  // namespace
 
@@ -41,17 +58,10 @@ bool ConfigTable::has(std::string_view key) const { return t_ && t_->contains(ke
 double ConfigTable::number(std::string_view key) const {
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (a number is required)");
-  const toml::node* n = t_->get(key);
-  double v;
-  if (auto f = n->as_floating_point()) {
-    v = f->get();
-  } else if (auto i = n->as_integer()) {
-    v = static_cast<double>(i->get());
-  } else {
-    fail(key, "must be a number");
-  }
-  if (!std::isfinite(v)) fail(key, "must be finite, got " + fmt(v));
-  return v;
+  auto v = as_number(*t_->get(key));
+  if (!v) fail(key, "must be a number");
+  if (!std::isfinite(*v)) fail(key, "must be finite, got " + fmt(*v));
+  return *v;
 }
 
 double ConfigTable::number_or(std::string_view key, double fallback) const {
@@ -152,18 +162,9 @@ std::vector<double> ConfigTable::numbers(std::string_view key) const {
   auto a = t_->get(key)->as_array();
   if (!a) fail(key, "must be an array of numbers");
   std::vector<double> out;
-  for (size_t i = 0; i < a->size(); ++i) {
-    const toml::node& n = *a->get(i);
-    double v;
-    if (auto f = n.as_floating_point())
-      v = f->get();
-    else if (auto k = n.as_integer())
-      v = static_cast<double>(k->get());
-    else
-      fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a number");
-    if (!std::isfinite(v)) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be finite");
-    out.push_back(v);
-  }
+  for (size_t i = 0; i < a->size(); ++i)
+    out.push_back(
+        finite_element(*this, *a->get(i), std::string(key) + "[" + std::to_string(i) + "]", ""));
   return out;
 }
 
@@ -179,18 +180,8 @@ std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t 
     auto row = a->get(i)->as_array();
     if (!row || row->size() != width) fail(at, "must be a row of " + w + " numbers");
     std::vector<double> r;
-    for (size_t c = 0; c < width; ++c) {
-      const toml::node& n = *row->get(c);
-      double v;
-      if (auto f = n.as_floating_point())
-        v = f->get();
-      else if (auto k = n.as_integer())
-        v = static_cast<double>(k->get());
-      else
-        fail(at, "entry " + std::to_string(c) + " must be a number");
-      if (!std::isfinite(v)) fail(at, "entry " + std::to_string(c) + " must be finite");
-      r.push_back(v);
-    }
+    for (size_t c = 0; c < width; ++c)
+      r.push_back(finite_element(*this, *row->get(c), at, "entry " + std::to_string(c) + " "));
     out.push_back(std::move(r));
   }
   return out;
