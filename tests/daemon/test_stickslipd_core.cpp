@@ -139,7 +139,10 @@ struct Rig {
     if (proto::encode(d, c_drill++, f) != proto::EncodeResult::Ok) return;
     bus.push(f);
   }
-  void tick(int64_t budget = 5 * runtime::kNsPerMs) {
+  // The default budget is generous: these cases test behaviour, and on a loaded machine the
+  // worker thread can wait several ms for a CPU (a 5 ms budget then misses; the tick returns
+  // as soon as the answer is there, so a long budget costs nothing when it is not needed).
+  void tick(int64_t budget = 100 * runtime::kNsPerMs) {
     core->tick(now, runtime::now_ns() + budget, 0);
     now += kPeriod;
   }
