@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the eval figures in docs/eval from today's code: each preset commissioned anew,
 # then `stickslip eval` with the shipped controller settings and (thesis-1200m) the tuned
-# baselines, and docs/eval/comparison.md from the two. In-process, no loop delay. Everything is
+# baselines, and docs/eval/comparison.md from the two. In-process, no loop delay, the MPCs'
+# solve budget 0.1 s (lockstep runs: a 4 ms budget would make the figures follow the load). Everything is
 # written to a scratch directory first and moved into docs/eval only when every run succeeded.
 #
 #   tools/eval/regen-docs.sh [BUILD_DIR]        # default build; ~10 min of CPU on 2 cores
@@ -20,7 +21,7 @@ fam=$(lscpu | sed -n 's/^CPU family: *//p' | head -1)
 mod=$(lscpu | sed -n 's/^Model: *//p' | head -1)
 when=$(date -u +"%Y-%m-%d %H:%M UTC")
 rev=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . ':!docs' || echo "+changes")
-cond="In-process (\`stickslip eval\`), no loop delay; $cpu (family $fam, model $mod), $(nproc) CPUs, load average $(cut -d' ' -f1 /proc/loadavg) at the start; $when, code $rev."
+cond="In-process (\`stickslip eval\`), no loop delay, MPC solve budget 0.1 s (\`--solve-time 0.1\`: the runs are lockstep, so the figures do not depend on the machine's load); $cpu (family $fam, model $mod), $(nproc) CPUs, load average $(cut -d' ' -f1 /proc/loadavg) at the start; $when, code $rev."
 
 step() { echo "regen-docs: $*" >&2; }
 commission() {  # WELL -> $tmp/com-WELL
@@ -33,7 +34,7 @@ evaluate() {  # WELL NAME CONTROLLERS ARGS... -> $tmp/NAME, $tmp/NAME-table.txt,
   shift 3
   step "eval $well -> $name ($ctl) $*"
   "$S" eval "config/$well.toml" --artifact "$tmp/com-$well" --controllers "$ctl" --out "$tmp/$name" \
-    --json "$tmp/$name-summary.json" "$@" >"$tmp/$name-table.txt"
+    --json "$tmp/$name-summary.json" --solve-time 0.1 "$@" >"$tmp/$name-table.txt"
   rm -rf "$tmp/$name/traces"  # per-run CSVs: not kept in docs (size)
 }
 

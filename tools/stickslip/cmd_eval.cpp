@@ -54,6 +54,9 @@ void setup(CLI::App& app) {
   sub->add_option("--actuation-delay", a->actuation_ms, "a setpoint takes effect this long after it is sent [ms]");
   sub->add_flag("!--no-delay-compensation", o.compensate,
                 "the MPCs keep their configured [controller] delay instead of the rig's");
+  sub->add_option("--solve-time", o.solve_time,
+                  "the MPCs' solve budget [s] in place of max_time (runs are lockstep: 0.1 makes "
+                  "the figures independent of the machine's load); 0: the config's");
   sub->footer(
       "Examples:\n"
       "  stickslip commission config/thesis-1200m.toml --out build/thesis-artifact\n"
@@ -64,7 +67,7 @@ void setup(CLI::App& app) {
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --json nmpc.json\n"
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --set main robust "
-      "--slews 10 --controllers config/controllers-tuned-thesis-1200m.toml\n"
+      "--slews 10 --controllers config/controllers-tuned-thesis-1200m.toml --solve-time 0.1\n"
       "  stickslip eval config/field-1200m.toml --set main robust\n"
       "  stickslip eval config/thesis-1200m.toml --artifact build/thesis-artifact --only nmpc "
       "--slews 10 --delay 40\n"

@@ -52,6 +52,9 @@ Bench::Bench(const EvalOptions& o) {
   cs = control::load_controller_settings(o.controllers);
   plant::check_delay("--sensor-delay", o.sensor_delay);
   plant::check_delay("--actuation-delay", o.actuation_delay);
+  if (!(o.solve_time >= 0 && o.solve_time <= 60))
+    throw InputError("--solve-time", "must be in [0, 60] s, got " + std::to_string(o.solve_time));
+  if (o.solve_time > 0) cs.nmpc.max_time = cs.linear_mpc.max_time = o.solve_time;
   if (o.compensate && (o.sensor_delay > 0 || o.actuation_delay > 0))
     cs.delay = o.sensor_delay + o.actuation_delay;
   if (!o.artifact.empty()) {
@@ -220,6 +223,10 @@ std::string timing_mode(const EvalOptions& o, double compensated) {
     r += s;
   } else if (o.sensor_delay + o.actuation_delay > 0) {
     r += ", no compensation";
+  }
+  if (o.solve_time > 0) {
+    std::snprintf(s, sizeof s, ", MPC solve budget %g ms", ms * o.solve_time);
+    r += s;
   }
   return r;
 }

@@ -20,6 +20,10 @@ struct EvalOptions {
   // their sum (their configured [controller] delay is replaced by it) or left at the config's.
   double sensor_delay = 0, actuation_delay = 0;
   bool compensate = true;
+  // The MPCs' solve time budget [s] in place of their configured max_time; 0: the config's.
+  // The runs are lockstep, so a budget only cuts solves when the machine is busy: 0.1 s (what
+  // the scenario tests use) makes a run's figures independent of the load.
+  double solve_time = 0;
 };
 
 // "in-process, no delay" or "in-process, delay 40 ms (sensor 20 + actuation 20), MPCs
