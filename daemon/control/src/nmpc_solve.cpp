@@ -288,6 +288,7 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
   s.u_prev = in_force;
   s.torque_ref = st.torque_ref;
   s.wave_scale = st.ticks_since_target >= pb.pause_ticks ? 1.0 : 0.0;
+  s.torque_scale = pb.cfg.torque_pause ? s.wave_scale : 1.0;
   const double J = ws.cost->evaluate(p, grad, s);
   ++st.stats.evaluations;
   if (std::isfinite(J) && J < ws.best_cost && nmpc_feasible(pb, in_force, p, pb.cfg.feas_tol)) {

@@ -42,7 +42,8 @@ void mpc(std::ostringstream& o, const NmpcConfig& c) {
     << "\nrho_torque = " << num(c.rho_torque) << "\nq_torque = " << num(c.q_torque)
     << "\ntau_torque = " << num(c.tau_torque) << "\nq_wave = " << num(c.q_wave)
     << "\nz_wave = " << num(c.z_wave) << "\nwave_pause = " << num(c.wave_pause)
-    << "\nwave_steady = " << num(c.wave_steady) << "\nmax_eval = " << c.max_eval
+    << "\nwave_steady = " << num(c.wave_steady)
+    << "\ntorque_pause = " << (c.torque_pause ? "true" : "false") << "\nmax_eval = " << c.max_eval
     << "\nmax_time = " << num(c.max_time) << "\nftol_rel = " << num(c.ftol_rel)
     << "\nxtol_rel = " << num(c.xtol_rel) << "\nstop_cost = " << num(c.stop_cost) << "\n";
 }

@@ -156,7 +156,8 @@ class Kernel final : public ShootingCost {
       if (p[j] != p_(j)) return false;
     return st.x0->size() == x0_.size() && *st.x0 == x0_ && st.disturbance == st_.disturbance &&
            st.bias == st_.bias && st.target == st_.target && st.u_prev == st_.u_prev &&
-           st.torque_ref == st_.torque_ref && st.wave_scale == st_.wave_scale;
+           st.torque_ref == st_.torque_ref && st.wave_scale == st_.wave_scale &&
+           st.torque_scale == st_.torque_scale;
   }
 
   // The prediction and its cost over the horizon (without the move penalty), keeping the
@@ -167,7 +168,8 @@ class Kernel final : public ShootingCost {
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
     const double qw = pb_.q_wave * st.wave_scale;
-    const bool torque_on = limit_on || pb_.q_torque > 0 || qw > 0;
+    const double qt = pb_.q_torque * st.torque_scale;
+    const bool torque_on = limit_on || qt > 0 || qw > 0;
     double J = 0;
     const int segs = static_cast<int>(pb_.steps.size());
     int n = 0;  // step index over the whole horizon
@@ -208,10 +210,10 @@ class Kernel final : public ShootingCost {
             J += h * pb_.rho_torque * ot * ot;
             cT += pb_.rho_torque * ot;
           }
-          if (pb_.q_torque > 0) {
+          if (qt > 0) {
             const double dT = T - st.torque_ref;
-            J += h * pb_.q_torque * dT * dT;
-            cT += pb_.q_torque * dT;
+            J += h * qt * dT * dT;
+            cT += qt * dT;
           }
           double cW = 0;  // dJ/dT of the downward wave, which also depends on u
           if (qw > 0) {

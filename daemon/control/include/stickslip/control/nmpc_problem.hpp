@@ -37,6 +37,8 @@ struct NmpcConfig {
   double wave_pause = 0;      // q_wave is off for this long after a target change [s]
   double wave_steady = 0;     // ... if the bit estimate stayed within band of the setpoint in
                               // force this long before it [s] (0: after every change)
+  bool torque_pause = false;  // q_torque is off in that pause too (a step must accelerate the
+                              // string; with a PI drive, where q_wave is 0, the term held it back)
   int max_eval = 40;          // per solve
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;

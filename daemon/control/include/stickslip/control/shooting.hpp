@@ -58,6 +58,7 @@ struct ShootingStart {
   double u_prev = 0;                    // setpoint in force (p_{-1})
   double torque_ref = 0;                // slow mean of the measured surface torque [N m]
   double wave_scale = 1;                // multiplies q_wave (0 while a target change settles)
+  double torque_scale = 1;              // multiplies q_torque (0 in the pause with torque_pause)
 };
 
 class ShootingCost {
