@@ -220,8 +220,8 @@ double reference_cost(const model::ReducedModel& m, const ShootingProblem& pb,
         J += h * pb.rho_torque * ot * ot;
         g += 2 * h * pb.rho_torque * ot * dT;
       }
-      J += h * pb.q_torque * (T - st.torque_ref) * (T - st.torque_ref);
-      g += 2 * h * pb.q_torque * (T - st.torque_ref) * dT;
+      J += h * pb.q_torque * st.torque_scale * (T - st.torque_ref) * (T - st.torque_ref);
+      g += 2 * h * pb.q_torque * st.torque_scale * (T - st.torque_ref) * dT;
       const double W = T - st.torque_ref + pb.z_wave * (ue - st.target);
       J += h * pb.q_wave * st.wave_scale * W * W;
       g += 2 * h * pb.q_wave * st.wave_scale * W * (dT + pb.z_wave * due);
@@ -339,6 +339,38 @@ TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off
   }
 }
 
+// torque_pause: the NMPC passes torque_scale 0 in the pause after a target change; the cost and
+// its gradient are then exactly those of a problem without q_torque.
+TEST_CASE("torque_scale switches the q_torque term off", "[nmpc][shooting]") {
+  const auto m = synthetic(4);
+  ShootingProblem pb = problem(3, 0.4, m);
+  pb.q_wave = 0;
+  pb.rho_torque = 0;
+  REQUIRE(pb.q_torque > 0);
+  ShootingProblem off = pb;
+  off.q_torque = 0;
+  for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
+    auto cost = make_shooting_cost(m, pb, choice);
+    auto cost_off = make_shooting_cost(m, off, choice);
+    Eigen::VectorXd x0 = m.x_op;
+    x0(1) += 0.4;
+    ShootingStart st;
+    st.x0 = &x0;
+    st.target = 7.0;
+    st.u_prev = 7.0;
+    st.torque_ref = 1800.0;
+    std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3), g0(3);
+    const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
+    CHECK(cost->evaluate(p.data(), g.data(), st) > J_off + 1e-6);  // the term is there
+    st.torque_scale = 0;
+    CHECK(cost->evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      CHECK(std::abs(g[j] - g_off[j]) > 1e-9);  // it moved the gradient, and is gone
+      CHECK(g0[j] == Approx(g_off[j]).epsilon(1e-12));
+    }
+  }
+}
+
 // SLSQP asks for the gradient at the point it just evaluated without it; the kernel then only
 // sweeps back over what the forward pass kept. The result must be exactly that of a fresh
 // evaluation, and nothing may be reused once the knots or any part of the start changed (the
@@ -379,7 +411,8 @@ TEST_CASE("a gradient at the point just evaluated equals a fresh evaluation's, b
     check_same("another x0 in the same vector", p, st);
     double ShootingStart::*fields[] = {&ShootingStart::disturbance, &ShootingStart::bias,
                                              &ShootingStart::target, &ShootingStart::u_prev,
-                                             &ShootingStart::torque_ref, &ShootingStart::wave_scale};
+                                             &ShootingStart::torque_ref, &ShootingStart::wave_scale,
+                                             &ShootingStart::torque_scale};
     for (auto f : fields) {
       k->evaluate(p.data(), nullptr, st);
       ShootingStart s2 = st;

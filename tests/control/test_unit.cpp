@@ -90,6 +90,43 @@ TEST_CASE("NMPC's wave pause: no wave term for wave_pause after a target change"
   }
 }
 
+// torque_pause: q_torque is off in the same pause (the PI-driven well, where q_wave is 0). With
+// it an NMPC with q_torque commands exactly what one without does for wave_pause after a target
+// change, and only then not; without it the two differ from the first solves.
+TEST_CASE("NMPC's torque pause: no q_torque term in the wave pause after a target change", "[nmpc]") {
+  Limits lim;
+  lim.slew = 10.0;
+  NmpcConfig with = small_cfg(3);
+  with.q_torque = 1e-4;
+  with.wave_pause = 0.2;  // 10 periods
+  with.torque_pause = true;
+  NmpcConfig without = with;
+  without.q_torque = 0;
+  NmpcConfig unpaused = with;
+  unpaused.torque_pause = false;
+  auto torque = [](int k) { return 1700.0 + 400.0 * std::sin(0.9 * k); };
+  auto first_diff = [&](const NmpcConfig& a_cfg, double target) {
+    Nmpc a(test::small_model(), EstimatorConfig{}, a_cfg, 0.02, lim);
+    Nmpc b(test::small_model(), EstimatorConfig{}, without, 0.02, lim);
+    a.reset(Measurement{7.0, torque(0)}, 7.0, target);
+    b.reset(Measurement{7.0, torque(0)}, 7.0, target);
+    double ua = 7.0, ub = 7.0;
+    for (int k = 0; k < 20; ++k) {
+      ua = a.step(Measurement{ua, torque(k)}, 0.02 * k).setpoint;
+      ub = b.step(Measurement{ub, torque(k)}, 0.02 * k).setpoint;
+      if (ua != ub) return k;
+    }
+    return -1;
+  };
+  CHECK(first_diff(with, 9.0) == 9);  // towards another speed: paused, the tenth solve the first after
+  const int at_speed = first_diff(with, 7.0);  // at the speed in force: no pause
+  CHECK(at_speed >= 0);
+  CHECK(at_speed < 9);
+  const int off = first_diff(unpaused, 9.0);  // torque_pause false: the term from the start
+  CHECK(off >= 0);
+  CHECK(off < 9);
+}
+
 // stop_cost: once the loop has settled, the warm start is already optimal (the cost, a sum of
 // squares, is ~0) and a solve ends at its first evaluation; without it SLSQP spent tens of
 // evaluations on line searches in rounding noise, for the same setpoint.
