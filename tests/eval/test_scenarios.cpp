@@ -475,8 +475,9 @@ TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: max <= 2.0 s (not met: 
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
-// (its [commission] table: 4-state residualization), then run with the
-// same controller settings. The goals: the cure within 3.0 s as first set for this well, the
+// (its [commission] table: 4-state residualization), then run with its controllers file
+// (config/controllers-field-1200m.toml: controllers.toml with q_torque off in the pause after a
+// target change, torque_pause; without it the 10->15 step took 2.20 s). The goals: the cure within 3.0 s as first set for this well, the
 // steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
 // has tuned them for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml
 // --slews 10`.
@@ -487,8 +488,8 @@ struct FieldWell {
   ConfigDoc doc = ConfigDoc::load(kSrc + "/config/field-1200m.toml");
   plant::Model pm = plant::load_model(doc.root());
   plant::SimOptions so = plant::load_sim_options(doc.root());
+  ControllerSettings cs = settings(kSrc + "/config/controllers-field-1200m.toml");
   RunResult run(const std::string& name, const ScenarioSpec& spec) {
-    const ControllerSettings& cs = fx().cs;
     const InternalModels im{&art.nonlinear, &art.linear};
     return run_scenario(pm, so, spec,
                         [&](const Limits& l) { return make_controller(name, cs, pm, im, l); },
@@ -534,24 +535,17 @@ const RunResult& field_step(double r0) {
   return r0 == 7.0 ? a : b;
 }
 
-TEST_CASE("field-1200m: NMPC steps settle, 7->10 within 2 s", "[scenario][field]") {
+// Measured 12-20 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the shipped impedance
+// law 8.4 / 8.5 s.
+TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s", "[scenario][field]") {
   for (double r0 : {7.0, 10.0}) {
     const RunResult& s = field_step(r0);
+    INFO("step from " << r0 << ": settle " << s.kpi.settle << " s, overshoot "
+                      << s.kpi.overshoot_percent << " %");
     common_checks(s);
-    if (r0 == 7.0) {
-      check_settle(s, 2.0);
-    } else {  // 10->15 settles, without offset or oscillation; its 2 s goal is the case below
-      CHECK(s.kpi.settle >= 0);
-      CHECK(s.kpi.sse_percent <= 1.0);
-      CHECK(s.kpi.ssi <= 0.1);
-    }
+    check_settle(s, 2.0);
     CHECK(s.kpi.overshoot_percent <= 10.0);
   }
-}
-
-TEST_CASE("field-1200m: NMPC step 10->15 within 2 s (not met: 2.20 s; issue 22)",
-          "[scenario][field][!mayfail]") {
-  check_settle(field_step(10), 2.0);
 }
 
 // Loop delay (issue 21): the rig's status frames report the state half the delay late and its
