@@ -535,9 +535,11 @@ const RunResult& field_step(double r0) {
   return r0 == 7.0 ? a : b;
 }
 
-// Measured 12-20 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the shipped impedance
-// law 8.4 / 8.5 s.
-TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s", "[scenario][field]") {
+// Measured 12-20 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the best baseline, the
+// linear MPC, 5.10 / 5.10 s, the shipped impedance law 8.42 / 8.52 s (stiff-pi and SoftSpeed
+// never settle, docs/eval/field).
+TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s, no slower than the baselines",
+          "[scenario][field]") {
   for (double r0 : {7.0, 10.0}) {
     const RunResult& s = field_step(r0);
     INFO("step from " << r0 << ": settle " << s.kpi.settle << " s, overshoot "
@@ -545,6 +547,13 @@ TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s", "[scenario][fie
     common_checks(s);
     check_settle(s, 2.0);
     CHECK(s.kpi.overshoot_percent <= 10.0);
+    for (const char* n : {"impedance", "linear-mpc"}) {
+      const auto b = field().run(n, step_scenario(r0, r0 == 7.0 ? 10 : 15, 10));
+      INFO(n << " settle " << b.kpi.settle << " s");
+      common_checks(b);
+      CHECK(b.kpi.settle >= 0);
+      CHECK(s.kpi.settle <= b.kpi.settle);
+    }
   }
 }
 
