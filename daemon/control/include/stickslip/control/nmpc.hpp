@@ -25,7 +25,9 @@
 // impedance law u = r - dT/Z sets to zero. A target change has to send a wave down, so q_wave is
 // off for wave_pause seconds after one (not after a switch-on at the speed in force), when the
 // string ran steady before it (wave_steady): a change in stick-slip keeps the term, which is
-// what cures it.
+// what cures it. With torque_pause the q_torque term is off in the same pause: a step must
+// accelerate the string, and T_mean lags that torque (with a PI drive, where q_wave is 0, the
+// term alone held the field well's steps back).
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
 // bias. The gradient is exact for the discrete RK4 prediction (its adjoint, shooting.hpp).
