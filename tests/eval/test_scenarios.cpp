@@ -477,8 +477,8 @@ TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: max <= 2.0 s (not met: 
 // The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
 // (its [commission] table: 4-state residualization), then run with its controllers file
 // (config/controllers-field-1200m.toml: controllers.toml with q_torque off in the pause after a
-// target change, torque_pause; without it the 10->15 step took 2.20 s). The goals: the cure within 3.0 s as first set for this well, the
-// steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
+// target change, torque_pause; without it the 10->15 step took 2.20 s). The goals: the cure
+// within 3.0 s as first set for this well, the steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
 // has tuned them for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml
 // --slews 10`.
 struct FieldWell {
@@ -535,7 +535,7 @@ const RunResult& field_step(double r0) {
   return r0 == 7.0 ? a : b;
 }
 
-// Measured 12-20 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the best baseline, the
+// Measured 12-21 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the best baseline, the
 // linear MPC, 5.10 / 5.10 s, the shipped impedance law 8.42 / 8.52 s (stiff-pi and SoftSpeed
 // never settle, docs/eval/field).
 TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s, no slower than the baselines",
