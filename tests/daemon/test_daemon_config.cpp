@@ -85,3 +85,14 @@ TEST_CASE("daemon config: a layered controllers file loads through its base", "[
   CHECK(plain.settings.torque_max == 6000.0);
   CHECK(c.settings.nmpc.blocks == plain.settings.nmpc.blocks);  // from controllers.toml
 }
+
+// The field well's daemon config names its layer: stickslipd gets the same torque_pause as the
+// field well's eval and tests (config/controllers-field-1200m.toml), the base's rest.
+TEST_CASE("daemon config: the field well's daemon config gets its controllers layer", "[config]") {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(kConfigDir / "stickslipd-field-1200m.toml");
+  const daemon::DaemonConfig plain = daemon::load_daemon_config(variant("", ""));
+  CHECK(c.settings.nmpc.torque_pause);
+  CHECK_FALSE(plain.settings.nmpc.torque_pause);
+  CHECK(c.settings.nmpc.q_torque == plain.settings.nmpc.q_torque);  // from controllers.toml
+  CHECK(c.well.filename() == "field-1200m.toml");
+}
