@@ -218,11 +218,10 @@ const RunResult& tuned_run(const std::string& name, const ScenarioSpec& sp) {
 
 const std::vector<std::string> kTunedLaws{"impedance", "softspeed"};
 const std::vector<std::string> kTunedAll{"impedance", "softspeed", "linear-mpc"};
-// Robust scenarios where the NMPC is slower than the tuned impedance law today (docs/
-// controllers.md "On the model users get"): asserted in the [!mayfail] case below.
-bool known_robust_miss(const ScenarioSpec& sp) {
-  return sp.name == "WOB +30% at 7" || sp.name == "cure to 5 rad/s";
-}
+// The robust scenario where the NMPC is slower than the tuned baselines today (docs/
+// controllers.md "On the model users get"): asserted in the [!mayfail] case below. The switch-on
+// towards 5 rad/s was one until q_disturbance 1e6 (12-20: 2.42 -> 1.52 s, tuned impedance 2.06 s).
+bool known_robust_miss(const ScenarioSpec& sp) { return sp.name == "WOB +30% at 7"; }
 
 double best_tuned_baseline(const ScenarioSpec& sp, std::string& who,
                            const std::vector<std::string>& names = kTunedLaws) {
@@ -301,7 +300,7 @@ TEST_CASE("main set on the preset commissioned now: NMPC goals met, never worse 
 // worse (1.21 against 0.67 rad/s rms before switch-on, same settings) and the faster bias of
 // tau_bias 0.5 adds to the first seconds after switch-on (docs/controllers.md "The estimate
 // error"). Asserted, and known to fail.
-TEST_CASE("main set: the NMPC's cure estimate error within 0.15 rad/s rms (not met: 0.283;"
+TEST_CASE("main set: the NMPC's cure estimate error within 0.15 rad/s rms (not met: 0.281;"
           " issue 22)",
           "[scenario][main][estimate][!mayfail]") {
   const RunResult& nm = nmpc_run(cure_scenario(10));
@@ -356,9 +355,8 @@ TEST_CASE("robust set on the preset commissioned now: NMPC within each case's go
   }
 }
 
-TEST_CASE("robust set: NMPC never worse than the tuned baselines (not met: WOB +30 % 1.28 s against"
-          " the tuned linear MPC's 1.06 s and impedance law's 1.10 s, switched on towards 5 rad/s"
-          " 2.42 s against the tuned impedance law's 2.06 s; issue 22)",
+TEST_CASE("robust set: NMPC never worse than the tuned baselines (not met: WOB +30 % 1.26 s against"
+          " the tuned linear MPC's 1.06 s and impedance law's 1.10 s; issue 22)",
           "[scenario][robust][!mayfail]") {
   for (const auto& j : jobs({"robust"})) {
     if (!known_robust_miss(j.spec)) continue;
@@ -427,8 +425,8 @@ TEST_CASE("on its own reduced model the NMPC cures at 10 rad/s^2 within 1.5 s ar
 
 // The cure time depends on the switch-on phase (`stickslip eval --set phases`): over ten
 // switch-on times in one stick-slip period the goal is the cure's 1.5 s on average and no phase
-// over 2 s, and the NMPC no slower on average than the tuned impedance law (the better tuned
-// baseline over the phases).
+// over 2 s (met since q_disturbance 1e6, 12-20: 1.98 s, was 2.08), and the NMPC no slower on
+// average than the tuned impedance law (the better tuned baseline over the phases).
 struct PhaseRuns {
   double sum_n = 0, sum_i = 0, max_n = 0;
 };
@@ -458,20 +456,14 @@ const PhaseRuns& phase_runs() {
 }
 
 TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases: every phase cured,"
-          " mean <= 1.5 s, no slower on average than the tuned impedance law",
+          " mean <= 1.5 s, max <= 2.0 s, no slower on average than the tuned impedance law",
           "[scenario][phases]") {
   const PhaseRuns& p = phase_runs();
   INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s; tuned impedance mean "
                     << p.sum_i / kPhases << " s");
   CHECK(p.sum_n / kPhases <= 1.5);
-  CHECK(p.sum_n <= p.sum_i);
-}
-
-TEST_CASE("cure at 10 rad/s^2 over the switch-on phases: max <= 2.0 s (not met: 2.08 s; issue 22)",
-          "[scenario][phases][!mayfail]") {
-  const PhaseRuns& p = phase_runs();
-  INFO("nmpc mean " << p.sum_n / kPhases << " s, max " << p.max_n << " s");
   CHECK(p.max_n <= 2.0);
+  CHECK(p.sum_n <= p.sum_i);
 }
 
 // The field-1200m preset (PI drive, 88 states), commissioned once from its config as a user would
