@@ -72,6 +72,9 @@ TEST_CASE("layers: the effective settings read back as themselves", "[layers]") 
     const ConfigDoc back = ConfigDoc::parse(text, "printed.toml");
     CHECK(controller_settings_toml(load_controller_settings(back.root())) == text);
   }
+  // Every key read_mpc reads is printed (torque_ref and its weight were missing until 12-21).
+  const std::string shipped = effective(kSrc / "config" / "controllers.toml");
+  CHECK(shipped.find("torque_ref = \"steady\"\ntorque_ref_weight = 0.5\n") != std::string::npos);
 }
 
 TEST_CASE("layers: tables merge key by key, the layer wins, a base may have a base", "[layers]") {

@@ -40,7 +40,9 @@ void mpc(std::ostringstream& o, const NmpcConfig& c) {
     << "\nintegrator = \"" << integrator_name(c.integrator) << "\"\nq = " << num(c.q)
     << "\nr_du = " << num(c.r_du) << "\nband = " << num(c.band) << "\nrho_band = " << num(c.rho_band)
     << "\nrho_torque = " << num(c.rho_torque) << "\nq_torque = " << num(c.q_torque)
-    << "\ntau_torque = " << num(c.tau_torque) << "\nq_wave = " << num(c.q_wave)
+    << "\ntau_torque = " << num(c.tau_torque) << "\ntorque_ref = \""
+    << (c.torque_ref == TorqueReference::kSteady ? "steady" : "mean")
+    << "\"\ntorque_ref_weight = " << num(c.torque_ref_weight) << "\nq_wave = " << num(c.q_wave)
     << "\nz_wave = " << num(c.z_wave) << "\nwave_pause = " << num(c.wave_pause)
     << "\nwave_steady = " << num(c.wave_steady) << "\nmax_eval = " << c.max_eval
     << "\nmax_time = " << num(c.max_time) << "\nftol_rel = " << num(c.ftol_rel)
