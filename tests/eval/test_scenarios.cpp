@@ -470,9 +470,10 @@ TEST_CASE("cure at 10 rad/s^2 over one stick-slip period of switch-on phases: ev
 // (its [commission] table: 4-state residualization), then run with its controllers file
 // (config/controllers-field-1200m.toml: controllers.toml with q_torque off in the pause after a
 // target change, torque_pause; without it the 10->15 step took 2.20 s). The goals: the cure
-// within 3.0 s as first set for this well, the steps within 2 s as on the thesis well; the baselines are the shipped ones (`stickslip tune`
-// has tuned them for thesis-1200m only). Measured with `stickslip eval config/field-1200m.toml
-// --slews 10`.
+// within 3.0 s as first set for this well, the steps within 2 s as on the thesis well; the
+// baselines are the shipped ones (`stickslip tune` has tuned them for thesis-1200m only).
+// Measured with `stickslip eval config/field-1200m.toml --controllers
+// config/controllers-field-1200m.toml --slews 10 --solve-time 0.1`.
 struct FieldWell {
   model::Artifact art =
       reduction::commission(kSrc + "/config/field-1200m.toml", nullptr)
@@ -508,7 +509,8 @@ TEST_CASE("field-1200m commissioned from its config: NMPC cures within 3 s, base
   CHECK(z.kpi.settle >= 0);
   CHECK(cure.kpi.settle <= z.kpi.settle);  // never worse than the (shipped) baseline
   // The linear MPC (its EKF on the reduced model, the prediction on the tangent): measured
-  // 11.30 s, est RMS 0.38 rad/s (12-20); the goal is the thesis's linear-MPC cure, 20 s.
+  // 11.30 s, est RMS 0.38 rad/s (12-20), 5.56 s, 0.46 rad/s on the configuration of 12-21; the
+  // goal is the thesis's linear-MPC cure, 20 s.
   const auto lin = w.run("linear-mpc", cure_scenario(10));
   common_checks(lin);
   check_settle(lin, 20.0);
@@ -527,9 +529,9 @@ const RunResult& field_step(double r0) {
   return r0 == 7.0 ? a : b;
 }
 
-// Measured 12-21 (torque_pause): 1.56 / 1.74 s, overshoot 6.1 / 5.5 %; the best baseline, the
-// linear MPC, 5.10 / 5.10 s, the shipped impedance law 8.42 / 8.52 s (stiff-pi and SoftSpeed
-// never settle, docs/eval/field).
+// Measured 12-21 00:32 (torque_pause, q_disturbance 1e6): 1.56 / 1.74 s, overshoot 6.4 / 5.8 %
+// (6.1 / 5.5 % with 5e5); the best baseline, the linear MPC, 5.10 / 5.12 s, the shipped
+// impedance law 8.42 / 8.52 s (stiff-pi and SoftSpeed never settle, docs/controllers.md).
 TEST_CASE("field-1200m: NMPC steps 7->10 and 10->15 within 2 s, no slower than the baselines",
           "[scenario][field]") {
   for (double r0 : {7.0, 10.0}) {
