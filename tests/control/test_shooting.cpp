@@ -74,16 +74,26 @@ ShootingProblem problem(int moves, double hold, const model::ReducedModel& m) {
 }
 
 // The start every kernel comparison uses: off the operating point, with a disturbance, a bias
-// and a torque reference away from the prediction.
-ShootingStart test_start(const Eigen::VectorXd& x0) {
+// and a torque reference away from the prediction, towards 9 rad/s from the 7 in force; the
+// tests of single cost terms start at the speed in force without disturbance or bias.
+ShootingStart test_start(const Eigen::VectorXd& x0, double target = 9.0, double disturbance = 40,
+                         double bias = 0.2) {
   ShootingStart st;
   st.x0 = &x0;
-  st.disturbance = 40;
-  st.bias = 0.2;
-  st.target = 9.0;
+  st.disturbance = disturbance;
+  st.bias = bias;
+  st.target = target;
   st.u_prev = 7.0;
   st.torque_ref = 1800.0;
   return st;
+}
+
+// The operating point with state 1 moved by 0.4: where the cost terms the tests of single terms
+// switch on and off all act.
+Eigen::VectorXd off_operating_point(const model::ReducedModel& m) {
+  Eigen::VectorXd x0 = m.x_op;
+  x0(1) += 0.4;
+  return x0;
 }
 
 // The fixed-size kernel for pb against the dynamic one (cost and gradient), the cost without a
@@ -312,13 +322,8 @@ TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off
   for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
     auto cost = make_shooting_cost(m, pb, choice);
     auto cost_off = make_shooting_cost(m, off, choice);
-    Eigen::VectorXd x0 = m.x_op;
-    x0(1) += 0.4;
-    ShootingStart st;
-    st.x0 = &x0;
-    st.target = 7.0;
-    st.u_prev = 7.0;
-    st.torque_ref = 1800.0;
+    Eigen::VectorXd x0 = off_operating_point(m);
+    ShootingStart st = test_start(x0, 7.0, 0, 0);
     std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3);
     const double J = cost->evaluate(p.data(), g.data(), st);
     const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
@@ -352,13 +357,8 @@ TEST_CASE("torque_scale switches the q_torque term off", "[nmpc][shooting]") {
   for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
     auto cost = make_shooting_cost(m, pb, choice);
     auto cost_off = make_shooting_cost(m, off, choice);
-    Eigen::VectorXd x0 = m.x_op;
-    x0(1) += 0.4;
-    ShootingStart st;
-    st.x0 = &x0;
-    st.target = 7.0;
-    st.u_prev = 7.0;
-    st.torque_ref = 1800.0;
+    Eigen::VectorXd x0 = off_operating_point(m);
+    ShootingStart st = test_start(x0, 7.0, 0, 0);
     std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3), g0(3);
     const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
     CHECK(cost->evaluate(p.data(), g.data(), st) > J_off + 1e-6);  // the term is there
@@ -381,13 +381,8 @@ TEST_CASE("a gradient at the point just evaluated equals a fresh evaluation's, b
   const ShootingProblem pb = problem(3, 0.4, m);
   for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
     auto k = make_shooting_cost(m, pb, choice);
-    Eigen::VectorXd x0 = m.x_op;
-    x0(1) += 0.4;
-    ShootingStart st;
-    st.x0 = &x0;
-    st.target = 7.0;
-    st.u_prev = 7.0;
-    st.torque_ref = 1800.0;
+    Eigen::VectorXd x0 = off_operating_point(m);
+    ShootingStart st = test_start(x0, 7.0, 0, 0);
     std::vector<double> p{7.6, 6.8, 7.2};
     auto fresh = [&](const std::vector<double>& q, const ShootingStart& s, std::vector<double>& g) {
       auto f = make_shooting_cost(m, pb, choice);
