@@ -2,8 +2,9 @@
 # Regenerates the eval figures in docs/eval from today's code: each preset commissioned anew,
 # then `stickslip eval` with the shipped controller settings and (thesis-1200m) the tuned
 # baselines, and docs/eval/comparison.md from the two. In-process, no loop delay, the MPCs'
-# solve budget 0.1 s (lockstep runs: a 4 ms budget would make the figures follow the load). Everything is
-# written to a scratch directory first and moved into docs/eval only when every run succeeded.
+# solve budget 0.1 s (lockstep runs: a 4 ms budget would make the figures follow the load).
+# Everything is written to a scratch directory first and moved into docs/eval only when every
+# run succeeded.
 #
 #   tools/eval/regen-docs.sh [BUILD_DIR]        # default build; ~10 min of CPU on 2 cores
 #
