@@ -2,7 +2,9 @@
 // convergence; baseline laws.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "small_model.hpp"
 #include "stickslip/control/baselines.hpp"
@@ -11,6 +13,7 @@
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/linear_mpc.hpp"
 #include "stickslip/control/nmpc.hpp"
+#include "stickslip/control/nmpc_solve.hpp"
 #include "stickslip/control/predictor.hpp"
 #include "stickslip/model/reduced_dynamics.hpp"
 
@@ -546,4 +549,41 @@ TEST_CASE("[linear_mpc] prediction and linearize_at read; a bad prediction named
   CHECK_THROWS_WITH(load_controller_settings(
                         ConfigDoc::parse("[linear_mpc]\nprediction = \"affine\"\n", "c.toml").root()),
                     Catch::Contains("prediction") && Catch::Contains("affine"));
+}
+
+// SLSQP's objective (nmpc_objective): the adjoint is skipped only at a new point that costs
+// more than the iterate (a line search's first trial that SLSQP must reject); a point that
+// costs less, and a point asked for again (the one a search accepted), get the gradient.
+TEST_CASE("nmpc_objective skips the gradient only where SLSQP cannot use it", "[nmpc]") {
+  const NmpcProblem pb(test::small_model(), small_cfg(3), 0.02, Limits{});
+  NmpcWorkspace ws(pb);
+  NmpcState st(pb, EstimatorConfig{});
+  Measurement meas;
+  meas.top_drive_speed = 7;
+  nmpc_reset(pb, st, meas, 7, 7);
+  ws.deadline = std::chrono::steady_clock::time_point::max();
+  const double target = 10, in_force = 7;
+  const auto gradient = [&](std::vector<double> p) {  // by nmpc_evaluate, from scratch
+    std::vector<double> g(p.size());
+    NmpcWorkspace ws1(pb);
+    NmpcState st1(pb, EstimatorConfig{});
+    nmpc_reset(pb, st1, meas, 7, 7);
+    ws1.deadline = ws.deadline;
+    nmpc_evaluate(pb, ws1, st1, target, in_force, p.data(), g.data());
+    return g;
+  };
+  std::vector<double> g(3);
+  const std::vector<double> start{7, 7, 7}, better{8, 9, 10}, worse{2, 2, 2};
+  const int ev0 = st.stats.evaluations;
+  const double J0 = nmpc_objective(pb, ws, st, target, in_force, start.data(), g.data());
+  CHECK(g == gradient(start));  // the first point: no iterate yet
+  const double J1 = nmpc_objective(pb, ws, st, target, in_force, better.data(), g.data());
+  REQUIRE(J1 < J0);
+  CHECK(g == gradient(better));
+  const double J2 = nmpc_objective(pb, ws, st, target, in_force, worse.data(), g.data());
+  REQUIRE(J2 > J1);
+  CHECK(g == std::vector<double>(3, 0.0));  // rejected for certain: no adjoint
+  CHECK(nmpc_objective(pb, ws, st, target, in_force, worse.data(), g.data()) == J2);
+  CHECK(g == gradient(worse));  // asked again at the same point: the gradient
+  CHECK(st.stats.evaluations - ev0 == 4);  // each call one evaluation
 }

@@ -197,6 +197,7 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   st.plan = ws.warm;
   double f = 0;
   nlopt_result res;
+  ws.have_last = ws.have_iterate = false;
   {
     ArenaScope heap(ws.arena);  // NLopt's work arrays come from the arena, not the system heap
     res = nlopt_optimize(ws.opt, st.plan.data(), &f);
@@ -269,6 +270,56 @@ bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, doub
     prev = p[j];
   }
   return true;
+}
+
+namespace {
+
+bool same_as_last(const NmpcWorkspace& ws, int moves, const double* p) {
+  if (!ws.have_last) return false;
+  for (int j = 0; j < moves; ++j)
+    if (p[j] != ws.last_p(j)) return false;
+  return true;
+}
+
+}  // namespace
+
+// NLopt 2.7.1's SLSQP asks for the gradient at the first trial point of each line search (the
+// full quasi-Newton step), in case the search accepts it. The search accepts that point only
+// if the L1 merit function falls (Kraft's test h1 <= h3/10 with h3 < 0; the "more than 10
+// steps" escape never applies to the first), and the merit is the cost here: the linear slew
+// constraints and bounds hold at the iterate and along the step, to rounding. So a new point
+// whose cost is above the iterate's is rejected and its gradient never read; in the thesis
+// grid's stick-slip cure that is often so (a traced solve, 12-20: full steps at 13 600-27 300
+// against iterates at 7 100-9 600). Its adjoint, about a third of an evaluation with gradient,
+// is skipped. Where SLSQP asks again at a point just evaluated (the point the search
+// accepted), the kernel sweeps back from its stored forward pass. The evaluation counts once
+// either way, and the closed loop is the same bit for bit (docs/controllers.md, "Why the
+// thesis grid's p99 is 40 evaluations").
+double nmpc_objective(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                      double in_force, const double* p, double* grad) {
+  const int m = pb.moves;
+  const bool again = same_as_last(ws, m, p);
+  for (int j = 0; j < m; ++j) ws.last_p(j) = p[j];
+  ws.have_last = true;
+  double J;
+  if (grad && ws.have_iterate && !again) {
+    J = nmpc_evaluate(pb, ws, st, target, in_force, p, nullptr);
+    // The margin keeps a cost equal to the iterate's to rounding on the side of the gradient.
+    const double margin = 1e-9 * std::abs(ws.iterate_cost);
+    if (std::isfinite(J) && J > ws.iterate_cost + margin) {
+      for (int j = 0; j < m; ++j) grad[j] = 0;
+      return J;
+    }
+    --st.stats.evaluations;  // the gradient of the same evaluation
+    J = nmpc_evaluate(pb, ws, st, target, in_force, p, grad);
+  } else {
+    J = nmpc_evaluate(pb, ws, st, target, in_force, p, grad);
+  }
+  if (grad) {
+    ws.iterate_cost = J;
+    ws.have_iterate = true;
+  }
+  return J;
 }
 
 double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,

@@ -13,7 +13,7 @@ namespace {
 double objective_cb(unsigned n, const double* x, double* grad, void* data) {
   (void)n;
   const auto* c = static_cast<const SolveContext*>(data);
-  return nmpc_evaluate(*c->problem, *c->workspace, *c->state, c->target, c->in_force, x, grad);
+  return nmpc_objective(*c->problem, *c->workspace, *c->state, c->target, c->in_force, x, grad);
 }
 
 // Constraints c(p) <= 0:  (p_j - p_{j-1}) - s T_j  and  -(p_j - p_{j-1}) - s T_j.
@@ -60,6 +60,7 @@ NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
   x_ahead.setZero(pb.prediction.order());
   const auto n = static_cast<unsigned>(m);
   warm.setZero(m);
+  last_p.setZero(m);
   best.setZero(m);
   lb.setZero(m);
   ub.setConstant(m, pb.limits.omega_max);

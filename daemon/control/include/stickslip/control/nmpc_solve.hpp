@@ -107,6 +107,12 @@ class NmpcWorkspace {
   const Eigen::VectorXd* x0 = nullptr;  // where the solve's prediction starts
   std::chrono::steady_clock::time_point deadline;
   SolveContext ctx;
+  // The line search's bookkeeping (nmpc_objective): the last point evaluated, and the cost at
+  // SLSQP's current iterate (the last point whose gradient was computed).
+  Eigen::VectorXd last_p;
+  bool have_last = false;
+  double iterate_cost = 0;
+  bool have_iterate = false;
 };
 
 // Bumpless start from m with `setpoint_in_force` in force, heading for `target`.
@@ -123,6 +129,11 @@ Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const
 // counts the evaluation and keeps the best feasible point of the solve.
 double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
                      double in_force, const double* p, double* grad);
+// SLSQP's objective: nmpc_evaluate, but without the adjoint where NLopt asks for a gradient
+// that SLSQP cannot use (a line search's first trial point costing more than the current
+// iterate: nmpc_solve.cpp); the gradient is then left at zero.
+double nmpc_objective(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                      double in_force, const double* p, double* grad);
 // Bounds and slew against `in_force`, to tol.
 bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, double tol);
 // The plan's setpoints for this period and the n-1 after it (Nmpc::planned).
