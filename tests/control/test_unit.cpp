@@ -352,6 +352,61 @@ TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[esti
   CHECK(e.bit_speed_variance() >= 0.0);
 }
 
+// The ramp load state (q_disturbance_rate, estimator.hpp). Off: the plain random walk, its
+// covariance one row larger than x, no rate. On: a load that ramps in (quasi-statically here: the
+// truth is the model's steady state for the load at each period) is tracked with less lag, as
+// the integrated random walk has no steady lag on a ramp, and a constant offset still converges.
+namespace {
+double ramp_lag(const model::ReducedModel& m, const EstimatorConfig& c, double& rate) {
+  Ekf e(m, c, 0.02);
+  Eigen::VectorXd xt = m.x_op;
+  REQUIRE(steady_state(m, 9.0, 0.0, xt));
+  const double t0 = m.c_torque.dot(xt) + m.d_torque + m.e_torque * 9.0;
+  e.reset(9.0, t0);
+  for (int k = 0; k < 200; ++k) e.update(9.0, 9.0, Measurement{9.0, t0});
+  double load = 0;
+  for (int k = 0; k < 150; ++k) {  // 3 s at 100 N m/s
+    load += 100.0 * 0.02;
+    REQUIRE(steady_state(m, 9.0, load, xt));
+    const double torque = m.c_torque.dot(xt) + m.d_torque + m.e_torque * 9.0;
+    e.update(9.0, 9.0, Measurement{9.0, torque});
+  }
+  rate = e.disturbance_rate();
+  return load - e.disturbance();
+}
+}  // namespace
+
+TEST_CASE("EKF's ramp load state: off unchanged, on tracks a ramp load with less lag",
+          "[estimator]") {
+  const auto m = test::small_model();
+  EstimatorConfig off;
+  off.q_disturbance = 1e6;
+  EstimatorConfig on = off;
+  on.q_disturbance_rate = 1e7;
+  {
+    Ekf e(m, off, 0.02);
+    CHECK(e.covariance().rows() == m.order() + 1);
+    Ekf f(m, on, 0.02);
+    CHECK(f.covariance().rows() == m.order() + 2);
+  }
+  double rate_off = 0, rate_on = 0;
+  const double lag_off = ramp_lag(m, off, rate_off), lag_on = ramp_lag(m, on, rate_on);
+  CHECK(rate_off == 0.0);
+  CHECK(rate_on == Approx(100.0).margin(20.0));
+  CHECK(lag_off > 0.0);
+  CHECK(std::abs(lag_on) < 0.5 * lag_off);
+  // A constant offset converges with the ramp state as without it.
+  Ekf f(m, on, 0.02);
+  Eigen::VectorXd xt = m.x_op;
+  REQUIRE(steady_state(m, 9.0, 100.0, xt));
+  f.reset(7.0, 1700.0);
+  const double torque = m.c_torque.dot(xt) + m.d_torque + m.e_torque * 9.0;
+  for (int k = 0; k < 3000; ++k) f.update(9.0, 9.0, Measurement{9.0, torque});
+  CHECK(f.disturbance() == Approx(100.0).margin(5.0));
+  CHECK(f.disturbance_rate() == Approx(0.0).margin(1.0));
+  CHECK(f.bit_speed() == Approx(9.0).margin(0.02));
+}
+
 TEST_CASE("baselines: bumpless start and steady state", "[baselines]") {
   Limits lim;
   lim.slew = 10;

@@ -15,11 +15,12 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
       r_(m.order()),
       substeps_(std::max(
           1, static_cast<int>(std::ceil(period / rk4_stable_step(m, cfg.h_max) - 1e-9)))),
+      ramp_(cfg.q_disturbance_rate > 0),
       pred_(m, m.order() + 1, m.order()) {
-  const int n = r_ + 1;
+  const int n = r_ + 1 + (ramp_ ? 1 : 0);
   x_ = m.x_op;
   xs_.setZero(r_);
-  S_.setZero(r_, n);
+  S_.setZero(r_, r_ + 1);
   F_.setZero(n, n);
   P_.setZero(n, n);
   tmp_.setZero(n, n);
@@ -32,6 +33,12 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
   Q_.topLeftCorner(r_, r_) += cfg.q_input * m.B * m.B.transpose();
   Q_(r_, r_) = cfg.q_disturbance;
   Q_ *= period;
+  if (ramp_) {  // the integrated random walk's exact discrete covariance over one period
+    const double q = cfg.q_disturbance_rate, T = period;
+    Q_(r_, r_) += q * T * T * T / 3.0;
+    Q_(r_, r_ + 1) = Q_(r_ + 1, r_) = q * T * T / 2.0;
+    Q_(r_ + 1, r_ + 1) = q * T;
+  }
   const double eps = 1e-9 * (1.0 + Q_.trace() / n);
   Q_.diagonal().array() += eps;
   x_init_ = m.x_op;
@@ -75,6 +82,7 @@ void Ekf::reset(double u, double torque) {
   d_ = 0;
   // d from the torque the model misses in steady state (dT/dd = 1 at steady rotation, roughly).
   d_ = torque - predicted_torque(u);
+  dd_ = 0;
   Eigen::VectorXd xd = x;
   if (steady_state(m_, u, d_, xd)) x = xd;
   P_ = P0_;
@@ -86,7 +94,7 @@ void Ekf::reset(double u, double torque) {
 }
 
 std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
-  const int n = r_ + 1;
+  const int n = static_cast<int>(P_.rows());
   // Predict: RK4 with the transition matrix [dx/dx0, dx/dd].
   S_.setZero();
   for (int i = 0; i < r_; ++i) S_(i, i) = 1.0;
@@ -100,8 +108,16 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
     pred_.step(x_, &S_, h, d_, u);
   }
   F_.setZero();
-  F_.topRows(r_) = S_;
+  F_.topLeftCorner(r_, r_ + 1) = S_;
   F_(r_, r_) = 1.0;
+  if (ramp_) {
+    // The states saw d held over the period; the ramp moves it by dd T, half of which (on
+    // average) the states would have seen: dx/ddd ~ (dx/dd) T / 2.
+    F_.block(0, r_ + 1, r_, 1) = S_.col(r_) * (0.5 * period_);
+    F_(r_, r_ + 1) = period_;
+    F_(r_ + 1, r_ + 1) = 1.0;
+    d_ += dd_ * period_;
+  }
   tmp_.noalias() = F_ * P_;
   P_.noalias() = tmp_ * F_.transpose();
   P_ += Q_;
@@ -116,12 +132,13 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
   innov_var_ = s;
   x_ += (innov / s) * PH_.head(r_);
   d_ += (innov / s) * PH_(r_);
+  if (ramp_) dd_ += (innov / s) * PH_(r_ + 1);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) P_(i, j) -= PH_(i) * PH_(j) / s;
   tmp_ = 0.5 * (P_ + P_.transpose());
   P_ = tmp_;
   std::uint32_t flags = kOk;
-  if (!x_.allFinite() || !P_.allFinite() || !std::isfinite(d_)) {
+  if (!x_.allFinite() || !P_.allFinite() || !std::isfinite(d_) || !std::isfinite(dd_)) {
     reset(u_to, meas.torque);
     flags |= kEstimatorReset;
   }

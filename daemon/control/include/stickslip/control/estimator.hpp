@@ -4,6 +4,7 @@
 //
 // Augmented state z = [x (r reduced states); d (bit-torque disturbance, N m)]:
 //   x' = f(x, u) + E0 d + w_x,   d' = w_d          (E0: how the bit torque enters)
+// or, with q_disturbance_rate > 0, z = [x; d; dd] with d' = dd + w_d, dd' = w_dd (a ramp load).
 //   y  = surface torque = c_torque x + d_torque + e_torque u + sum_c g_c T_c(v_c) + v
 //        (model::surface_torque; H = c_torque + sum_c g_c slope_c cy_c, relinearised each update)
 // One measurement (torque) and one integrating disturbance, nd = ny as Pannocchia & Rawlings
@@ -35,6 +36,11 @@ struct EstimatorConfig {
   double q_friction = 1e5;    // bit-torque white noise intensity [(N m)^2 s]
   double q_input = 1e-3;      // input noise intensity [(rad/s)^2 s]
   double q_disturbance = 1e5; // random-walk intensity of d [(N m)^2 / s]
+  // Ramp load state: with q_disturbance_rate > 0 the filter also carries the disturbance's rate
+  // dd (d' = dd + w_d, dd' = w_dd: an integrated random walk), so a load that ramps in is
+  // tracked without the random walk's lag. 0 (the default) keeps the plain random walk, bit for
+  // bit. [(N m / s)^2 / s]
+  double q_disturbance_rate = 0.0;
   double r_torque = 400.0;    // torque measurement variance [(N m)^2]
   double tau_bias = 5.0;      // bias time constant [s]
   double tau_lowpass = 2.0;   // low-pass of the identity [s]
@@ -53,6 +59,7 @@ class Ekf {
 
   const Eigen::VectorXd& x() const { return x_; }
   double disturbance() const { return d_; }
+  double disturbance_rate() const { return dd_; }  // 0 unless q_disturbance_rate > 0
   double bias() const { return bias_; }
   double bit_speed() const;           // with the bias, at the last input (reset/update)
   double bit_speed_variance() const;  // c_bit P_xx c_bit^T
@@ -73,11 +80,12 @@ class Ekf {
   EstimatorConfig cfg_;
   double period_;
   int r_, substeps_;
+  bool ramp_;  // q_disturbance_rate > 0: z = [x; d; dd]
   Predictor pred_;
   Eigen::VectorXd x_, xs_;
   void output_jacobian(double u);
 
-  double d_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
+  double d_ = 0, dd_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
   double innov_ = 0, innov_var_ = 0, var0_ = 0;
   Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
   Eigen::VectorXd H_, PH_;
