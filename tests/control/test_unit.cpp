@@ -356,6 +356,7 @@ TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[esti
 // covariance one row larger than x, no rate. On: a load that ramps in (quasi-statically here: the
 // truth is the model's steady state for the load at each period) is tracked with less lag, as
 // the integrated random walk has no steady lag on a ramp, and a constant offset still converges.
+// A rate that decays (tau_disturbance_rate) leaves some lag.
 namespace {
 double ramp_lag(const model::ReducedModel& m, const EstimatorConfig& c, double& rate) {
   Ekf e(m, c, 0.02);
@@ -395,6 +396,15 @@ TEST_CASE("EKF's ramp load state: off unchanged, on tracks a ramp load with less
   CHECK(rate_on == Approx(100.0).margin(20.0));
   CHECK(lag_off > 0.0);
   CHECK(std::abs(lag_on) < 0.5 * lag_off);
+  // A decaying rate (tau_disturbance_rate) sits between: less lag than none, more than a held one.
+  EstimatorConfig leaky = on;
+  leaky.tau_disturbance_rate = 1.5;
+  double rate_leaky = 0;
+  const double lag_leaky = ramp_lag(m, leaky, rate_leaky);
+  CHECK(lag_leaky < lag_off);
+  CHECK(lag_leaky > std::abs(lag_on));
+  CHECK(rate_leaky > 0.0);
+  CHECK(rate_leaky < rate_on);
   // A constant offset converges with the ramp state as without it.
   Ekf f(m, on, 0.02);
   Eigen::VectorXd xt = m.x_op;

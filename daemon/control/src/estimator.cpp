@@ -18,6 +18,7 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
       ramp_(cfg.q_disturbance_rate > 0),
       pred_(m, m.order() + 1, m.order()) {
   const int n = r_ + 1 + (ramp_ ? 1 : 0);
+  if (cfg.tau_disturbance_rate > 0) rate_decay_ = std::exp(-period / cfg.tau_disturbance_rate);
   x_ = m.x_op;
   xs_.setZero(r_);
   S_.setZero(r_, r_ + 1);
@@ -115,8 +116,9 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
     // average) the states would have seen: dx/ddd ~ (dx/dd) T / 2.
     F_.block(0, r_ + 1, r_, 1) = S_.col(r_) * (0.5 * period_);
     F_(r_, r_ + 1) = period_;
-    F_(r_ + 1, r_ + 1) = 1.0;
+    F_(r_ + 1, r_ + 1) = rate_decay_;
     d_ += dd_ * period_;
+    dd_ *= rate_decay_;
   }
   tmp_.noalias() = F_ * P_;
   P_.noalias() = tmp_ * F_.transpose();

@@ -15,6 +15,7 @@ void read_estimator(const ConfigTable& t, EstimatorConfig& e) {
   e.q_input = t.nonnegative_or("q_input", e.q_input);
   e.q_disturbance = t.nonnegative_or("q_disturbance", e.q_disturbance);
   e.q_disturbance_rate = t.nonnegative_or("q_disturbance_rate", e.q_disturbance_rate);
+  e.tau_disturbance_rate = t.nonnegative_or("tau_disturbance_rate", e.tau_disturbance_rate);
   e.r_torque = t.positive_or("r_torque", e.r_torque);
   e.tau_bias = t.positive_or("tau_bias", e.tau_bias);
   e.tau_lowpass = t.positive_or("tau_lowpass", e.tau_lowpass);

@@ -30,7 +30,8 @@ const char* integrator_name(Integrator i) {
 void estimator(std::ostringstream& o, const char* table, const EstimatorConfig& e) {
   o << "\n[" << table << "]\nq_friction = " << num(e.q_friction) << "\nq_input = " << num(e.q_input)
     << "\nq_disturbance = " << num(e.q_disturbance)
-    << "\nq_disturbance_rate = " << num(e.q_disturbance_rate) << "\nr_torque = " << num(e.r_torque)
+    << "\nq_disturbance_rate = " << num(e.q_disturbance_rate)
+    << "\ntau_disturbance_rate = " << num(e.tau_disturbance_rate) << "\nr_torque = " << num(e.r_torque)
     << "\ntau_bias = " << num(e.tau_bias) << "\ntau_lowpass = " << num(e.tau_lowpass)
     << "\nh_max = " << num(e.h_max) << "\n";
 }

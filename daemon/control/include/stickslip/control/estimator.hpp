@@ -41,6 +41,9 @@ struct EstimatorConfig {
   // tracked without the random walk's lag. 0 (the default) keeps the plain random walk, bit for
   // bit. [(N m / s)^2 / s]
   double q_disturbance_rate = 0.0;
+  // With the ramp state: the rate decays with this time constant (dd' = -dd / tau + w_dd), so a
+  // rate the filter reads into stick-slip does not persist. 0: no decay. [s]
+  double tau_disturbance_rate = 0.0;
   double r_torque = 400.0;    // torque measurement variance [(N m)^2]
   double tau_bias = 5.0;      // bias time constant [s]
   double tau_lowpass = 2.0;   // low-pass of the identity [s]
@@ -81,6 +84,7 @@ class Ekf {
   double period_;
   int r_, substeps_;
   bool ramp_;  // q_disturbance_rate > 0: z = [x; d; dd]
+  double rate_decay_ = 1.0;  // exp(-period / tau_disturbance_rate), 1 without decay
   Predictor pred_;
   Eigen::VectorXd x_, xs_;
   void output_jacobian(double u);
