@@ -34,8 +34,9 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
   Q_.topLeftCorner(r_, r_) += cfg.q_input * m.B * m.B.transpose();
   Q_(r_, r_) = cfg.q_disturbance;
   Q_ *= period;
-  if (ramp_) {  // the integrated random walk's exact discrete covariance over one period (with a
-               // decaying rate, tau_disturbance_rate >> period, the same to first order)
+  // The ramp's rate: the integrated random walk's exact discrete covariance over one period
+  // (with a decaying rate, tau_disturbance_rate >> period, the same to first order).
+  if (ramp_) {
     const double q = cfg.q_disturbance_rate, T = period;
     Q_(r_, r_) += q * T * T * T / 3.0;
     Q_(r_, r_ + 1) = Q_(r_ + 1, r_) = q * T * T / 2.0;
