@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/control/factory.hpp"
@@ -588,4 +589,44 @@ TEST_CASE("loop delay: the delay-aware NMPC on the preset commissioned now meets
   // The compensation is what meets them: without it the 40 ms cure is slower.
   const auto n40 = run(cure_scenario(10), 0.04, false);
   CHECK((n40.kpi.settle < 0 || n40.kpi.settle > c40.kpi.settle));
+}
+
+// The real-time HIL compares stickslipd with eval given the run's median loop delay; the
+// daemon's first tick predicts over its own, a few microseconds off. The NMPC's first solve of a
+// switch-on in stick-slip must not jump with that: from the hold alone it stopped at max_eval
+// short of its first knot's bound at 10.097 ms (first move 6.945 rad/s) and converged at 10.133
+// ms (6.8 rad/s), and the cure's traces were 0.17 rad/s apart, over the HIL's 0.05 rad/s
+// (ctest daemon_hil_realtime failed on it once, 12-21). The cold start (nmpc_solve.cpp) now
+// also tries the first knot at either slew limit. Plant as plant_sim's in that test: 10 ms of
+// actuation delay, none on the sensor; the cure of tests/system/scenarios/cure-short.toml.
+TEST_CASE("switch-on in stick-slip: the NMPC's first move and cure do not jump with the predicted"
+          " loop delay (10.05-10.39 ms)", "[scenario][delay]") {
+  auto& f = fx();
+  const InternalModels im{&f.art.nonlinear, &f.art.linear};
+  ScenarioSpec spec = cure_scenario(10);
+  spec.t_end = 18;
+  spec.actuation_delay = 0.01;
+  std::vector<RunResult> runs;
+  for (double delay : {0.01005, 0.010097, 0.010133, 0.010389}) {
+    ControllerSettings cs = f.cs;
+    cs.delay = delay;
+    runs.push_back(run_scenario(
+        f.pm, f.so, spec, [&](const Limits& l) { return make_controller("nmpc", cs, f.pm, im, l); },
+        cs.omega_max));
+    common_checks(runs.back());
+  }
+  const auto at_on = [&](const RunResult& r) {
+    for (std::size_t i = 0; i < r.trace.t.size(); ++i)
+      if (r.trace.t[i] >= spec.t_on - 1e-9) return r.trace.setpoint[i];
+    return std::nan("");
+  };
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    INFO("run " << k << ": first move " << at_on(runs[k]) << " against " << at_on(runs[0]));
+    CHECK(std::abs(at_on(runs[k]) - at_on(runs[0])) <= 0.01);
+    double mx = 0;
+    for (std::size_t i = 0; i < runs[k].trace.t.size() && i < runs[0].trace.t.size(); ++i)
+      if (runs[0].trace.t[i] >= spec.t_on) mx = std::max(mx, std::abs(runs[k].trace.bit[i] - runs[0].trace.bit[i]));
+    INFO("bit speed up to " << mx << " rad/s apart");
+    CHECK(mx <= 0.05);
+  }
 }

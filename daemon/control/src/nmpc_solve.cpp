@@ -184,6 +184,14 @@ std::uint32_t choose_plan(const NmpcProblem& pb, const NmpcWorkspace& ws, NmpcSt
   return flags;
 }
 
+// A cold start (the plan a hold, after a reset or a track) may take this many times max_eval
+// evaluations (within max_time as any solve). From the hold, a switch-on in stick-slip could
+// stop at max_eval short of its first knot's bound, and where it stopped moved with the
+// smallest change of the problem: predicting over a loop delay of 10.097 instead of 10.133 ms,
+// the first move was 6.945 instead of 6.8 rad/s (40 evaluations, cost 1065, against 37 and
+// 879), the cure's traces 0.17 rad/s apart, settle times equal (docs/daemon.md "Real-time HIL").
+constexpr int kColdEvalFactor = 2;
+
 // SLSQP from the warm start within the time budget; the plan chosen into st.plan.
 std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
                     double in_force, std::chrono::steady_clock::time_point t0) {
@@ -198,10 +206,13 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   double f = 0;
   nlopt_result res;
   ws.have_last = ws.have_iterate = false;
+  if (st.cold) nlopt_set_maxeval(ws.opt, kColdEvalFactor * pb.cfg.max_eval);
   {
     ArenaScope heap(ws.arena);  // NLopt's work arrays come from the arena, not the system heap
     res = nlopt_optimize(ws.opt, st.plan.data(), &f);
   }
+  if (st.cold) nlopt_set_maxeval(ws.opt, pb.cfg.max_eval);
+  st.cold = false;
   st.stats.result = static_cast<int>(res);
   const std::uint32_t flags = choose_plan(pb, ws, st, in_force, res, f);
   st.stats.cost = f;
@@ -238,6 +249,7 @@ void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
   st.started = true;
   st.plan_start = st.command = setpoint_in_force;
   st.plan.setConstant(setpoint_in_force);
+  st.cold = true;
   // Switching on at the speed in force is not a target change; switching on towards another
   // speed is (the wave pause, nmpc.hpp).
   st.wave_target = target;
@@ -259,6 +271,7 @@ void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
   follow_torque(pb, st, m.torque);
   st.command = setpoint_in_force;
   st.plan.setConstant(setpoint_in_force);
+  st.cold = true;
 }
 
 bool nmpc_feasible(const NmpcProblem& pb, double in_force, const double* p, double tol) {

@@ -66,6 +66,7 @@ struct NmpcState {
   long ticks_since_target = 0;    // solves since the target last changed (up to pause_ticks)
   long steady_ticks = 0;          // periods the bit estimate has been in band (up to steady_need)
   bool started = false;
+  bool cold = true;               // the plan is a hold (after a reset or track), not a solved one
   SolveStats stats;               // of the last solve
 };
 
