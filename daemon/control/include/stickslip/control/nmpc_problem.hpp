@@ -39,7 +39,7 @@ struct NmpcConfig {
                               // force this long before it [s] (0: after every change)
   bool torque_pause = false;  // q_torque is off in that pause too (a step must accelerate the
                               // string; with a PI drive, where q_wave is 0, the term held it back)
-  int max_eval = 40;          // per solve
+  int max_eval = 40;          // per solve (a cold one, after a reset or track: twice this)
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
   double xtol_rel = 1e-6;
