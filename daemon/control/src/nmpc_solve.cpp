@@ -31,12 +31,20 @@ void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
 
 // The torque the wave terms hold the top to for this solve: the low-passed measurement, or the
 // model's steady torque at the target (the mean lags a new target's torque for tau_torque).
-void set_torque_ref(const NmpcProblem& pb, NmpcState& st, double target) {
+// While running steady, torque_follow moves it towards the measured torque: a load step from
+// steady running reaches the estimated disturbance only over ~1.7 s (WOB +30 %), and a reference
+// that lags it takes the top drive down further than the new load needs (docs/controllers.md,
+// "The load step").
+void set_torque_ref(const NmpcProblem& pb, NmpcState& st, double target, double torque) {
   const bool wave_on = pb.cfg.q_wave > 0 && st.ticks_since_target >= pb.pause_ticks;
-  if (pb.cfg.torque_ref == TorqueReference::kMean || !wave_on) return;
-  double steady = 0;
-  st.steady.torque(target, st.est.disturbance(), steady);
-  st.torque_ref += pb.cfg.torque_ref_weight * (steady - st.torque_mean);
+  if (!wave_on) return;
+  if (pb.cfg.torque_ref == TorqueReference::kSteady) {
+    double steady = 0;
+    st.steady.torque(target, st.est.disturbance(), steady);
+    st.torque_ref += pb.cfg.torque_ref_weight * (steady - st.torque_mean);
+  }
+  if (st.steady_ticks >= pb.steady_need)
+    st.torque_ref += pb.cfg.torque_follow * (torque - st.torque_ref);
 }
 
 // The estimator starts at rest at the setpoint in force.
@@ -365,7 +373,7 @@ Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const
   shift_plan(pb, st, in, ws.warm);
   note_steadiness(pb, st, in.current);
   advance_wave_pause(pb, st, target);
-  set_torque_ref(pb, st, target);
+  set_torque_ref(pb, st, target, m.torque);
   c.flags |= solve(pb, ws, st, target, in.current, t0);
   const double u = first_move(pb, in.current, st.plan(0), c.flags);
   st.plan_start = in.current;

@@ -32,6 +32,10 @@ struct NmpcConfig {
   double tau_torque = 1.0;    // time constant of that mean [s]
   TorqueReference torque_ref = TorqueReference::kMean;
   double torque_ref_weight = 1.0;  // kSteady's share of the steady torque, in [0, 1]
+  double torque_follow = 0;   // while running steady (the bit estimate within band for
+                              // wave_steady), the reference moves this share, in [0, 1], of the
+                              // way to the measured torque: a departure from steady running is a
+                              // load change the disturbance estimate has not yet seen
   double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
   double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
   double wave_pause = 0;      // q_wave is off for this long after a target change [s]
