@@ -218,10 +218,6 @@ const RunResult& tuned_run(const std::string& name, const ScenarioSpec& sp) {
 
 const std::vector<std::string> kTunedLaws{"impedance", "softspeed"};
 const std::vector<std::string> kTunedAll{"impedance", "softspeed", "linear-mpc"};
-// The robust scenario where the NMPC is slower than the tuned baselines today (docs/
-// controllers.md "On the model users get"): asserted in the [!mayfail] case below. The switch-on
-// towards 5 rad/s was one until q_disturbance 1e6 (12-20: 2.42 -> 1.52 s, tuned impedance 2.06 s).
-bool known_robust_miss(const ScenarioSpec& sp) { return sp.name == "WOB +30% at 7"; }
 
 double best_tuned_baseline(const ScenarioSpec& sp, std::string& who,
                            const std::vector<std::string>& names = kTunedLaws) {
@@ -315,7 +311,9 @@ TEST_CASE("main set: the NMPC's cure estimate error within 0.15 rad/s rms (not m
 // step, towards 10 / 5 rad/s 2.6 / 3.6 s), faster than the impedance law as shipped where that
 // was asserted (WOB, the two switch-ons; the shipped law within its own measured bounds, 2.2 /
 // 3.1 / 4.5 s), and never slower than the best tuned baseline (impedance, SoftSpeed, linear MPC)
-// outside the known misses, which are the case after it.
+// in every case. The last misses were the switch-on towards 5 rad/s (until q_disturbance 1e6, 12-20:
+// 2.42 -> 1.52 s, tuned impedance 2.06 s) and WOB +30 % (until torque_follow, 12-21: 1.26 -> 1.06 s,
+// the tuned linear MPC's 1.06 s; docs/controllers.md "The load step"), [!mayfail] until then.
 namespace {
 double robust_goal(const ScenarioSpec& sp) {
   if (sp.name == "cure torque noise 1%") return 1.6;
@@ -335,7 +333,7 @@ double shipped_impedance_bound(const ScenarioSpec& sp) {
 }  // namespace
 
 TEST_CASE("robust set on the preset commissioned now: NMPC within each case's goal, faster than the"
-          " shipped impedance law, never worse than the tuned laws outside the known misses",
+          " shipped impedance law, never worse than the tuned baselines",
           "[scenario][robust]") {
   auto& f = fx();
   for (const auto& j : jobs({"robust"})) {
@@ -349,21 +347,11 @@ TEST_CASE("robust set on the preset commissioned now: NMPC within each case's go
       check_settle(z, bound);
       CHECK(nm.kpi.settle < z.kpi.settle);
     }
-    if (known_robust_miss(j.spec)) continue;
     std::string who;
     check_not_worse(nm, best_tuned_baseline(j.spec, who, kTunedAll), who);
   }
 }
 
-TEST_CASE("robust set: NMPC never worse than the tuned baselines (not met: WOB +30 % 1.26 s against"
-          " the tuned linear MPC's 1.06 s and impedance law's 1.10 s; issue 22)",
-          "[scenario][robust][!mayfail]") {
-  for (const auto& j : jobs({"robust"})) {
-    if (!known_robust_miss(j.spec)) continue;
-    std::string who;
-    check_not_worse(nmpc_run(j.spec), best_tuned_baseline(j.spec, who, kTunedAll), who);
-  }
-}
 
 // The slew sweep's lowest cure: the NMPC cures at 2 rad/s^2 (within the 40 s run; no goal names a
 // time there), no slower than a tuned baseline.
