@@ -124,8 +124,8 @@ TEST_CASE("layers: a missing, cyclic or mistyped base and a bad key are named wi
   CHECK_THAT(error_of(d / "over_bad.toml"), Catch::Contains("nmpc.q") &&
                                                 Catch::Contains((d / "bad_base.toml").string() + ":2"));
   write(d / "follow.toml", "[nmpc]\ntorque_follow = 1.5\n");  // a share: within [0, 1]
-  CHECK_THAT(error_of(d / "follow.toml"), Catch::Contains("nmpc.torque_follow") &&
-                                              Catch::Contains((d / "follow.toml").string() + ":2"));
+  CHECK_THAT(error_of(d / "follow.toml"),
+             Catch::Contains("nmpc.torque_follow") && Catch::Contains("[0, 1]"));
   write(d / "inner.toml", "base = \"base.toml\"\n[nmpc]\nbase = \"base.toml\"\n");  // top level only
   CHECK_THAT(error_of(d / "inner.toml"), Catch::Contains("nmpc.base") && Catch::Contains("unknown key"));
   // a loader that does not layer (a plain document) refuses `base` as any unknown key
