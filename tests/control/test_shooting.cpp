@@ -311,64 +311,72 @@ TEST_CASE("the shooting kernels' affine RK4 is the stage-by-stage RK4", "[nmpc][
   }
 }
 
-TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off",
-          "[nmpc][shooting]") {
+namespace {
+// One of the two torque terms alone (`other` and rho_torque off) against the same problem
+// without it, by both kernel choices: body(cost, cost_off, st, p) at the start of the single-term
+// tests (off the operating point, at the speed in force) and knots p.
+template <class Body>
+void check_term_alone(double ShootingProblem::*term, double ShootingProblem::*other, Body body) {
   const auto m = synthetic(4);
   ShootingProblem pb = problem(3, 0.4, m);
-  pb.q_torque = 0;        // the wave term alone, so its u dependence is what the check sees
+  pb.*other = 0;
   pb.rho_torque = 0;
+  REQUIRE(pb.*term > 0);
   ShootingProblem off = pb;
-  off.q_wave = 0;
+  off.*term = 0;
   for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
     auto cost = make_shooting_cost(m, pb, choice);
     auto cost_off = make_shooting_cost(m, off, choice);
-    Eigen::VectorXd x0 = off_operating_point(m);
+    const Eigen::VectorXd x0 = off_operating_point(m);
     ShootingStart st = test_start(x0, 7.0, 0, 0);
-    std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3);
-    const double J = cost->evaluate(p.data(), g.data(), st);
-    const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
+    std::vector<double> p{7.6, 6.8, 7.2};
+    body(*cost, *cost_off, st, p);
+  }
+}
+}  // namespace
+
+TEST_CASE("the downward-wave term: its gradient, and wave_scale switching it off",
+          "[nmpc][shooting]") {
+  // q_torque off, so the wave term's u dependence is what the check sees
+  check_term_alone(&ShootingProblem::q_wave, &ShootingProblem::q_torque,
+                   [](ShootingCost& cost, ShootingCost& cost_off, ShootingStart& st,
+                      const std::vector<double>& p) {
+    std::vector<double> g(3), g_off(3);
+    const double J = cost.evaluate(p.data(), g.data(), st);
+    const double J_off = cost_off.evaluate(p.data(), g_off.data(), st);
     CHECK(J > J_off + 1e-3);  // the term is there
     for (std::size_t j = 0; j < p.size(); ++j) {
       auto q = p;
       q[j] += 1e-5;
-      const double fp = cost->evaluate(q.data(), nullptr, st);
+      const double fp = cost.evaluate(q.data(), nullptr, st);
       q[j] -= 2e-5;
-      const double fm = cost->evaluate(q.data(), nullptr, st);
+      const double fm = cost.evaluate(q.data(), nullptr, st);
       CHECK(g[j] == Approx((fp - fm) / 2e-5).epsilon(1e-5).margin(1e-8));
       CHECK(std::abs(g[j] - g_off[j]) > 1e-6);  // and it moves the gradient
     }
     st.wave_scale = 0;  // the pause after a target change
     std::vector<double> g0(3);
-    CHECK(cost->evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
+    CHECK(cost.evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
     for (std::size_t j = 0; j < p.size(); ++j) CHECK(g0[j] == Approx(g_off[j]).epsilon(1e-12));
-  }
+  });
 }
 
 // torque_pause: the NMPC passes torque_scale 0 in the pause after a target change; the cost and
 // its gradient are then exactly those of a problem without q_torque.
 TEST_CASE("torque_scale switches the q_torque term off", "[nmpc][shooting]") {
-  const auto m = synthetic(4);
-  ShootingProblem pb = problem(3, 0.4, m);
-  pb.q_wave = 0;
-  pb.rho_torque = 0;
-  REQUIRE(pb.q_torque > 0);
-  ShootingProblem off = pb;
-  off.q_torque = 0;
-  for (auto choice : {KernelChoice::kAuto, KernelChoice::kDynamic}) {
-    auto cost = make_shooting_cost(m, pb, choice);
-    auto cost_off = make_shooting_cost(m, off, choice);
-    Eigen::VectorXd x0 = off_operating_point(m);
-    ShootingStart st = test_start(x0, 7.0, 0, 0);
-    std::vector<double> p{7.6, 6.8, 7.2}, g(3), g_off(3), g0(3);
-    const double J_off = cost_off->evaluate(p.data(), g_off.data(), st);
-    CHECK(cost->evaluate(p.data(), g.data(), st) > J_off + 1e-6);  // the term is there
+  check_term_alone(&ShootingProblem::q_torque, &ShootingProblem::q_wave,
+                   [](ShootingCost& cost, ShootingCost& cost_off, ShootingStart& st,
+                      const std::vector<double>& p) {
+    std::vector<double> g(3), g_off(3), g0(3);
+    const double J_off = cost_off.evaluate(p.data(), g_off.data(), st);
+    CHECK(cost.evaluate(p.data(), g.data(), st) > J_off + 1e-6);  // the term is there
     st.torque_scale = 0;
-    CHECK(cost->evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
+    CHECK(cost.evaluate(p.data(), g0.data(), st) == Approx(J_off).epsilon(1e-14));
     for (std::size_t j = 0; j < p.size(); ++j) {
       CHECK(std::abs(g[j] - g_off[j]) > 1e-9);  // it moved the gradient, and is gone
       CHECK(g0[j] == Approx(g_off[j]).epsilon(1e-12));
     }
-  }
+  });
 }
 
 // SLSQP asks for the gradient at the point it just evaluated without it; the kernel then only

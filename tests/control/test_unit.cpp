@@ -341,15 +341,22 @@ TEST_CASE("NMPC: its own commands applied are step(m, t); nothing applied before
   }
 }
 
-TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[estimator]") {
-  const auto m = test::small_model();
-  Ekf e(m, EstimatorConfig{}, 0.02);
-  // Truth: the same model at 9 rad/s with a 100 N m bit-torque offset.
+namespace {
+// Runs e from a start at 7 rad/s for 60 s against the truth: the same model at 9 rad/s with a
+// 100 N m bit-torque offset.
+void converge_on_offset(const model::ReducedModel& m, Ekf& e) {
   Eigen::VectorXd xt = m.x_op;
   REQUIRE(steady_state(m, 9.0, 100.0, xt));
   e.reset(7.0, 1700.0);
   const double torque = m.c_torque.dot(xt) + m.d_torque + m.e_torque * 9.0;
   for (int k = 0; k < 3000; ++k) e.update(9.0, 9.0, Measurement{9.0, torque});
+}
+}  // namespace
+
+TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[estimator]") {
+  const auto m = test::small_model();
+  Ekf e(m, EstimatorConfig{}, 0.02);
+  converge_on_offset(m, e);
   CHECK(e.disturbance() == Approx(100.0).margin(5.0));
   CHECK(e.bit_speed() == Approx(9.0).margin(0.02));
   CHECK(e.bit_speed_variance() >= 0.0);
@@ -410,11 +417,7 @@ TEST_CASE("EKF's ramp load state: off unchanged, on tracks a ramp load with less
   CHECK(rate_leaky < rate_on);
   // A constant offset converges with the ramp state as without it.
   Ekf f(m, on, 0.02);
-  Eigen::VectorXd xt = m.x_op;
-  REQUIRE(steady_state(m, 9.0, 100.0, xt));
-  f.reset(7.0, 1700.0);
-  const double torque = m.c_torque.dot(xt) + m.d_torque + m.e_torque * 9.0;
-  for (int k = 0; k < 3000; ++k) f.update(9.0, 9.0, Measurement{9.0, torque});
+  converge_on_offset(m, f);
   CHECK(f.disturbance() == Approx(100.0).margin(5.0));
   CHECK(f.disturbance_rate() == Approx(0.0).margin(1.0));
   CHECK(f.bit_speed() == Approx(9.0).margin(0.02));
