@@ -26,7 +26,9 @@ NmpcConfig small_cfg(int moves) {
   c.blocks.assign(static_cast<size_t>(moves), 0.3);
   c.h_max = 0.01;
   c.r_du = 0.05;
-  c.max_time = 0.05;
+  // Bounded by evaluations only: the tests compare runs bitwise, and a solve a loaded machine cut
+  // short at a wall-clock budget (0.05 s until 12-21) made them differ (first_diff 5, not 9).
+  c.max_time = 10.0;
   c.max_eval = 60;
   return c;
 }
@@ -320,7 +322,6 @@ TEST_CASE("NMPC: its own commands applied are step(m, t); nothing applied before
   Limits lim;
   lim.slew = 10.0;
   NmpcConfig cfg = small_cfg(3);
-  cfg.max_time = 10.0;  // bounded by evaluations only: the two runs are compared bitwise
   Nmpc a(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
   Nmpc b(test::small_model(), EstimatorConfig{}, cfg, 0.02, lim);
   a.set_target(9.0);
