@@ -33,6 +33,10 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   add_test(NAME daemon_commission
     COMMAND sh -c "test -f '${DAEMON_TEST_ARTIFACT}/reduced_model.toml' || '$<TARGET_FILE:stickslip>' commission '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --out '${DAEMON_TEST_ARTIFACT}'")
   set_tests_properties(daemon_commission PROPERTIES FIXTURES_SETUP daemon_artifact TIMEOUT 900 LABELS daemon)
+  # The two lockstep runs are not RUN_SERIAL: they do not depend on the machine's speed (the
+  # plant waits for each tick, no solve is cut on time) and use ~0.4 of a core (15 s of CPU in a
+  # 40 s run, 12-21), so other tests run beside them; the real-time ones below stay RUN_SERIAL,
+  # and ctest starts nothing beside those.
   # Lockstep HIL: SoftSpeed and NMPC through the 7 -> 10 step; fails on a setpoint outside the
   # limits or a bit-speed trace further than the tolerance (0.05 rad/s) from the in-process
   # eval, with no KPI fallback: in lockstep no solve is cut short, so the two differ only by the
@@ -43,7 +47,7 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --controller softspeed,nmpc --trace-only --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
             --out ${DAEMON_TEST_DIR}/hil --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+    LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Lockstep HIL with a 40 ms rig delay (20 ms sensor, 20 ms actuation), NMPC through the cure:
   # the goal (issue 21) is a cure within 1.5 s with the delay compensated, and the bit-speed trace
   # within 0.05 rad/s of eval run with the same delays. Without the compensation the cure takes
@@ -54,7 +58,7 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --daemon-config ${DAEMON_TEST_DIR}/stickslipd.toml
             --out ${DAEMON_TEST_DIR}/hil-delay --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep_delay PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
-    LABELS "daemon;vcan" RUN_SERIAL TRUE SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+    LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # Real-time HIL (issue 21), NMPC, inside user-mode linux: the cure (on at 10 s, 8 s after it)
   # and the 7 -> 10 step (at 2 s, 8 s after it), scenarios cut short to keep the test at ~1.5
   # minutes. Fails on an engaged tick without a setpoint, a setpoint outside the bounds or the
