@@ -55,8 +55,12 @@ exec 9>"$BUILD/.run_fuzz.lock"
 flock 9
 
 # Configure (only if needed) and build only the fuzz targets and what they link.
+# Ninja for a new dir where installed: it compiles the control library beside the plant model
+# (Make waits for each library the next links, and plant_model's linearize.cpp ran alone).
 if ! grep -q '^STICKSLIP_FUZZ:BOOL=ON' "$BUILD/CMakeCache.txt" 2>/dev/null; then
-  CC=$CC_BIN CXX=$CXX_BIN cmake -S "$SRC" -B "$BUILD" -DSTICKSLIP_FUZZ=ON >"$BUILD/configure.log" 2>&1 ||
+  GEN=()
+  [[ ! -f "$BUILD/CMakeCache.txt" ]] && command -v ninja >/dev/null && GEN=(-G Ninja)
+  CC=$CC_BIN CXX=$CXX_BIN cmake -S "$SRC" -B "$BUILD" "${GEN[@]}" -DSTICKSLIP_FUZZ=ON >"$BUILD/configure.log" 2>&1 ||
     { cat "$BUILD/configure.log"; exit 1; }
 fi
 if ! cmake --build "$BUILD" --target fuzz_targets -j "$JOBS" >"$BUILD/build.log" 2>&1; then
