@@ -7,6 +7,8 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/control/predictor.hpp"
@@ -52,6 +54,22 @@ class Kernel final : public ShootingCost {
   struct Cached {
     double v = NAN, T = 0, slope = 0;
   };
+  // With fixed sizes a channel's cache is a member array, not behind a vector's pointer.
+  using CacheStore = std::conditional_t<C == Eigen::Dynamic, std::vector<Cached>,
+                                        std::array<Cached, (C > 0 ? C : 1)>>;
+  // The vectors a pass works on. With fixed sizes they live on the pass's stack, where no store
+  // through another pointer can alias them, so the compiler keeps them in registers across the
+  // chain instead of storing and reloading them around every store to a buffer; with dynamic
+  // sizes they are the members sized by the constructor (no allocation in evaluate()).
+  static constexpr bool kFixed = R != Eigen::Dynamic && C != Eigen::Dynamic;
+  struct Fwd {
+    Vec x, xn, lz;
+    VecT vb, T;
+  };
+  struct Bwd {
+    Vec lam, lx, lz, gx;
+    VecT muT;
+  };
   // The input at a stage: u = (1 - th) v0 + th v1 on a block, du/dp_{i0} = w0,
   // du/dp_{i1} = w1 (index < 0: none).
   struct Input {
@@ -89,7 +107,7 @@ class Kernel final : public ShootingCost {
     e_torque_ = m.e_torque;
     d_torque_ = m.d_torque;
     for (const auto& c : m.channels) ch_.push_back(Channel{c.cy, c.du, c.dy, c.g_torque, c.law});
-    cache_.resize(ch_.size());
+    if constexpr (C == Eigen::Dynamic) cache_.resize(ch_.size());
     if (pb.integrator == Integrator::kAuto)
       throw InputError("nmpc.integrator", "\"auto\" must be resolved before the kernel is built");
     ros_ = pb.integrator == Integrator::kRosenbrock;
@@ -97,22 +115,32 @@ class Kernel final : public ShootingCost {
       throw InputError("nmpc.integrator", "rosenbrock takes at most one friction channel");
     for (double h : pb.h) maps_.push_back(build(m, h, pb.integrator));
     for (int k : pb.steps) total_steps_ += k;
-    x_.setZero(r_);
-    xn_.setZero(r_);
-    lam_.setZero(r_);
-    lx_.setZero(r_);
-    lz_.setZero(r_);
+    // The inputs' interpolation weights at each step's three input times (inputs()).
+    th_.reserve(static_cast<std::size_t>(3 * total_steps_));
+    for (int k : pb.steps)
+      for (int i = 0; i < k; ++i)
+        for (int q = 0; q < 3; ++q) th_.push_back((i + 0.5 * q) / k);
+    fw_.x.setZero(r_);
+    fw_.xn.setZero(r_);
+    fw_.lz.setZero(r_);
+    bw_.lam.setZero(r_);
+    bw_.lx.setZero(r_);
+    bw_.lz.setZero(r_);
+    bw_.gx.setZero(r_);
     if (ros_) {
       ros_s_.setZero(total_steps_);
       ros_c_.setZero(total_steps_);
       ros_y_.setZero(total_steps_);
       ros_d_.setZero(total_steps_);
     }
-    vb_.setZero(nt_);
-    T_.setZero(nt_);
-    muT_.setZero(nt_);
+    fw_.vb.setZero(nt_);
+    fw_.T.setZero(nt_);
+    bw_.muT.setZero(nt_);
     slope_.setZero(nt_, total_steps_);
-    gx_.setZero(r_, total_steps_);
+    ga_.setZero(total_steps_);
+    gw_.setZero(total_steps_);
+    gwc_.setZero(nch_, total_steps_);
+    gon_.assign(static_cast<std::size_t>((1 + nch_) * total_steps_), 0);
     gu_.setZero(total_steps_);
     g_.setZero(m_);
     p_.setZero(m_);
@@ -161,9 +189,14 @@ class Kernel final : public ShootingCost {
   }
 
   // The prediction and its cost over the horizon (without the move penalty), keeping the
-  // friction slopes and the cost's direct derivatives at each step for backward().
-  double forward(const double* p, const ShootingStart& st) {
-    x_ = *st.x0;
+  // friction slopes and the cost's direct derivatives at each step for backward(): their scalar
+  // weights only (ga_, gw_, gwc_; backward() forms dJ/dx from them as these lines did), which
+  // keeps three R-vector stores per step off the forward pass, the one every evaluation runs.
+  // flatten: the pass is one function, so the vectors stay in registers (Fwd).
+  [[gnu::flatten]] double forward(const double* p, const ShootingStart& st) {
+    Fwd local;
+    Fwd& w = kFixed ? local : fw_;
+    w.x = *st.x0;
     for (auto& c : cache_) c = Cached{};
     const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
@@ -172,6 +205,7 @@ class Kernel final : public ShootingCost {
     const bool torque_on = limit_on || qt > 0 || qw > 0;
     double J = 0;
     const int segs = static_cast<int>(pb_.steps.size());
+    const std::size_t nf = static_cast<std::size_t>(1 + nch_);
     int n = 0;  // step index over the whole horizon
     for (int s = 0; s < segs; ++s) {
       const int k = pb_.steps[static_cast<std::size_t>(s)];
@@ -179,13 +213,14 @@ class Kernel final : public ShootingCost {
       const SegmentMap& map = maps_[static_cast<std::size_t>(s)];
       for (int i = 0; i < k; ++i, ++n) {
         Input u[3];
-        inputs(s, i, p, st, u);
+        inputs(s, n, p, st, u);
         if (ros_)
-          ros_step(map, h, st.disturbance, u, n);
+          ros_step(w, map, h, st.disturbance, u, n);
         else
-          step(map, st.disturbance, u, n);
-        const Input& ue = u[2];  // the input at the step's end, where x_ now is
-        const double e = c_bit_.dot(x_) + e_bit_ * ue.u + d_bit_ + st.bias - r;
+          step(w, map, st.disturbance, u, n);
+        const Vec& x = w.x;
+        const Input& ue = u[2];  // the input at the step's end, where x now is
+        const double e = c_bit_.dot(x) + e_bit_ * ue.u + d_bit_ + st.bias - r;
         double coef = pb_.q * e;
         J += h * pb_.q * e * e;
         const double over = std::abs(e) - band;
@@ -195,13 +230,15 @@ class Kernel final : public ShootingCost {
         }
         // dJ/dx and the direct dJ/du at the step's end, for the backward sweep
         double gu = 2.0 * h * coef * e_bit_;
-        gx_.col(n).noalias() = (2.0 * h * coef) * c_bit_.transpose();
+        ga_(n) = 2.0 * h * coef;  // dJ/dx = ga c_bit' (+ the torque terms' below)
+        unsigned char* on = &gon_[nf * static_cast<std::size_t>(n)];
+        for (std::size_t j = 0; j < nf; ++j) on[j] = 0;
         if (torque_on) {
-          double T = c_torque_.dot(x_) + d_torque_ + e_torque_ * ue.u;
+          double T = c_torque_.dot(x) + d_torque_ + e_torque_ * ue.u;
           for (std::size_t j = 0; j < ch_.size(); ++j) {
             const Channel& c = ch_[j];
             if (c.g_torque == 0) continue;
-            T += c.g_torque * friction(j, speed(c, x_, ue.u)).T;
+            T += c.g_torque * friction(j, speed(c, x, ue.u)).T;
           }
           // dJ/dT: the soft torque limit's hinge and the wave term
           double cT = 0;
@@ -224,16 +261,18 @@ class Kernel final : public ShootingCost {
           }
           if (cT != 0) {
             // dT/dx = c_torque + sum_c g_c slope_c cy_c, dT/du = e_torque + sum_c g_c slope_c du_c
-            const double w = 2.0 * h * cT;
-            gx_.col(n).noalias() += w * c_torque_.transpose();
-            gu += w * e_torque_;
+            const double wt = 2.0 * h * cT;
+            gw_(n) = wt;
+            on[0] = 1;
+            gu += wt * e_torque_;
             for (std::size_t j = 0; j < ch_.size(); ++j) {
               const Channel& c = ch_[j];
               if (c.g_torque == 0) continue;
               const double gs = c.g_torque * cache_[j].slope;  // friction() above set it
               if (gs == 0) continue;
-              gx_.col(n).noalias() += (w * gs) * c.cy.transpose();
-              gu += w * gs * c.du;
+              gwc_(static_cast<Eigen::Index>(j), n) = wt * gs;
+              on[1 + j] = 1;
+              gu += wt * gs * c.du;
             }
           }
           gu += 2.0 * h * cW * pb_.z_wave;
@@ -251,18 +290,31 @@ class Kernel final : public ShootingCost {
     return J;
   }
 
+  // dJ/dx at step n's end from the weights forward() kept: the same operations, in the same
+  // order, as forming it there.
+  void direct_gx(Bwd& b, int n) const {
+    const std::size_t nf = static_cast<std::size_t>(1 + nch_);
+    const unsigned char* on = &gon_[nf * static_cast<std::size_t>(n)];
+    b.gx.noalias() = ga_(n) * c_bit_.transpose();
+    if (!on[0]) return;
+    b.gx.noalias() += gw_(n) * c_torque_.transpose();
+    for (std::size_t j = 0; j < ch_.size(); ++j)
+      if (on[1 + j]) b.gx.noalias() += gwc_(static_cast<Eigen::Index>(j), n) * ch_[j].cy.transpose();
+  }
+
   static double speed(const Channel& c, const Vec& x, double u) {
     return c.cy.dot(x) + c.du * u + c.dy;
   }
-  // The inputs at step i of segment s: linear on a block from its start knot to its end knot
-  // (the first block starts at the setpoint in force), constant on the hold segment.
-  void inputs(int s, int i, const double* p, const ShootingStart& st, Input u[3]) const {
+  // The inputs at step n (of segment s): linear on a block from its start knot to its end knot
+  // (the first block starts at the setpoint in force), constant on the hold segment. The
+  // weights th_ are the constructor's (i + q/2) / k, step i of the segment's k.
+  void inputs(int s, int n, const double* p, const ShootingStart& st, Input u[3]) const {
     const bool hold = s >= m_;
     const double v0 = hold ? p[m_ - 1] : (s == 0 ? st.u_prev : p[s - 1]);
     const double v1 = hold ? p[m_ - 1] : p[s];
-    const int k = pb_.steps[static_cast<std::size_t>(s)];
+    const double* ths = &th_[3 * static_cast<std::size_t>(n)];
     for (int q = 0; q < 3; ++q) {
-      const double th = (i + 0.5 * q) / k;
+      const double th = ths[q];
       u[q].u = hold ? v1 : v0 + th * (v1 - v0);
       u[q].i0 = hold ? m_ - 1 : s - 1;
       u[q].w0 = hold ? 1.0 : 1.0 - th;
@@ -311,34 +363,69 @@ class Kernel final : public ShootingCost {
 
   // The stage speeds and torques T_: the scalar chain. The friction slopes are kept for step
   // n's backward sweep.
-  void stage_torques(const SegmentMap& mp, double d, const Input u[3], const Eigen::Vector3d& uq,
-                     int n) {
-    vb_.noalias() = mp.Vx * x_;
-    vb_.noalias() += mp.Vu * uq;
-    vb_ += mp.v1 + d * mp.vd;
+  void stage_torques(Fwd& w, const SegmentMap& mp, double d, const Input u[3],
+                     const Eigen::Vector3d& uq, int n) {
+    w.vb.noalias() = mp.Vx * w.x;
+    w.vb.noalias() += mp.Vu * uq;
+    w.vb += mp.v1 + d * mp.vd;
+    if constexpr (C == 1) {
+      one_channel_torques(w, mp, u, n);
+      return;
+    }
     const int nch = nch_;
     for (int i = 0; i < kStages; ++i) {
       for (int c = 0; c < nch; ++c) {
         const int idx = i * nch + c;
         // Stage 1 is the step's start: its speed computed as at the last step's end (cache).
-        const double v = i == 0 ? speed(ch_[static_cast<std::size_t>(c)], x_, u[0].u)
-                                : vb_(idx) + mp.VT.row(idx).head(i * nch).dot(T_.head(i * nch));
+        const double v = i == 0 ? speed(ch_[static_cast<std::size_t>(c)], w.x, u[0].u)
+                                : w.vb(idx) + mp.VT.row(idx).head(i * nch).dot(w.T.head(i * nch));
         const Cached& f = friction(static_cast<std::size_t>(c), v);
-        T_(idx) = f.T;
+        w.T(idx) = f.T;
         slope_(idx, n) = f.slope;
       }
     }
   }
 
+  // stage_torques() for one channel, the chain unrolled: the torques and the cache stay in
+  // registers between the stages instead of going through T and cache_ in memory (a store and a
+  // reload on the serial chain at each stage). The same operations in the same order as the
+  // loop (its dot over the earlier stages is a left-to-right sum), so the same bits.
+  void one_channel_torques(Fwd& w, const SegmentMap& mp, const Input u[3], int n) {
+    const Channel& ch = ch_[0];
+    Cached c = cache_[0];
+    const auto law = [&](double v) {
+      if (v != c.v) {
+        ch.law.torque_and_slope(v, c.T, c.slope);
+        c.v = v;
+      }
+    };
+    law(speed(ch, w.x, u[0].u));  // the step's start: as at the last step's end (cached)
+    const double T0 = c.T, s0 = c.slope;
+    law(w.vb(1) + mp.VT(1, 0) * T0);
+    const double T1 = c.T, s1 = c.slope;
+    law(w.vb(2) + (mp.VT(2, 0) * T0 + mp.VT(2, 1) * T1));
+    const double T2 = c.T, s2 = c.slope;
+    law(w.vb(3) + ((mp.VT(3, 0) * T0 + mp.VT(3, 1) * T1) + mp.VT(3, 2) * T2));
+    w.T(0) = T0;
+    w.T(1) = T1;
+    w.T(2) = T2;
+    w.T(3) = c.T;
+    slope_(0, n) = s0;
+    slope_(1, n) = s1;
+    slope_(2, n) = s2;
+    slope_(3, n) = c.slope;
+    cache_[0] = c;
+  }
+
   // One RK4 step of x_ through the affine map, keeping what step n's backward sweep needs.
-  void step(const SegmentMap& mp, double d, const Input u[3], int n) {
+  void step(Fwd& w, const SegmentMap& mp, double d, const Input u[3], int n) {
     const Eigen::Vector3d uq(u[0].u, u[1].u, u[2].u);
-    if constexpr (C != 0) stage_torques(mp, d, u, uq, n);
-    xn_.noalias() = mp.Phi * x_;
-    xn_.noalias() += mp.MT * T_;
-    xn_.noalias() += mp.NU * uq;
-    xn_ += mp.c1 + d * mp.cd;
-    x_ = xn_;
+    if constexpr (C != 0) stage_torques(w, mp, d, u, uq, n);
+    w.xn.noalias() = mp.Phi * w.x;
+    w.xn.noalias() += mp.MT * w.T;
+    w.xn.noalias() += mp.NU * uq;
+    w.xn += mp.c1 + d * mp.cd;
+    w.x = w.xn;
   }
 
   // One linearly implicit midpoint step (Integrator::kRosenbrock):
@@ -349,65 +436,67 @@ class Kernel final : public ShootingCost {
   // law at the step's start is the one at the last step's end, where the cost read the outputs
   // (cached): one law per step. Keeps s, the law's curvature, cy z and the denominator for the
   // step's adjoint.
-  void ros_step(const SegmentMap& mp, double h, double d, const Input u[3], int n) {
+  void ros_step(Fwd& w, const SegmentMap& mp, double h, double d, const Input u[3], int n) {
     const double u0 = u[0].u, um = u[1].u;
-    lz_.noalias() = mp.WA * x_;
-    lz_ += mp.WB * um + mp.w0 + d * mp.wd;
+    w.lz.noalias() = mp.WA * w.x;
+    w.lz += mp.WB * um + mp.w0 + d * mp.wd;
     if (nch_ == 1) {
       const Channel& c = ch_[0];
-      const double v = speed(c, x_, u0);
+      const double v = speed(c, w.x, u0);
       const Cached& f = friction(0, v);
       const double sl = f.slope;
-      lz_ += (f.T + sl * c.du * (um - u0)) * mp.wa;
-      const double y = c.cy.dot(lz_);
+      w.lz += (f.T + sl * c.du * (um - u0)) * mp.wa;
+      const double y = c.cy.dot(w.lz);
       const double D = 1.0 - 0.5 * h * sl * mp.kappa;
       const double q = 0.5 * h * sl * y / D;
       ros_s_(n) = sl;
       ros_c_(n) = c.law.curvature(v);
       ros_y_(n) = y;
       ros_d_(n) = D;
-      x_ += h * lz_ + (h * q) * mp.wa;
+      w.x += h * w.lz + (h * q) * mp.wa;
     } else {
-      x_ += h * lz_;
+      w.x += h * w.lz;
     }
   }
 
-  // The adjoint of ros_step: lam_ = dJ/dx+ in, dJ/dx out; the inputs' parts into g_.
-  void ros_adjoint(const SegmentMap& mp, double h, const Input u[3], int n) {
-    lx_ = lam_;
+  // The adjoint of ros_step: b.lam = dJ/dx+ in, dJ/dx out; the inputs' parts into g_.
+  void ros_adjoint(Bwd& b, const SegmentMap& mp, double h, const Input u[3], int n) {
+    b.lx = b.lam;
     double g0 = 0, gm = 0;
     if (nch_ == 1) {
       const Channel& c = ch_[0];
       const double sl = ros_s_(n), y = ros_y_(n), D = ros_d_(n);
-      const double alpha = h * lam_.dot(mp.wa);
-      lz_ = h * lam_;
-      lz_.noalias() += (alpha * 0.5 * h * sl / D) * c.cy.transpose();  // through y = cy z
-      double lam_s = alpha * 0.5 * h * y / (D * D);                     // through q's s and D
-      const double lam_t = mp.wa.dot(lz_);                              // dz/dT~ = W E
+      const double alpha = h * b.lam.dot(mp.wa);
+      b.lz = h * b.lam;
+      b.lz.noalias() += (alpha * 0.5 * h * sl / D) * c.cy.transpose();  // through y = cy z
+      double lam_s = alpha * 0.5 * h * y / (D * D);                      // through q's s and D
+      const double lam_t = mp.wa.dot(b.lz);                              // dz/dT~ = W E
       lam_s += lam_t * c.du * (u[1].u - u[0].u);
       gm += lam_t * sl * c.du;
       g0 -= lam_t * sl * c.du;
       const double lam_v = lam_t * sl + lam_s * ros_c_(n);
-      lx_.noalias() += lam_v * c.cy.transpose();
+      b.lx.noalias() += lam_v * c.cy.transpose();
       g0 += lam_v * c.du;
     } else {
-      lz_ = h * lam_;
+      b.lz = h * b.lam;
     }
-    lx_.noalias() += mp.WA.transpose() * lz_;
-    gm += mp.WB.dot(lz_);
+    b.lx.noalias() += mp.WA.transpose() * b.lz;
+    gm += mp.WB.dot(b.lz);
     add_input(g_, u[0], g0);
     add_input(g_, u[1], gm);
-    lam_ = lx_;
+    b.lam = b.lx;
   }
 
-  // The gradient by the adjoint of the steps, last to first: lam_ is dJ/dx at a step's end.
+  // The gradient by the adjoint of the steps, last to first: b.lam is dJ/dx at a step's end.
   // Through one step, x+ depends on x, the stage inputs and the stage torques; each torque on
   // its stage speed (slope), and that on x, the inputs and the earlier stages' torques. So the
   // torques' adjoints are taken latest stage first. Unlike forward sensitivities (one column
   // per move), a step costs the same for any number of moves.
-  void backward(const double* p, const ShootingStart& st) {
+  [[gnu::flatten]] void backward(const double* p, const ShootingStart& st) {
+    Bwd local;
+    Bwd& b = kFixed ? local : bw_;
     g_.setZero();
-    lam_.setZero();
+    b.lam.setZero(r_);
     int n = total_steps_;
     const int nch = nch_;
     for (int s = static_cast<int>(pb_.steps.size()) - 1; s >= 0; --s) {
@@ -415,30 +504,64 @@ class Kernel final : public ShootingCost {
       for (int i = pb_.steps[static_cast<std::size_t>(s)] - 1; i >= 0; --i) {
         --n;
         Input u[3];
-        inputs(s, i, p, st, u);
-        lam_ += gx_.col(n);
+        inputs(s, n, p, st, u);
+        direct_gx(b, n);
+        b.lam += b.gx;
         add_input(g_, u[2], gu_(n));
         if (ros_) {
-          ros_adjoint(mp, pb_.h[static_cast<std::size_t>(s)], u, n);
+          ros_adjoint(b, mp, pb_.h[static_cast<std::size_t>(s)], u, n);
           continue;
         }
-        lx_.noalias() = mp.Phi.transpose() * lam_;
-        Eigen::Vector3d mu = mp.NU.transpose() * lam_;
-        if constexpr (C != 0) {
-          muT_.noalias() = mp.MT.transpose() * lam_;
+        b.lx.noalias() = mp.Phi.transpose() * b.lam;
+        Eigen::Vector3d mu = mp.NU.transpose() * b.lam;
+        if constexpr (C == 1) {
+          one_channel_adjoint(b, mp, mu, n);
+        } else if constexpr (C != 0) {
+          b.muT.noalias() = mp.MT.transpose() * b.lam;
           for (int idx = nt_ - 1; idx >= 0; --idx) {
-            const double a = muT_(idx) * slope_(idx, n);  // adjoint of the stage speed
+            const double a = b.muT(idx) * slope_(idx, n);  // adjoint of the stage speed
             if (a == 0) continue;
-            lx_.noalias() += a * mp.Vx.row(idx).transpose();
+            b.lx.noalias() += a * mp.Vx.row(idx).transpose();
             mu.noalias() += a * mp.Vu.row(idx).transpose();
             const int before = (idx / nch) * nch;  // the torques of earlier stages
-            if (before > 0) muT_.head(before) += a * mp.VT.row(idx).head(before).transpose();
+            if (before > 0) b.muT.head(before) += a * mp.VT.row(idx).head(before).transpose();
           }
         }
         for (int q = 0; q < 3; ++q) add_input(g_, u[q], mu(q));
-        lam_ = lx_;
+        b.lam = b.lx;
       }
     }
+  }
+
+  // The stage torques' part of backward()'s step for one channel, unrolled (the torques'
+  // adjoints in registers); the same operations in the same order as its loop.
+  void one_channel_adjoint(Bwd& b, const SegmentMap& mp, Eigen::Vector3d& mu, int n) const {
+    b.muT.noalias() = mp.MT.transpose() * b.lam;
+    double m0 = b.muT(0), m1 = b.muT(1), m2 = b.muT(2);
+    const auto speed_adjoint = [&](int idx, double a) {  // a: the stage speed's adjoint
+      b.lx.noalias() += a * mp.Vx.row(idx).transpose();
+      mu.noalias() += a * mp.Vu.row(idx).transpose();
+    };
+    const double a3 = b.muT(3) * slope_(3, n);
+    if (a3 != 0) {
+      speed_adjoint(3, a3);
+      m0 += a3 * mp.VT(3, 0);  // the earlier stages' torques
+      m1 += a3 * mp.VT(3, 1);
+      m2 += a3 * mp.VT(3, 2);
+    }
+    const double a2 = m2 * slope_(2, n);
+    if (a2 != 0) {
+      speed_adjoint(2, a2);
+      m0 += a2 * mp.VT(2, 0);
+      m1 += a2 * mp.VT(2, 1);
+    }
+    const double a1 = m1 * slope_(1, n);
+    if (a1 != 0) {
+      speed_adjoint(1, a1);
+      m0 += a1 * mp.VT(1, 0);
+    }
+    const double a0 = m0 * slope_(0, n);
+    if (a0 != 0) speed_adjoint(0, a0);
   }
 
   ShootingProblem pb_;
@@ -446,15 +569,20 @@ class Kernel final : public ShootingCost {
   Row c_bit_, c_torque_;
   double e_bit_ = 0, d_bit_ = 0, e_torque_ = 0, d_torque_ = 0;
   std::vector<Channel> ch_;
-  std::vector<Cached> cache_;
+  CacheStore cache_;
   std::vector<SegmentMap> maps_;
-  Vec x_, xn_, lam_, lx_, lz_;
+  Fwd fw_;  // the passes' vectors with dynamic sizes (Fwd, Bwd)
+  Bwd bw_;
+  std::vector<double> th_;  // input weights, 3 a step (inputs())
   bool ros_ = false;
   Eigen::RowVectorXd ros_s_, ros_c_, ros_y_, ros_d_;  // per step (ros_step)
-  VecT vb_, T_, muT_;
   int total_steps_ = 0;
   Eigen::Matrix<double, NT, Eigen::Dynamic> slope_;  // friction slope per (stage, channel), step
-  Eigen::Matrix<double, R, Eigen::Dynamic> gx_;      // dJ/dx at each step's end (direct terms)
+  // dJ/dx at each step's end (direct terms) as ga c_bit' + gw c_torque' + sum_c gwc_c cy_c',
+  // the torque terms where gon_ (1 + channels a step) says forward() added them.
+  Eigen::RowVectorXd ga_, gw_;
+  Eigen::MatrixXd gwc_;
+  std::vector<unsigned char> gon_;
   Eigen::RowVectorXd gu_;                            // dJ/du at each step's end (direct terms)
   Grad g_;
   // The knots, start and cost of the last forward pass (same_as_stored()).
