@@ -65,7 +65,7 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   # slew, a settle later than the goal of 1.5 s (measured with plant_sim's causal loop, 10 ms of
   # loop delay: 1.14-1.17 s in 9 of 10 runs on a loaded host, one never, docs/daemon.md
   # "Real-time HIL"), and a bit-speed trace further than 0.05 rad/s from eval given the loop
-  # delay (the one its MPCs predicted over, tick by tick) and tick phase the run measured (0.006-0.049 rad/s in 6 of those runs, 0.08 in 3;
+  # delay and tick phase the run measured (0.006-0.049 rad/s in 6 of those runs, 0.08 in 3;
   # 0.003-0.010 in 4 of 4 since stickslipd low-passes the status age). A run with more than 10
   # solver misses (normal runs: 0-4; the host at its worst: 35 and 51) has only its settle and
   # trace verdicts excused, and the test then exits 77 (skipped) if nothing else failed: a busy

@@ -119,15 +119,6 @@ class ClosedLoop {
     wob_done_ = true;
   }
 
-  // The spec's measured loop delay at the controller tick at plant time t (0 where none).
-  double tick_delay(double t) const {
-    const auto& d = spec_.tick_delays;
-    if (d.empty()) return 0;
-    const long k = std::lround((t / spec_.dt_plant - offset_) / per_);
-    const double v = k >= 0 && k < static_cast<long>(d.size()) ? d[static_cast<std::size_t>(k)] : 0.0;
-    return std::isfinite(v) ? v : 0.0;
-  }
-
   // What the drive's sensors read at plant time t (reported sensor_delay later).
   void sense(double t) {
     sensed_.push(t, {sim_.outputs().top_drive_speed, sim_.outputs().surface_torque});
@@ -138,7 +129,6 @@ class ClosedLoop {
     const auto& o = sim_.outputs();
     const auto seen = sensed_.at(t);
     Measurement m{seen[0], seen[1] + noise_sd_ * gauss_(rng_)};
-    m.measured_delay = tick_delay(t);
     const double r = (spec_.t_step >= 0 && t >= spec_.t_step - 1e-9) ? spec_.r1 : spec_.r0;
     const double in_force = sim_.command();
     if (!on_ && t >= spec_.t_on - 1e-9) {

@@ -162,9 +162,6 @@ struct RunOut {
   double delay_p50_ms = -1, delay_p99_ms = -1, delay_min_ms = -1, delay_max_ms = -1;
   double age_p50_ms = -1, age_p99_ms = -1;
   double predicted_p50_ms = -1, delay_mean_ms = -1;
-  // Per tick whose status frame was found: its plant time and the delay the MPCs predicted over
-  // at it [s] (telemetry loop_delay_ms: the configured delay plus the measured one).
-  std::vector<double> tick_status_t, tick_predicted_s;
   double first_engaged_t = -1;  // plant time of the status the first engaged tick used
   // The plant steps the engaged ticks sat after the control-period grid (most of them), and the
   // share of engaged ticks there.
@@ -334,13 +331,8 @@ void summarize_delay(const LoopDelay& d, const Csv& tele, double period, double 
   r.phase_steps = static_cast<int>(most - on.begin());
   r.phase_share = engaged ? static_cast<double>(*most) / static_cast<double>(engaged) : 1;
   std::vector<double> used;
-  for (std::size_t i = 0; i < ld.size(); ++i) {
+  for (std::size_t i = 0; i < ld.size(); ++i)
     if (sent[i] == 1) used.push_back(ld[i]);
-    if (std::isfinite(d.status_t[i]) && std::isfinite(ld[i])) {
-      r.tick_status_t.push_back(d.status_t[i]);
-      r.tick_predicted_s.push_back(1e-3 * ld[i]);
-    }
-  }
   if (!used.empty()) r.predicted_p50_ms = percentile(used, 50);
 }
 
@@ -423,27 +415,10 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
   judge_against_eval(o, tr, ev, r);
 }
 
-// The delay the daemon's MPCs predicted over at each of eval's controller ticks (telemetry
-// loop_delay_ms: the configured delay plus the status age, low-passed, and the drive latency):
-// that of the tick whose status frame reported the plant at the eval tick's measurement time;
-// the run's median where no tick maps (before the telemetry starts, a status frame not found).
-// With the median alone the MPCs' first solve of a switch-on saw another problem than the
-// daemon's did (10.133 against 10.097 ms in a run of 12-21, docs/daemon.md "Real-time HIL").
-std::vector<double> tick_delays(const RunOut& r, const eval::ScenarioSpec& s, double period, double median_s) {
-  const int per = std::max(1, static_cast<int>(std::lround(period / s.dt_plant)));
-  std::vector<double> d(static_cast<std::size_t>(std::ceil(s.t_end / period)) + 2, median_s);
-  for (std::size_t i = 0; i < r.tick_status_t.size(); ++i) {
-    const double step = (r.tick_status_t[i] + s.sensor_delay) / s.dt_plant - s.control_offset;
-    const long k = std::lround(step / per);
-    if (k >= 0 && k < static_cast<long>(d.size())) d[static_cast<std::size_t>(k)] = r.tick_predicted_s[i];
-  }
-  return d;
-}
-
 // Real time: the same scenario and controller in process (eval, as lockstep: no solve cut short)
 // given the loop delay the run measured: the rig's sensor delay as configured, the rest of the
-// measured median as actuation delay, the MPCs predicting tick by tick over the delay the
-// daemon's did (tick_delays), and the ticks on the plant steps the daemon's locked to (its
+// measured median as actuation delay, the MPCs predicting over the median delay the daemon's
+// did (telemetry loop_delay_ms), and the ticks on the plant steps the daemon's locked to (its
 // phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step).
 // Judged on the bit-speed trace from the switch-on (or step): within --tolerance; with
 // --settle-tolerance also the settle times (or both never). Measured (docs/daemon.md, "Real-time
@@ -465,11 +440,10 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   s.actuation_delay = std::max(0.0, 1e-3 * r.delay_p50_ms - spec.sensor_delay);
   control::ControllerSettings cs = m.cs;
   cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
-  cs.delay = 0;  // all of it per tick, from the run
-  s.tick_delays = tick_delays(r, s, m.cs.period, std::max(0.0, 1e-3 * r.predicted_p50_ms));
+  cs.delay = std::max(0.0, 1e-3 * r.predicted_p50_ms);
   r.eval_sensor_ms = 1e3 * s.sensor_delay;
   r.eval_actuation_ms = 1e3 * s.actuation_delay;
-  r.eval_predicted_ms = r.predicted_p50_ms;  // the median of what eval is given tick by tick
+  r.eval_predicted_ms = 1e3 * cs.delay;
   const control::InternalModels im = m.internal();
   auto factory = [&](const control::Limits& lim) {
     return control::make_controller(controller, cs, m.pm, im, lim);

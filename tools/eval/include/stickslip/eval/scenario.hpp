@@ -2,7 +2,6 @@
 // A closed-loop scenario on the full-order plant: start, switch-on, target steps, disturbances;
 // and the standard scenarios of issue 4.
 #include <string>
-#include <vector>
 
 namespace stickslip::eval {
 
@@ -27,11 +26,6 @@ struct ScenarioSpec {
   // t = 0, per, 2 per, ...). A real-time daemon locks to whichever status frame it sees first, so
   // its ticks may fall on the odd 10 ms step (`stickslip hil --realtime --compare-lockstep`).
   int control_offset = 0;
-  // Per controller tick k (the tick at plant step control_offset + k * per): the loop delay
-  // measured at it [s] (control::Measurement::measured_delay, added to the controllers'
-  // configured delay), as a real-time run's MPCs predicted over tick by tick (`stickslip hil
-  // --realtime --compare-lockstep`). Empty, or NaN at a tick: 0.
-  std::vector<double> tick_delays;
   // The time KPIs count from: the step if any, else the WOB step if any, else switch-on.
   double t_ref() const { return t_step >= 0 ? t_step : (wob_step != 0 ? t_wob : t_on); }
   double target_end() const { return t_step >= 0 ? r1 : r0; }
