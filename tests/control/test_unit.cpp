@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 #include "small_model.hpp"
@@ -655,6 +656,72 @@ TEST_CASE("[linear_mpc] prediction and linearize_at read; a bad prediction named
   CHECK_THROWS_WITH(load_controller_settings(
                         ConfigDoc::parse("[linear_mpc]\nprediction = \"affine\"\n", "c.toml").root()),
                     Catch::Contains("prediction") && Catch::Contains("affine"));
+}
+
+// [nmpc] max_steps bounds a solve's work in prediction steps: max_eval where the grid's steps fit,
+// fewer on a grid with more steps (at least one), max_eval alone at 0 (nmpc_problem.cpp).
+TEST_CASE("[nmpc] max_steps: fewer evaluations on a grid with more steps, never more than max_eval",
+          "[nmpc][config]") {
+  NmpcConfig c = small_cfg(3);
+  c.max_eval = 40;
+  const auto problem = [&](const NmpcConfig& k) {
+    return NmpcProblem(test::small_model(), k, 0.02, Limits{});
+  };
+  long steps = 0;
+  for (int k : problem(c).shooting.steps) steps += k;
+  REQUIRE(steps >= 10);
+  const auto budget = [&](long max_steps) {
+    NmpcConfig k = c;
+    k.max_steps = static_cast<int>(max_steps);
+    return problem(k).max_eval;
+  };
+  CHECK(budget(0) == 40);
+  CHECK(budget(40 * steps) == 40);
+  CHECK(budget(1000 * steps) == 40);
+  CHECK(budget(21 * steps + steps - 1) == 21);
+  CHECK(budget(steps - 1) == 1);
+  CHECK_THROWS_WITH(budget(-1), Catch::Contains("max_steps"));
+  CHECK_THROWS_WITH(load_controller_settings(
+                        ConfigDoc::parse("[nmpc]\nmax_steps = -5\n", "c.toml").root()),
+                    Catch::Contains("max_steps"));
+
+  // The shipped settings: max_eval on their own grid, 21 on the thesis grid (3 x 1.5 s).
+  ControllerSettings shipped =
+      load_controller_settings(std::filesystem::path(STICKSLIP_SOURCE_DIR) / "config/controllers.toml");
+  CHECK(problem(shipped.nmpc).max_eval == shipped.nmpc.max_eval);
+  shipped.nmpc.blocks = {1.5, 1.5, 1.5};
+  CHECK(problem(shipped.nmpc).max_eval == 21);
+}
+
+// The budget is what SLSQP gets: a step from 7 to 10 rad/s needs more than 5 evaluations a
+// solve, and with a budget of 5 no warm solve takes more (the first, cold, at most twice that).
+TEST_CASE("NMPC: no solve takes more evaluations than the max_steps budget", "[nmpc]") {
+  const auto most = [](int max_steps, int& first) {
+    NmpcConfig c = small_cfg(3);
+    c.max_steps = max_steps;
+    Nmpc n(test::small_model(), EstimatorConfig{}, c, 0.02, Limits{});
+    const Measurement m{7.0, 1700.0};
+    n.reset(m, 7.0, 7.0);
+    n.set_target(10.0);
+    int warm = 0;
+    for (int k = 0; k < 50; ++k) {
+      n.step(m, 0.02 * k);
+      if (k == 0) first = n.last_solve().evaluations;
+      else warm = std::max(warm, n.last_solve().evaluations);
+    }
+    return warm;
+  };
+  NmpcConfig c = small_cfg(3);
+  long steps = 0;
+  for (int k : NmpcProblem(test::small_model(), c, 0.02, Limits{}).shooting.steps) steps += k;
+  int first_off = 0, first_on = 0;
+  const int off = most(0, first_off);
+  const int on = most(static_cast<int>(5 * steps), first_on);
+  INFO("evaluations: budget off " << first_off << " then up to " << off << "; budget 5 " << first_on
+                                  << " then up to " << on);
+  REQUIRE(off > 5);  // the problem needs more: the budget is what stops it
+  CHECK(on == 5);
+  CHECK(first_on <= 10);
 }
 
 // SLSQP's objective (nmpc_objective): the adjoint is skipped only at a new point that costs

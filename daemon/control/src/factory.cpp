@@ -70,6 +70,7 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.wave_steady = t.nonnegative_or("wave_steady", c.wave_steady);
   c.torque_pause = t.boolean_or("torque_pause", c.torque_pause);
   c.max_eval = static_cast<int>(t.integer_in_or("max_eval", 1, 100000, c.max_eval));
+  c.max_steps = static_cast<int>(t.integer_in_or("max_steps", 0, 100000000, c.max_steps));
   c.max_time = t.positive_or("max_time", c.max_time);
   c.ftol_rel = t.positive_or("ftol_rel", c.ftol_rel);
   c.xtol_rel = t.positive_or("xtol_rel", c.xtol_rel);

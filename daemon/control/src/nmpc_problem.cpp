@@ -55,6 +55,15 @@ ShootingProblem shooting_problem(const model::ReducedModel& model, const NmpcCon
   return pb;
 }
 
+// cfg.max_eval, or fewer where cfg.max_steps bounds the solve's prediction steps (at least 1).
+int evaluation_budget(const NmpcConfig& cfg, const ShootingProblem& sp) {
+  if (cfg.max_steps < 0) throw InputError("nmpc.max_steps", "must be >= 0 (0: max_eval alone)");
+  if (cfg.max_steps == 0) return cfg.max_eval;
+  long steps = 0;
+  for (int k : sp.steps) steps += k;
+  return static_cast<int>(std::clamp<long>(cfg.max_steps / std::max(1L, steps), 1, cfg.max_eval));
+}
+
 long ticks(double seconds, double period) {
   return static_cast<long>(std::ceil(seconds / period - 1e-9));
 }
@@ -97,6 +106,7 @@ NmpcProblem::NmpcProblem(model::ReducedModel reduced, model::ReducedModel predic
       limits(hard_limits),
       moves(checked_moves(config, control_period)),
       shooting(shooting_problem(prediction, cfg, limits)),
+      max_eval(evaluation_budget(cfg, shooting)),
       horizon(shooting.horizon),
       pause_ticks(ticks(cfg.wave_pause, period)),
       steady_need(ticks(cfg.wave_steady, period)),

@@ -214,12 +214,12 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   double f = 0;
   nlopt_result res;
   ws.have_last = ws.have_iterate = false;
-  if (st.cold) nlopt_set_maxeval(ws.opt, kColdEvalFactor * pb.cfg.max_eval);
+  if (st.cold) nlopt_set_maxeval(ws.opt, kColdEvalFactor * pb.max_eval);
   {
     ArenaScope heap(ws.arena);  // NLopt's work arrays come from the arena, not the system heap
     res = nlopt_optimize(ws.opt, st.plan.data(), &f);
   }
-  if (st.cold) nlopt_set_maxeval(ws.opt, pb.cfg.max_eval);
+  if (st.cold) nlopt_set_maxeval(ws.opt, pb.max_eval);
   st.cold = false;
   st.stats.result = static_cast<int>(res);
   const std::uint32_t flags = choose_plan(pb, ws, st, in_force, res, f);

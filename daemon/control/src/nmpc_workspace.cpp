@@ -74,7 +74,7 @@ NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
   slew = SlewData{&pb.cfg.blocks, pb.limits.slew, &ctx.in_force};
   slew_tol.assign(static_cast<size_t>(2 * m), 1e-9);
   nlopt_add_inequality_mconstraint(opt, 2 * n, slew_cb, &slew, slew_tol.data());
-  nlopt_set_maxeval(opt, pb.cfg.max_eval);
+  nlopt_set_maxeval(opt, pb.max_eval);
   // No nlopt_set_maxtime: NLopt would read the clock (gettimeofday) after every evaluation, a
   // system call of ~50 us inside user-mode linux (no vDSO there; 0.04 us on the host), half a
   // settled solve's time. The budget is the objective's deadline check (nmpc_evaluate).

@@ -49,6 +49,7 @@ void mpc(std::ostringstream& o, const NmpcConfig& c) {
     << "\nz_wave = " << num(c.z_wave) << "\nwave_pause = " << num(c.wave_pause)
     << "\nwave_steady = " << num(c.wave_steady)
     << "\ntorque_pause = " << (c.torque_pause ? "true" : "false") << "\nmax_eval = " << c.max_eval
+    << "\nmax_steps = " << c.max_steps
     << "\nmax_time = " << num(c.max_time) << "\nftol_rel = " << num(c.ftol_rel)
     << "\nxtol_rel = " << num(c.xtol_rel) << "\nstop_cost = " << num(c.stop_cost) << "\n";
 }

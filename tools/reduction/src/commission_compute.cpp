@@ -70,7 +70,7 @@ SolveCost predicted_solve_cost(const Well& w, const model::ReducedModel& rm) {
   c.order = rm.order();
   c.kernel = nm->kernel_shape();
   c.evaluation_s = evaluation;
-  c.max_eval = s.nmpc.max_eval;
+  c.max_eval = nm->problem().max_eval;  // within [nmpc] max_steps on the thesis grid
   c.predicted_p99_ms = 1e3 * c.max_eval * c.evaluation_s;
   return c;
 }

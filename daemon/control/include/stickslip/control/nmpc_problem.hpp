@@ -44,6 +44,11 @@ struct NmpcConfig {
   bool torque_pause = false;  // q_torque is off in that pause too (a step must accelerate the
                               // string; with a PI drive, where q_wave is 0, the term held it back)
   int max_eval = 40;          // per solve (a cold one, after a reset or track: twice this)
+  // A bound on a solve's work in prediction steps (evaluations x the grid's steps per
+  // evaluation): a grid with more steps gets fewer evaluations, down to 1. An evaluation's time
+  // is about proportional to its steps, so this bounds a solve's time on every grid alike where
+  // max_eval bounds only the count. 0: max_eval alone. NmpcProblem::max_eval is the result.
+  int max_steps = 0;
   double max_time = 0.004;    // per solve [s]
   double ftol_rel = 1e-8;
   double xtol_rel = 1e-6;
@@ -80,6 +85,7 @@ struct NmpcProblem {
   Limits limits;
   int moves = 0;              // decision variables: one knot per block
   ShootingProblem shooting;   // the cost's constant part: step counts and sizes per segment
+  int max_eval = 0;           // a solve's evaluation budget: cfg.max_eval within cfg.max_steps
   double horizon = 0;         // blocks plus hold [s]
   long pause_ticks = 0;       // wave_pause in control periods
   long steady_need = 0;       // wave_steady in control periods
