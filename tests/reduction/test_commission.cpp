@@ -107,6 +107,7 @@ TEST_CASE("thesis-1200m: the solve cost of every bounded order is predicted, the
     INFO("order " << c.order);
     CHECK(c.predicted_p99_ms > 0);
     CHECK(c.predicted_p99_ms == Approx(1e3 * c.max_eval * c.evaluation_s));
+    CHECK(c.max_eval == 21);  // the shipped max_steps (1920) over the thesis grid's 90 steps
     chosen_order = chosen_order || c.order == r.chosen.order;
   }
   CHECK(chosen_order);

@@ -1,9 +1,10 @@
 // Commissioning's compute check (commission_steps.hpp): what the NMPC's solve costs on a
 // candidate model, and the order choice within [commission] solve_budget_ms.
 //
-// The prediction: a solve is at most max_eval (40) evaluations of the cost with its gradient,
+// The prediction: a solve is at most its budget (max_eval within max_steps: 21 on the thesis
+// grid with the shipped settings, NmpcProblem::max_eval) of evaluations of the cost with its gradient,
 // and on the thesis grid the cost with gradient alone, hot, is what one evaluation costs inside
-// a solve ("tail cost", docs/controllers.md "Benchmark"). So predicted p99 = max_eval x the hot
+// a solve ("tail cost", docs/controllers.md "Benchmark"). So predicted p99 = that budget x the hot
 // evaluation time, the fastest of several batches (robust to a busy machine: it can only be
 // slowed, never sped up). It is per order: with the exponential RK4 the steps do not depend on
 // the model's poles, and the kernel is the order's fixed-size one.

@@ -189,7 +189,7 @@ void report_solve_cost(const CommissionResult& r, std::ostringstream& o) {
   const double budget = r.options.solve_budget_ms;
   o << "\n## NMPC solve cost\n\n";
   o << "Predicted solve p99 per order: " << (r.solve_costs.empty() ? 0 : r.solve_costs[0].max_eval)
-    << " evaluations (max_eval) of the thesis grid's (3 x 1.5 s) cost with its gradient, each "
+    << " evaluations (max_eval within max_steps) of the thesis grid's (3 x 1.5 s) cost with its gradient, each "
        "timed hot on this machine (the fastest of 8 batches of 20), in-process, config/controllers.toml's "
        "NMPC settings.";
   if (budget > 0)
