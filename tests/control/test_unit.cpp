@@ -722,6 +722,12 @@ TEST_CASE("NMPC: no solve takes more evaluations than the max_steps budget", "[n
   REQUIRE(off > 5);  // the problem needs more: the budget is what stops it
   CHECK(on == 5);
   CHECK(first_on <= 10);
+  // A budget of one evaluation: the cold first solve (which needs more than 2) gets twice that.
+  int first_one = 0;
+  const int one = most(static_cast<int>(steps), first_one);
+  REQUIRE(first_off > 2);
+  CHECK(first_one == 2);
+  CHECK(one == 1);
 }
 
 // SLSQP's objective (nmpc_objective): the adjoint is skipped only at a new point that costs

@@ -95,6 +95,10 @@ struct GridResult {
   // The same NMPC's cost with gradient called alone, hot (kernel_cost): the baseline in the
   // same run that the tail cost is compared with.
   double kernel_s = 0;
+  // The solve's evaluation budget ([nmpc] max_eval within max_steps) and the prediction steps
+  // of one evaluation on this grid: a p99 at the budget is the cap, not convergence.
+  int budget = 0, max_eval = 0, max_steps = 0;
+  long steps = 0;
 };
 
 // The median thread-CPU time per evaluation over the solves with at least the p99 number of
@@ -138,6 +142,12 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
     l.omega_max = cs.omega_max;
     auto c = control::make_controller("nmpc", cs, pm, im, l);
     g.kernel_s = kernel_cost(*c);
+    if (const auto* nm = dynamic_cast<const control::Nmpc*>(c.get())) {
+      g.budget = nm->problem().max_eval;
+      g.max_eval = cs.nmpc.max_eval;
+      g.max_steps = cs.nmpc.max_steps;
+      for (int k : nm->problem().shooting.steps) g.steps += k;
+    }
   }
   for (int rep = 0; rep < a.repeat; ++rep) {
     std::vector<double> times, cpu;
@@ -201,6 +211,10 @@ void print(const GridResult& g) {
     std::printf("    %-22s %.1f us thread CPU per evaluation (median over the %zu solves of %.0f or more "
                 "evaluations); the cost with gradient alone, hot: %.1f us\n",
                 "tail cost", 1e6 * g.tail_per_eval_s, g.tail_n, g.tail_evals, 1e6 * g.kernel_s);
+  if (g.budget > 0)
+    std::printf("    %-22s %d evaluations a solve (max_eval %d within max_steps %d; %ld prediction "
+                "steps an evaluation; a cold solve twice that)\n",
+                "budget", g.budget, g.max_eval, g.max_steps, g.steps);
   // Per scenario, all repeats pooled: wall p50 / p99 / max and evaluations, and whether the
   // NMPC settled (cure: bit speed within +-5 % for good), per repeat.
   for (const ScenarioTimes& sc : g.scenarios) {
@@ -234,6 +248,8 @@ void to_json(JsonWriter& j, const GridResult& g) {
       .field("evaluations_p99", pct(g.evals, 0.99))
       .field("tail_cpu_per_evaluation_s", g.tail_per_eval_s)
       .field("kernel_evaluation_s", g.kernel_s)
+      .field("evaluation_budget", static_cast<long>(g.budget))
+      .field("prediction_steps", g.steps)
       .field("deadline_misses", g.misses)
       .field("ticks", g.ticks)
       .field("flagged_percent",
