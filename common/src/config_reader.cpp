@@ -279,6 +279,8 @@ ConfigDoc ConfigDoc::load(const std::filesystem::path& file) {
   return parse(ss.str(), file.string());
 }
 
-ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", layers_.size() > 1); }
+// Every document's failures name the file and line a value was set in (a merged one's: the
+// file among its layers; a single file's: itself).
+ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", true); }
 
 }  // namespace stickslip

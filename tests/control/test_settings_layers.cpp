@@ -123,6 +123,10 @@ TEST_CASE("layers: a missing, cyclic or mistyped base and a bad key are named wi
   write(d / "over_bad.toml", "base = \"bad_base.toml\"\n[controller]\nomega_max = 20.0\n");
   CHECK_THAT(error_of(d / "over_bad.toml"), Catch::Contains("nmpc.q") &&
                                                 Catch::Contains((d / "bad_base.toml").string() + ":2"));
+  // a file without a base names its file and line too (until 12-21 only the key)
+  write(d / "plain_bad.toml", "[controller]\nomega_max = 20.0\n[nmpc]\nq = -1.0\n");
+  CHECK_THAT(error_of(d / "plain_bad.toml"), Catch::Contains("nmpc.q") &&
+                                                 Catch::Contains((d / "plain_bad.toml").string() + ":4"));
   write(d / "follow.toml", "[nmpc]\ntorque_follow = 1.5\n");  // a share: within [0, 1]
   CHECK_THAT(error_of(d / "follow.toml"),
              Catch::Contains("nmpc.torque_follow") && Catch::Contains("[0, 1]"));

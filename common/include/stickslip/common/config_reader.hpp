@@ -19,8 +19,8 @@ namespace stickslip {
 
 class ConfigTable {
  public:
-  // `layered`: the table is of a merged document (ConfigDoc::load_layered), whose values come
-  // from several files; a failure then names the file and line the value was set in.
+  // `layered`: a failure names the file and line the value was set in (ConfigDoc::root sets it
+  // for every document; a merged one's values come from several files, ConfigDoc::load_layered).
   ConfigTable(const toml::table* t, std::string path, bool layered = false);
 
   bool has(std::string_view key) const;
