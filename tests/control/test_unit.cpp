@@ -667,8 +667,7 @@ TEST_CASE("[nmpc] max_steps: fewer evaluations on a grid with more steps, never 
   const auto problem = [&](const NmpcConfig& k) {
     return NmpcProblem(test::small_model(), k, 0.02, Limits{});
   };
-  long steps = 0;
-  for (int k : problem(c).shooting.steps) steps += k;
+  const long steps = problem(c).shooting.total_steps();
   REQUIRE(steps >= 10);
   const auto budget = [&](long max_steps) {
     NmpcConfig k = c;
@@ -712,8 +711,7 @@ TEST_CASE("NMPC: no solve takes more evaluations than the max_steps budget", "[n
     return warm;
   };
   NmpcConfig c = small_cfg(3);
-  long steps = 0;
-  for (int k : NmpcProblem(test::small_model(), c, 0.02, Limits{}).shooting.steps) steps += k;
+  const long steps = NmpcProblem(test::small_model(), c, 0.02, Limits{}).shooting.total_steps();
   int first_off = 0, first_on = 0;
   const int off = most(0, first_off);
   const int on = most(static_cast<int>(5 * steps), first_on);

@@ -585,7 +585,7 @@ TEST_CASE("loop delay: the delay-aware NMPC on the preset commissioned now meets
 // short of its first knot's bound at 10.097 ms (first move 6.945 rad/s) and converged at 10.133
 // ms (6.8 rad/s), and the cure's traces were 0.17 rad/s apart, over the HIL's 0.05 rad/s
 // (ctest daemon_hil_realtime failed on it once, 12-21). A cold solve (nmpc_solve.cpp) may now
-// take 2 x max_eval evaluations. Plant as plant_sim's in that test: 10 ms of
+// take twice its evaluation budget (max_eval within max_steps). Plant as plant_sim's in that test: 10 ms of
 // actuation delay, none on the sensor; the cure of tests/system/scenarios/cure-short.toml.
 TEST_CASE("switch-on in stick-slip: the NMPC's first move and cure do not jump with the predicted"
           " loop delay (10.05-10.39 ms)", "[scenario][delay]") {

@@ -146,7 +146,7 @@ GridResult bench_grid(const Args& a, const plant::Model& pm, const plant::SimOpt
       g.budget = nm->problem().max_eval;
       g.max_eval = cs.nmpc.max_eval;
       g.max_steps = cs.nmpc.max_steps;
-      for (int k : nm->problem().shooting.steps) g.steps += k;
+      g.steps = nm->problem().shooting.total_steps();
     }
   }
   for (int rep = 0; rep < a.repeat; ++rep) {

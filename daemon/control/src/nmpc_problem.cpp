@@ -59,9 +59,8 @@ ShootingProblem shooting_problem(const model::ReducedModel& model, const NmpcCon
 int evaluation_budget(const NmpcConfig& cfg, const ShootingProblem& sp) {
   if (cfg.max_steps < 0) throw InputError("nmpc.max_steps", "must be >= 0 (0: max_eval alone)");
   if (cfg.max_steps == 0) return cfg.max_eval;
-  long steps = 0;
-  for (int k : sp.steps) steps += k;
-  return static_cast<int>(std::clamp<long>(cfg.max_steps / std::max(1L, steps), 1, cfg.max_eval));
+  const int steps = std::max(1, sp.total_steps());
+  return std::clamp(cfg.max_steps / steps, 1, cfg.max_eval);
 }
 
 long ticks(double seconds, double period) {

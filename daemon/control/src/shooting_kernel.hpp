@@ -114,7 +114,7 @@ class Kernel final : public ShootingCost {
     if (ros_ && nch_ > 1)
       throw InputError("nmpc.integrator", "rosenbrock takes at most one friction channel");
     for (double h : pb.h) maps_.push_back(build(m, h, pb.integrator));
-    for (int k : pb.steps) total_steps_ += k;
+    total_steps_ = pb.total_steps();
     // The inputs' interpolation weights at each step's three input times (inputs()).
     th_.reserve(static_cast<std::size_t>(3 * total_steps_));
     for (int k : pb.steps)

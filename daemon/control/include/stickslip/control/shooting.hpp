@@ -47,6 +47,12 @@ struct ShootingProblem {
   double q_wave = 0;    // weight on (T_surface - torque_ref + z_wave (u - r))^2: the wave sent down
   double z_wave = 0;    // the pipe's characteristic impedance [N m s/rad]
   double torque_max = INFINITY;
+  // Prediction steps of one evaluation (all segments).
+  int total_steps() const {
+    int n = 0;
+    for (int k : steps) n += k;
+    return n;
+  }
 };
 
 // What changes from solve to solve: the estimate and the setpoint in force.
