@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "stickslip/runtime/clock.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/control/factory.hpp"
@@ -220,7 +221,7 @@ void check_options(const FloorOptions& o, const Bench& b) {
 
 FloorReport compute_floor(const FloorOptions& o, const FloorProgress& progress) {
   const auto t0 = Clock::now();
-  const double c0 = thread_cpu_seconds();
+  const double c0 = runtime::thread_cpu_s();
   const Bench b(o);
   check_options(o, b);
   FloorReport r;
@@ -237,7 +238,7 @@ FloorReport compute_floor(const FloorOptions& o, const FloorProgress& progress) 
   if (progress) progress("scenarios from the well: " + r.scenarios, false);
   for (const auto& job : eval::scenario_jobs(sets)) r.cases.push_back(run_case(b, o, job, progress));
   r.seconds = since(t0);
-  r.cpu_seconds = thread_cpu_seconds() - c0;
+  r.cpu_seconds = runtime::thread_cpu_s() - c0;
   return r;
 }
 

@@ -12,6 +12,7 @@
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/floor/playback.hpp"
+#include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::floor {
 
@@ -370,24 +371,18 @@ class Search {
 
 void check_algorithm(const std::string& name) { (void)algorithm_of(name); }
 
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 OracleResult solve_oracle(const plant::Model& model, const plant::SimOptions& sim,
                           const eval::ScenarioSpec& spec, double omega_max,
                           const eval::RunResult& warm, double period, const OracleOptions& o,
                           const OracleProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = thread_cpu_seconds();
+  const double c0 = runtime::thread_cpu_s();
   check_algorithm(o.algorithm);
   if (warm.trace.setpoint.empty()) throw InputError("floor", "the warm start '" + warm.controller + "' has no trace");
   Search s(model, sim, spec, omega_max, warm, period, o, progress);
   OracleResult r = s.solve();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpu_seconds = thread_cpu_seconds() - c0;
+  r.cpu_seconds = runtime::thread_cpu_s() - c0;
   return r;
 }
 

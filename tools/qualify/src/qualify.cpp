@@ -1,8 +1,6 @@
 // The closed-loop stage of commissioning (qualify.hpp): searches, held-out runs, the default law.
 #include "stickslip/qualify/qualify.hpp"
 
-#include <sys/resource.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,18 +10,12 @@
 
 #include "stickslip/common/error.hpp"
 #include "stickslip/eval/closed_loop.hpp"
+#include "stickslip/runtime/clock.hpp"
 #include "stickslip/tune/search_space.hpp"
 
 namespace stickslip::qualify {
 
 namespace {
-
-double process_cpu_seconds() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-}
 
 // The runs of `sets` at the stage's slew limit on the well's targets.
 std::vector<eval::ScenarioJob> jobs_of(const std::vector<std::string>& sets, double slew,
@@ -195,7 +187,7 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
       throw InputError("baselines", "'" + b + "' is not a tunable baseline (softspeed, impedance, linear-mpc)");
   if (o.threads < 1) throw InputError("threads", "must be at least 1");
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = process_cpu_seconds();
+  const double c0 = runtime::process_cpu_s();
   QualifyResult r;
   r.well = well.figures;
   r.shipped = shipped;
@@ -238,7 +230,7 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
   mark_winners(r.rows);
   choose_default(r, shipped.period);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.cpu_seconds = process_cpu_seconds() - c0;
+  r.cpu_seconds = runtime::process_cpu_s() - c0;
   return r;
 }
 

@@ -1,7 +1,5 @@
 #include "stickslip/reduction/commission.hpp"
 // The sequence of the eight steps (commission_steps.hpp).
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +7,7 @@
 #include "commission_steps.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/simulator.hpp"
+#include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::reduction {
 
@@ -32,13 +31,6 @@ void check_operating_point_holds(const plant::Model& m, const plant::SimOptions&
 }
 
 namespace {
-
-double process_cpu_seconds() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-}
 
 // The selection's stick-slip run (from rest), where the NMPC's solves are hardest; else the last.
 const Trace& stick_run(const CommissionOptions& O, const std::vector<Trace>& sel_full) {
@@ -73,7 +65,7 @@ CommissionResult commission(const std::string& config_path, const Progress& prog
   steps::linear_mpc_model(w, R, tick);                                       // 7. linear-MPC model
   steps::fill_artifact(w, op, g, chosen, R);                                 // 8. the artifact
   R.total_seconds = seconds_since(t_start);
-  R.cpu_seconds = process_cpu_seconds();
+  R.cpu_seconds = runtime::process_cpu_s();
   return R;
 }
 

@@ -22,6 +22,7 @@
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/nmpc_bench.hpp"
 #include "stickslip/control/well_settings.hpp"
+#include "stickslip/runtime/clock.hpp"
 
 namespace stickslip::reduction::steps {
 
@@ -55,13 +56,6 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-// This thread's CPU time: a busy machine takes the CPU away, which wall time counts.
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 }  // namespace
 
 SolveCost predicted_solve_cost(const Well& w, const model::ReducedModel& rm) {
@@ -92,9 +86,9 @@ SolveBench solve_bench(const Well& w, const model::ReducedModel& rm, const Trace
       m.torque = stick.torque[k];
       if (t == 0) nm->reset(m, m.top_drive_speed, m.top_drive_speed);
       const auto t0 = std::chrono::steady_clock::now();
-      const double c0 = thread_cpu_seconds();
+      const double c0 = runtime::thread_cpu_s();
       nm->step(m, t);
-      cpu.push_back(thread_cpu_seconds() - c0);
+      cpu.push_back(runtime::thread_cpu_s() - c0);
       times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     SolveBench::Grid& g = grid == 0 ? out.thesis : out.configured;

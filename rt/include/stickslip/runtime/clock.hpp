@@ -41,6 +41,19 @@ inline timespec to_timespec(int64_t ns) noexcept {
   return ts;
 }
 
+// CPU time of this thread and of the whole process [s]: what a benchmark or a report states
+// where wall time would follow the machine's load.
+inline double thread_cpu_s() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+inline double process_cpu_s() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // Sleeps until CLOCK_MONOTONIC reaches t_ns (clock_nanosleep with TIMER_ABSTIME; an absolute
 // deadline does not drift when the sleep is interrupted and restarted).
 inline void sleep_until(int64_t t_ns) noexcept {

@@ -64,9 +64,6 @@ struct OracleResult {
   double cpu_seconds = 0;         // the thread's CPU time (independent of the machine's load)
 };
 
-// The calling thread's CPU time [s].
-double thread_cpu_seconds();
-
 // Progress: one call per plant run (the round, runs so far, best settle so far; -1: never).
 using OracleProgress = std::function<void(const GoalRound& round, int runs, double best)>;
 
