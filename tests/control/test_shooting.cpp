@@ -379,6 +379,27 @@ TEST_CASE("torque_scale switches the q_torque term off", "[nmpc][shooting]") {
   });
 }
 
+// settle_band: in the pause after a target change the NMPC passes band_scale = settle_band /
+// band; the cost and its gradient are then exactly those of a problem with the narrower band.
+TEST_CASE("band_scale narrows the band hinge", "[nmpc][shooting]") {
+  const auto m = synthetic(4);
+  ShootingProblem wide = problem(3, 0.0, m), narrow = wide;
+  wide.band = 0.2;
+  narrow.band = 0.05;
+  auto cw = make_shooting_cost(m, wide);
+  auto cn = make_shooting_cost(m, narrow);
+  const Eigen::VectorXd x0 = off_operating_point(m);
+  ShootingStart st = test_start(x0);
+  const std::vector<double> p{7.6, 8.4, 9.0};
+  std::vector<double> gw(3), gn(3), gs(3);
+  const double Jw = cw->evaluate(p.data(), gw.data(), st);
+  const double Jn = cn->evaluate(p.data(), gn.data(), st);
+  REQUIRE(Jn > Jw + 1e-3);  // the narrow hinge is on where the wide one is not
+  st.band_scale = 0.25;
+  CHECK(cw->evaluate(p.data(), gs.data(), st) == Approx(Jn).epsilon(1e-14));
+  for (std::size_t j = 0; j < p.size(); ++j) CHECK(gs[j] == Approx(gn[j]).epsilon(1e-12));
+}
+
 // SLSQP asks for the gradient at the point it just evaluated without it; the kernel then only
 // sweeps back over what the forward pass kept. The result must be exactly that of a fresh
 // evaluation, and nothing may be reused once the knots or any part of the start changed (the

@@ -55,6 +55,7 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   c.r_du = t.nonnegative_or("r_du", c.r_du);
   c.band = t.positive_or("band", c.band);
   c.rho_band = t.nonnegative_or("rho_band", c.rho_band);
+  c.settle_band = t.number_in_or("settle_band", 0.0, 1.0, c.settle_band);
   c.rho_torque = t.nonnegative_or("rho_torque", c.rho_torque);
   c.q_torque = t.nonnegative_or("q_torque", c.q_torque);
   c.tau_torque = t.positive_or("tau_torque", c.tau_torque);

@@ -155,7 +155,8 @@ void shift_plan(const NmpcProblem& pb, const NmpcState& st, const AppliedSetpoin
 
 // The wave pause's bookkeeping for this solve's target.
 void advance_wave_pause(const NmpcProblem& pb, NmpcState& st, double target) {
-  if (target != st.wave_target) {
+  st.target_changed = target != st.wave_target;
+  if (st.target_changed) {
     st.wave_target = target;
     st.ticks_since_target = pause_after_change(pb, st);
   }
@@ -200,6 +201,22 @@ std::uint32_t choose_plan(const NmpcProblem& pb, const NmpcWorkspace& ws, NmpcSt
 // 879), the cure's traces 0.17 rad/s apart, settle times equal (docs/daemon.md "Real-time HIL").
 constexpr int kColdEvalFactor = 2;
 
+// At a target change the shifted plan still heads for the old target, and from it SLSQP can
+// return its start: with the settle band's hinge (rho_band (|e| - 0.02 r)^2, e the whole step)
+// the first solve of a 1 rad/s^2 step kept the setpoint for a period, and with rho_band 300 for
+// several (docs/controllers.md "The settle band"). The plan straight at the target at full slew,
+// feasible by construction, is the other start; SLSQP starts from the cheaper (two evaluations
+// more, at a change only).
+void choose_start(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
+                  double in_force) {
+  if (!st.target_changed || st.cold) return;
+  ws.ramp.setConstant(target);
+  project(pb, in_force, ws.ramp);
+  const double j_ramp = nmpc_evaluate(pb, ws, st, target, in_force, ws.ramp.data(), nullptr);
+  const double j_warm = nmpc_evaluate(pb, ws, st, target, in_force, ws.warm.data(), nullptr);
+  if (j_ramp < j_warm) st.plan = ws.ramp;
+}
+
 // SLSQP from the warm start within the time budget; the plan chosen into st.plan.
 std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
                     double in_force, std::chrono::steady_clock::time_point t0) {
@@ -211,6 +228,7 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   ws.ctx.target = target;
   ws.ctx.in_force = in_force;
   st.plan = ws.warm;
+  choose_start(pb, ws, st, target, in_force);
   double f = 0;
   nlopt_result res;
   ws.have_last = ws.have_iterate = false;
@@ -361,6 +379,8 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
   s.torque_ref = st.torque_ref;
   s.wave_scale = st.ticks_since_target >= pb.pause_ticks ? 1.0 : 0.0;
   s.torque_scale = pb.cfg.torque_pause ? s.wave_scale : 1.0;
+  if (pb.cfg.settle_band > 0 && st.ticks_since_target < pb.pause_ticks)
+    s.band_scale = pb.cfg.settle_band / pb.cfg.band;
   const double J = ws.cost->evaluate(p, grad, s);
   ++st.stats.evaluations;
   if (std::isfinite(J) && J < ws.best_cost && nmpc_feasible(pb, in_force, p, pb.cfg.feas_tol)) {

@@ -62,6 +62,7 @@ NmpcWorkspace::NmpcWorkspace(const NmpcProblem& pb)
   warm.setZero(m);
   last_p.setZero(m);
   best.setZero(m);
+  ramp.setZero(m);
   lb.setZero(m);
   ub.setConstant(m, pb.limits.omega_max);
   ctx.problem = &pb;

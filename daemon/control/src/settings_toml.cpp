@@ -41,6 +41,7 @@ void mpc(std::ostringstream& o, const NmpcConfig& c) {
   o << "blocks = " << nums(c.blocks) << "\nhold = " << num(c.hold) << "\nh_max = " << num(c.h_max)
     << "\nintegrator = \"" << integrator_name(c.integrator) << "\"\nq = " << num(c.q)
     << "\nr_du = " << num(c.r_du) << "\nband = " << num(c.band) << "\nrho_band = " << num(c.rho_band)
+    << "\nsettle_band = " << num(c.settle_band)
     << "\nrho_torque = " << num(c.rho_torque) << "\nq_torque = " << num(c.q_torque)
     << "\ntau_torque = " << num(c.tau_torque) << "\ntorque_ref = \""
     << (c.torque_ref == TorqueReference::kSteady ? "steady" : "mean")

@@ -185,7 +185,7 @@ class Kernel final : public ShootingCost {
     return st.x0->size() == x0_.size() && *st.x0 == x0_ && st.disturbance == st_.disturbance &&
            st.bias == st_.bias && st.target == st_.target && st.u_prev == st_.u_prev &&
            st.torque_ref == st_.torque_ref && st.wave_scale == st_.wave_scale &&
-           st.torque_scale == st_.torque_scale;
+           st.torque_scale == st_.torque_scale && st.band_scale == st_.band_scale;
   }
 
   // The prediction and its cost over the horizon (without the move penalty), keeping the
@@ -198,7 +198,7 @@ class Kernel final : public ShootingCost {
     Fwd& w = kFixed ? local : fw_;
     w.x = *st.x0;
     for (auto& c : cache_) c = Cached{};
-    const double r = st.target, band = pb_.band * std::abs(r), tmax = pb_.torque_max;
+    const double r = st.target, band = pb_.band * st.band_scale * std::abs(r), tmax = pb_.torque_max;
     const bool limit_on = std::isfinite(tmax) && pb_.rho_torque > 0;
     const double qw = pb_.q_wave * st.wave_scale;
     const double qt = pb_.q_torque * st.torque_scale;

@@ -27,6 +27,10 @@ struct NmpcConfig {
   double r_du = 0.0;          // weight on (p_j - p_{j-1})^2
   double band = 0.2;          // soft band on bit speed, fraction of r
   double rho_band = 100.0;    // its penalty weight
+  double settle_band = 0;     // the band while a target change from steady running settles
+                              // (the wave pause), fraction of r; 0: band. A step is judged by
+                              // when the bit enters and stays in a narrow band; a cure by damping,
+                              // which a narrow band fights (docs/controllers.md "The settle band")
   double rho_torque = 1e-4;   // penalty weight on torque above Limits::torque_max [1/(N m)^2]
   double q_torque = 0;        // weight on (T_surface - its slow mean)^2 [(rad/s)^2/(N m)^2]
   double tau_torque = 1.0;    // time constant of that mean [s]

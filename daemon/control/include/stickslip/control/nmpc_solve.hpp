@@ -67,6 +67,7 @@ struct NmpcState {
   long steady_ticks = 0;          // periods the bit estimate has been in band (up to steady_need)
   bool started = false;
   bool cold = true;               // the plan is a hold (after a reset or track), not a solved one
+  bool target_changed = false;    // the target differs from the last solve's
   SolveStats stats;               // of the last solve
 };
 
@@ -100,6 +101,7 @@ class NmpcWorkspace {
   nlopt_opt_s* opt = nullptr;
   SolveArena arena;  // where NLopt's per-solve mallocs go
   Eigen::VectorXd warm, best, lb, ub;
+  Eigen::VectorXd ramp;  // the other start at a target change: straight at it, at full slew
   double best_cost = 0;
   SlewData slew;
   std::vector<double> slew_tol;

@@ -65,6 +65,7 @@ struct ShootingStart {
   double torque_ref = 0;                // slow mean of the measured surface torque [N m]
   double wave_scale = 1;                // multiplies q_wave (0 while a target change settles)
   double torque_scale = 1;              // multiplies q_torque (0 in the pause with torque_pause)
+  double band_scale = 1;                // multiplies band (settle_band / band in the pause)
 };
 
 class ShootingCost {
