@@ -55,6 +55,8 @@ TEST_CASE("estimator update and NMPC objective allocate nothing", "[alloc]") {
   {
     AllocGuard g;
     for (int i = 0; i < 200; ++i) e.update(7.0, 7.1, Measurement{7.1, 1700.0 + i});
+    // and with forward_only's projection at work (a torque that would run the bit backwards)
+    for (int i = 0; i < 50; ++i) e.update(1.0, 1.0, Measurement{1.0, 6000.0});
     (void)e.bit_speed_variance();
     CHECK(g.count() == 0);
   }

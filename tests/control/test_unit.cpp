@@ -365,6 +365,35 @@ TEST_CASE("EKF converges to the model's steady state and tracks the bit", "[esti
   CHECK(e.bit_speed_variance() >= 0.0);
 }
 
+// forward_only (estimator.hpp): a torque well above the model's at a slow speed drives the
+// estimated bit backwards without it; with it every friction channel's speed stays >= 0, and the
+// projection allocates nothing.
+namespace {
+double slowest_channel(const model::ReducedModel& m, const EstimatorConfig& c, bool& finite) {
+  Ekf e(m, c, 0.02);
+  e.reset(1.0, e.predicted_torque(1.0));
+  double slowest = INFINITY;
+  finite = true;
+  for (int k = 0; k < 100; ++k) {
+    e.update(1.0, 1.0, Measurement{1.0, e.predicted_torque(1.0) + 4000.0});
+    for (const auto& ch : m.channels) slowest = std::min(slowest, model::channel_speed(ch, e.x(), 1.0));
+    finite = finite && e.x().allFinite() && std::isfinite(e.disturbance());
+  }
+  return slowest;
+}
+}  // namespace
+
+TEST_CASE("EKF's forward_only keeps the friction channels from running backwards", "[estimator]") {
+  const auto m = test::small_model();
+  REQUIRE(!m.channels.empty());
+  EstimatorConfig off, on;
+  off.forward_only = false;
+  bool finite_off = false, finite_on = false;
+  CHECK(slowest_channel(m, off, finite_off) < -0.1);  // the precondition: it runs backwards
+  CHECK(slowest_channel(m, on, finite_on) >= -1e-9);
+  CHECK(finite_on);
+}
+
 // The ramp load state (q_disturbance_rate, estimator.hpp). Off: the plain random walk, its
 // covariance one row larger than x, no rate. On: a load that ramps in (quasi-statically here: the
 // truth is the model's steady state for the load at each period) is tracked with less lag, as

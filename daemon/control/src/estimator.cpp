@@ -78,6 +78,23 @@ void Ekf::output_jacobian(double u) {
       H_.head(r_) += (c.g_torque * c.law.slope(model::channel_speed(c, x_, u))) * c.cy.transpose();
 }
 
+// Each channel with speed v = cy x + du u + dy < 0: z += P g (0 - v) / (g' P g), g = [cy; 0],
+// the smallest change in P's metric that brings v to 0 (d moves by its covariance with x).
+void Ekf::keep_forward(double u) {
+  const int n = static_cast<int>(P_.rows());
+  for (const auto& c : m_.channels) {
+    const double v = model::channel_speed(c, x_, u);
+    if (!(v < 0)) continue;
+    PH_.noalias() = P_.leftCols(r_) * c.cy.transpose();
+    const double s = c.cy.dot(PH_.head(r_));
+    if (!(s > 0)) continue;
+    const double k = -v / s;
+    x_ += k * PH_.head(r_);
+    d_ += k * PH_(r_);
+    if (n > r_ + 1) dd_ += k * PH_(r_ + 1);
+  }
+}
+
 void Ekf::reset(double u, double torque) {
   Eigen::VectorXd& x = x_;
   x = x_init_;
@@ -141,6 +158,7 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
     for (int i = 0; i < n; ++i) P_(i, j) -= PH_(i) * PH_(j) / s;
   tmp_ = 0.5 * (P_ + P_.transpose());
   P_ = tmp_;
+  if (cfg_.forward_only) keep_forward(u_to);
   std::uint32_t flags = kOk;
   if (!x_.allFinite() || !P_.allFinite() || !std::isfinite(d_) || !std::isfinite(dd_)) {
     reset(u_to, meas.torque);

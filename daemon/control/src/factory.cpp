@@ -20,6 +20,7 @@ void read_estimator(const ConfigTable& t, EstimatorConfig& e) {
   e.tau_bias = t.positive_or("tau_bias", e.tau_bias);
   e.tau_lowpass = t.positive_or("tau_lowpass", e.tau_lowpass);
   e.h_max = t.positive_or("h_max", e.h_max);
+  e.forward_only = t.boolean_or("forward_only", e.forward_only);
   t.reject_unknown();
 }
 

@@ -33,7 +33,8 @@ void estimator(std::ostringstream& o, const char* table, const EstimatorConfig& 
     << "\nq_disturbance_rate = " << num(e.q_disturbance_rate)
     << "\ntau_disturbance_rate = " << num(e.tau_disturbance_rate) << "\nr_torque = " << num(e.r_torque)
     << "\ntau_bias = " << num(e.tau_bias) << "\ntau_lowpass = " << num(e.tau_lowpass)
-    << "\nh_max = " << num(e.h_max) << "\n";
+    << "\nh_max = " << num(e.h_max) << "\nforward_only = " << (e.forward_only ? "true" : "false")
+    << "\n";
 }
 
 // An MPC's keys, read_mpc's (factory.cpp), after its table's header.

@@ -48,6 +48,12 @@ struct EstimatorConfig {
   double tau_bias = 5.0;      // bias time constant [s]
   double tau_lowpass = 2.0;   // low-pass of the identity [s]
   double h_max = 0.01;        // RK4 step bound [s]
+  // After each update the friction channels' speeds are kept from running backwards: an
+  // estimate whose bit turns backwards sees the friction torque's sign flipped, its torque
+  // sensitivity with it, and locked onto the mirror image of the stick-slip (anti-phase, bit
+  // estimates of -40 rad/s on generated wells). The estimate is projected onto speed >= 0 with
+  // the filter's covariance as metric (Simon & Chia's estimate projection); P is unchanged.
+  bool forward_only = true;
 };
 
 class Ekf {
@@ -88,6 +94,7 @@ class Ekf {
   Predictor pred_;
   Eigen::VectorXd x_, xs_;
   void output_jacobian(double u);
+  void keep_forward(double u);
 
   double d_ = 0, dd_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
   double innov_ = 0, innov_var_ = 0, var0_ = 0;
