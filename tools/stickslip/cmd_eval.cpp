@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "plot.hpp"
 #include "stickslip/eval/evaluation.hpp"
+#include "stickslip/eval/scenario_sets.hpp"
 
 namespace stickslip::cli {
 namespace {
@@ -41,7 +42,9 @@ void setup(CLI::App& app) {
                   "commissioning artifact (file or the directory of `stickslip commission --out`); "
                   "without it the MPCs are skipped");
   sub->add_option("--only", o.only, "controllers to run (stiff-pi softspeed impedance linear-mpc nmpc)");
-  sub->add_option("--set", o.scenarios.sets, "scenario sets: main sweep robust phases all")->default_str("main");
+  sub->add_option("--set", o.scenarios.sets, "scenario sets: main sweep robust phases model-error all")
+      ->default_str("main")
+      ->check(CLI::IsMember(eval::scenario_set_names()));
   sub->add_option("--slews", o.scenarios.slews, "slew limits of the main set [rad/s^2]")->default_str("10 1");
   sub->add_option("--sweep", o.scenarios.sweep, "slew limits of the sweep [rad/s^2]");
   sub->add_option("--t-end", o.scenarios.t_end, "minimum simulated time per run [s]");

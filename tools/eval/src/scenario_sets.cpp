@@ -68,7 +68,48 @@ void robust_set(const WellTargets& t, std::vector<ScenarioJob>& jobs) {
   for (double r1 : {t.stable, t.low}) jobs.push_back({"robust", cure_to_scenario(r1, 10, t)});
 }
 
+// The cure on a plant that differs from the commissioned one (issue 32's list): the string's
+// length and stiffness, wall and bit friction, the bit law, the weight on bit, the torque
+// sensor, a slower drive ("slow drive": PI gains halved, inertia +50 %). Names without commas
+// (summary.csv).
+void model_error_set(const WellTargets& t, std::vector<ScenarioJob>& jobs) {
+  const auto add = [&](const char* name, auto change) {
+    auto sp = cure_scenario(10, t);
+    sp.name = name;
+    change(sp);
+    jobs.push_back({"model-error", sp});
+  };
+  for (double s : {0.8, 0.9, 1.1, 1.2}) {
+    char nm[48];
+    std::snprintf(nm, sizeof nm, "cure length %+.0f%%", 100 * (s - 1));
+    add(nm, [s](ScenarioSpec& sp) { sp.error.length = s; });
+  }
+  add("cure stiffness -10%", [](ScenarioSpec& sp) { sp.error.stiffness = 0.9; });
+  add("cure stiffness +10%", [](ScenarioSpec& sp) { sp.error.stiffness = 1.1; });
+  add("cure wall mu -30%", [](ScenarioSpec& sp) { sp.error.wall_friction = 0.7; });
+  add("cure wall mu +30%", [](ScenarioSpec& sp) { sp.error.wall_friction = 1.3; });
+  add("cure bit mu -30%", [](ScenarioSpec& sp) { sp.friction_scale = 0.7; });
+  add("cure bit mu +30%", [](ScenarioSpec& sp) { sp.friction_scale = 1.3; });
+  add("cure bit p 1.5", [](ScenarioSpec& sp) { sp.error.bit_p = 1.5; });
+  add("cure bit p 3", [](ScenarioSpec& sp) { sp.error.bit_p = 3.0; });
+  add("cure WOB -30%", [](ScenarioSpec& sp) { sp.error.wob = 0.7; });
+  add("cure WOB +30%", [](ScenarioSpec& sp) { sp.error.wob = 1.3; });
+  add("cure sensor bias -5%", [](ScenarioSpec& sp) { sp.error.sensor_bias = -0.05; });
+  add("cure sensor bias +5%", [](ScenarioSpec& sp) { sp.error.sensor_bias = 0.05; });
+  add("cure sensor gain -3%", [](ScenarioSpec& sp) { sp.error.sensor_scale = 0.97; });
+  add("cure sensor gain +3%", [](ScenarioSpec& sp) { sp.error.sensor_scale = 1.03; });
+  add("cure slow drive", [](ScenarioSpec& sp) {
+    sp.error.drive_gain = 0.5;
+    sp.error.drive_inertia = 1.5;
+  });
+}
+
 }  // namespace
+
+const std::vector<std::string>& scenario_set_names() {
+  static const std::vector<std::string> n{"main", "sweep", "robust", "phases", "model-error", "all"};
+  return n;
+}
 
 std::vector<ScenarioJob> scenario_jobs(const SetOptions& o) {
   std::vector<ScenarioJob> jobs;
@@ -76,6 +117,9 @@ std::vector<ScenarioJob> scenario_jobs(const SetOptions& o) {
   if (wants(o, "sweep")) sweep_set(o, jobs);
   if (wants(o, "phases")) phases_set(o.targets, jobs);
   if (wants(o, "robust")) robust_set(o.targets, jobs);
+  // not in "all": 19 more cures a controller
+  if (std::find(o.sets.begin(), o.sets.end(), "model-error") != o.sets.end())
+    model_error_set(o.targets, jobs);
   for (auto& j : jobs) j.spec.t_end = std::max(j.spec.t_end, o.t_end);
   return jobs;
 }

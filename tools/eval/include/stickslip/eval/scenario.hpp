@@ -5,6 +5,21 @@
 
 namespace stickslip::eval {
 
+// How the plant differs from the well the controllers were commissioned for (the model-error
+// set): every factor 1 and offset 0 is the commissioned plant.
+struct PlantError {
+  double length = 1;         // string length: every element's (k / s, inertia, viscous and wall
+                             // contact x s; the BHA with the pipe: a simplification)
+  double stiffness = 1;      // pipe stiffness (every k)
+  double wall_friction = 1;  // wall contact forces
+  double bit_p = -1;         // the bit law's static-friction parameter p (< 0: the well's)
+  double wob = 1;            // weight on bit, from the start
+  double sensor_bias = 0;    // torque sensor offset, a fraction of the steady torque
+  double sensor_scale = 1;   // torque sensor gain
+  double drive_gain = 1;     // the PI drive's kp and ki
+  double drive_inertia = 1;  // the top drive's inertia
+};
+
 struct ScenarioSpec {
   std::string name;
   bool start_at_rest = true;  // true: from rest, open loop at r0 until t_on; false: steady at r0
@@ -17,6 +32,7 @@ struct ScenarioSpec {
   double wob_step = 0;        // relative weight-on-bit step (0.3: +30 %) at t_wob
   double t_wob = 0;
   double noise_rel = 0;       // torque noise std relative to its mean
+  PlantError error;           // the plant against the controllers' model (model-error set)
   unsigned seed = 1;
   double dt_plant = 0.01;
   // The rig's loop delays [s] (plant/delay_line.hpp): the measurement a controller gets is the

@@ -1,7 +1,8 @@
 #pragma once
 // The scenario sets of `stickslip eval`: main (cure and two steps per slew limit), sweep (the
 // cure over slew limits), phases (the cure at ten switch-on times), robust (friction, noise,
-// WOB, switch-on towards another speed).
+// WOB, switch-on towards another speed), model-error (the cure on a plant unlike the
+// commissioned one: PlantError; not in "all").
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct SetOptions {
 };
 
 constexpr int kPhases = 10;  // switch-on times over one stick-slip period, targets.phase_step apart
+
+// What --set takes.
+const std::vector<std::string>& scenario_set_names();
 
 // The scenarios of the chosen sets, in table order.
 std::vector<ScenarioJob> scenario_jobs(const SetOptions& o);
