@@ -75,6 +75,14 @@ TEST_CASE("model error: the set is 19 cures, asked for by name and not part of \
   o.sets = {"all", "model-error"};
   for (const auto& j : eval::scenario_jobs(o))  // summary.csv's fields are not quoted
     CHECK(j.spec.name.find(',') == std::string::npos);
+  o.sets = {"model-error"};
+  o.error_phase = 11.26;
+  const auto twice = eval::scenario_jobs(o);
+  REQUIRE(twice.size() == 38);
+  CHECK(twice[1].spec.name == twice[0].spec.name + " (phase)");
+  CHECK(twice[1].spec.t_on == 11.26);
+  CHECK(twice[1].spec.t_end == Approx(11.26 + eval::WellTargets{}.after));
+  CHECK(twice[1].spec.error.length == twice[0].spec.error.length);
   const auto& names = eval::scenario_set_names();
   CHECK(std::find(names.begin(), names.end(), "model-error") != names.end());
 }

@@ -48,6 +48,9 @@ void setup(CLI::App& app) {
   sub->add_option("--slews", o.scenarios.slews, "slew limits of the main set [rad/s^2]")->default_str("10 1");
   sub->add_option("--sweep", o.scenarios.sweep, "slew limits of the sweep [rad/s^2]");
   sub->add_option("--t-end", o.scenarios.t_end, "minimum simulated time per run [s]");
+  sub->add_option("--error-phase", o.scenarios.error_phase,
+                  "the model-error set also switched on at this time [s] (the worst phase of the phase sweep)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--out", o.out, "directory for traces (CSV), summary.csv/json and plots");
   sub->add_option("--json", o.json, "write the summary as JSON");
   sub->add_flag("!--no-plots", a->plots, "do not draw PNGs");

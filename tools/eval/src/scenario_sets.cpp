@@ -72,11 +72,19 @@ void robust_set(const WellTargets& t, std::vector<ScenarioJob>& jobs) {
 // length and stiffness, wall and bit friction, the bit law, the weight on bit, the torque
 // sensor, a slower drive ("slow drive": PI gains halved, inertia +50 %). Names without commas
 // (summary.csv).
-void model_error_set(const WellTargets& t, std::vector<ScenarioJob>& jobs) {
+// With error_phase >= 0 each case runs a second time switched on then (the worst phase of the
+// phase sweep on the nominal plant), named "... (phase)".
+void model_error_set(const SetOptions& o, std::vector<ScenarioJob>& jobs) {
+  const WellTargets& t = o.targets;
   const auto add = [&](const char* name, auto change) {
     auto sp = cure_scenario(10, t);
     sp.name = name;
     change(sp);
+    jobs.push_back({"model-error", sp});
+    if (o.error_phase < 0) return;
+    sp.t_on = o.error_phase;
+    sp.t_end = sp.t_on + t.after;
+    sp.name += " (phase)";
     jobs.push_back({"model-error", sp});
   };
   for (double s : {0.8, 0.9, 1.1, 1.2}) {
@@ -119,7 +127,7 @@ std::vector<ScenarioJob> scenario_jobs(const SetOptions& o) {
   if (wants(o, "robust")) robust_set(o.targets, jobs);
   // not in "all": 19 more cures a controller
   if (std::find(o.sets.begin(), o.sets.end(), "model-error") != o.sets.end())
-    model_error_set(o.targets, jobs);
+    model_error_set(o, jobs);
   for (auto& j : jobs) j.spec.t_end = std::max(j.spec.t_end, o.t_end);
   return jobs;
 }

@@ -22,6 +22,9 @@ struct SetOptions {
   std::vector<double> sweep{0.5, 1, 2, 3, 5, 10, 20};  // slew limits of the sweep [rad/s^2]
   double t_end = 40;                      // minimum simulated time per run [s]
   WellTargets targets;                    // the well's (default: the reference well's)
+  // The model-error set's second switch-on time [s]: each case also runs switched on then (the
+  // worst phase of the phase sweep on the nominal plant); < 0: none.
+  double error_phase = -1;
 };
 
 constexpr int kPhases = 10;  // switch-on times over one stick-slip period, targets.phase_step apart
