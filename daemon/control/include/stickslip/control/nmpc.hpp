@@ -28,6 +28,10 @@
 // what cures it. With torque_pause the q_torque term is off in the same pause: a step must
 // accelerate the string, and T_mean lags that torque (with a PI drive, where q_wave is 0, the
 // term alone held the field well's steps back).
+// In the same pause the band hinge narrows to settle_band (a step is judged by entering and
+// staying in a narrow band, a cure by damping), and at a target change SLSQP starts from the
+// cheaper of the shifted plan and the full-slew ramp to the target (from the shifted plan alone
+// the narrow hinge could return the start and lose a period).
 // The squared hinges are the soft constraints (the quadratic slack penalty of Maciejowski with
 // the slacks eliminated). w_bit and T_surface come from the estimator's state, disturbance and
 // bias. The gradient is exact for the discrete RK4 prediction (its adjoint, shooting.hpp).
