@@ -588,17 +588,21 @@ TEST_CASE("loop delay: the delay-aware NMPC on the preset commissioned now meets
 // short of its first knot's bound at 10.097 ms (first move 6.945 rad/s) and converged at 10.133
 // ms (6.8 rad/s), and the cure's traces were 0.17 rad/s apart, over the HIL's 0.05 rad/s
 // (ctest daemon_hil_realtime failed on it once, 12-21). A cold solve (nmpc_solve.cpp) may now
-// take twice its evaluation budget (max_eval within max_steps). Plant as plant_sim's in that test: 10 ms of
-// actuation delay, none on the sensor; the cure of tests/system/scenarios/cure-short.toml.
+// take twice its evaluation budget (max_eval within max_steps). SLSQP also ended a cold solve on
+// ftol_rel at 10.008, 10.070, 10.072 and 10.156 ms (first move 7.06 rad/s, traces 0.35 rad/s
+// apart; CI failed on it, 12-25) and at 10.176 (6.93): it now runs once more from where it
+// stopped. Plant as plant_sim's in that test: 10 ms of actuation delay, none on the sensor; the
+// cure of tests/system/scenarios/cure-short.toml.
 TEST_CASE("switch-on in stick-slip: the NMPC's first move and cure do not jump with the predicted"
-          " loop delay (10.05-10.39 ms)", "[scenario][delay]") {
+          " loop delay (10.00-10.39 ms)", "[scenario][delay]") {
   auto& f = fx();
   const InternalModels im{&f.art.nonlinear, &f.art.linear};
   ScenarioSpec spec = cure_scenario(10);
   spec.t_end = 18;
   spec.actuation_delay = 0.01;
   std::vector<RunResult> runs;
-  for (double delay : {0.01005, 0.010097, 0.010133, 0.010389}) {
+  for (double delay : {0.01005, 0.010008, 0.01007, 0.010072, 0.010097, 0.010133, 0.010156,
+                       0.010176, 0.010389}) {
     ControllerSettings cs = f.cs;
     cs.delay = delay;
     runs.push_back(run_scenario(

@@ -196,10 +196,17 @@ std::uint32_t choose_plan(const NmpcProblem& pb, const NmpcWorkspace& ws, NmpcSt
 // A cold start (the plan a hold, after a reset or a track) may take this many times max_eval
 // evaluations (within max_time as any solve). From the hold, a switch-on in stick-slip could
 // stop at max_eval short of its first knot's bound, and where it stopped moved with the
-// smallest change of the problem: predicting over a loop delay of 10.097 instead of 10.133 ms,
-// the first move was 6.945 instead of 6.8 rad/s (40 evaluations, cost 1065, against 37 and
-// 879), the cure's traces 0.17 rad/s apart, settle times equal (docs/daemon.md "Real-time HIL").
+// smallest change of the problem (docs/daemon.md "Real-time HIL").
 constexpr int kColdEvalFactor = 2;
+
+// A solve far from its start (cold, or at a target change) that SLSQP ends on its own
+// tolerance with at least this many evaluations left runs again from where it stopped, with a
+// fresh quasi-Newton Hessian. The cure's switch-on, predicting over a loop delay of 10.070 ms,
+// stopped on ftol_rel after 52 evaluations at cost 788 with a first move up to 7.06 rad/s;
+// over 10.088 ms it went on to 277 and the full slew down to 6.8: the cure's traces 0.35 rad/s
+// apart. One restart: 0 of 100 delays from 10.000 to 10.198 ms off 6.8, against 5 without
+// (ctest daemon_hil_realtime failed on it in CI, 12-25).
+constexpr int kRestartMin = 10;
 
 // At a target change the shifted plan still heads for the old target, and from it SLSQP can
 // return its start: with the settle band's hinge (rho_band (|e| - 0.02 r)^2, e the whole step)
@@ -217,6 +224,17 @@ void choose_start(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, doubl
   if (j_ramp < j_warm) st.plan = ws.ramp;
 }
 
+// One SLSQP run from st.plan with at most max_eval evaluations (NLopt's work arrays from the
+// arena, not the system heap).
+nlopt_result optimize(NmpcWorkspace& ws, NmpcState& st, int max_eval, double& f) {
+  nlopt_set_maxeval(ws.opt, max_eval);
+  ArenaScope heap(ws.arena);
+  return nlopt_optimize(ws.opt, st.plan.data(), &f);
+}
+
+// SLSQP stopped on its own tolerance, not on a budget or an error.
+bool stalled(nlopt_result res) { return res == NLOPT_FTOL_REACHED || res == NLOPT_XTOL_REACHED; }
+
 // SLSQP from the warm start within the time budget; the plan chosen into st.plan.
 std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
                     double in_force, std::chrono::steady_clock::time_point t0) {
@@ -230,14 +248,11 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   st.plan = ws.warm;
   choose_start(pb, ws, st, target, in_force);
   double f = 0;
-  nlopt_result res;
   ws.have_last = ws.have_iterate = false;
-  if (st.cold) nlopt_set_maxeval(ws.opt, kColdEvalFactor * pb.max_eval);
-  {
-    ArenaScope heap(ws.arena);  // NLopt's work arrays come from the arena, not the system heap
-    res = nlopt_optimize(ws.opt, st.plan.data(), &f);
-  }
-  if (st.cold) nlopt_set_maxeval(ws.opt, pb.max_eval);
+  const int budget = st.cold ? kColdEvalFactor * pb.max_eval : pb.max_eval;
+  nlopt_result res = optimize(ws, st, budget, f);
+  if ((st.cold || st.target_changed) && stalled(res) && st.stats.evaluations + kRestartMin < budget)
+    res = optimize(ws, st, budget - static_cast<int>(st.stats.evaluations), f);
   st.cold = false;
   st.stats.result = static_cast<int>(res);
   const std::uint32_t flags = choose_plan(pb, ws, st, in_force, res, f);
