@@ -12,7 +12,8 @@ add_library(stickslip_plant_model STATIC
   src/rk4.cpp
   src/metrics.cpp
   src/depth.cpp
-  src/well_figures.cpp)
+  src/well_figures.cpp
+  src/model_error.cpp)
 target_include_directories(stickslip_plant_model PUBLIC include)
 target_link_libraries(stickslip_plant_model PUBLIC stickslip_common Eigen3::Eigen)
 

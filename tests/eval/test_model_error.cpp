@@ -1,4 +1,5 @@
-// The model-error set (issue 32): the plant a case describes, and the set's scenarios.
+// The model-error set (issue 32): the set's scenarios and the sensor error reaching the
+// controller (what each case does to the plant: tests/plant/test_model_error.cpp).
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,6 @@
 #include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/eval/scenario_sets.hpp"
 #include "stickslip/plant/dynamics.hpp"
-#include "stickslip/plant/linearize.hpp"
 
 using namespace stickslip;
 
@@ -16,49 +16,7 @@ plant::Model preset(const char* name) {
   return plant::load_model(
       ConfigDoc::load(std::string(STICKSLIP_SOURCE_DIR) + "/config/" + name + ".toml").root());
 }
-double t1(const plant::Model& m) { return 2.0 * M_PI / plant::fixed_top_frequencies(m).at(0); }
 }  // namespace
-
-TEST_CASE("model error: a longer string has a longer first period, a stiffer one a shorter",
-          "[eval][model-error]") {
-  const plant::Model m = preset("deviated-3000m");
-  eval::PlantError e;
-  e.length = 1.2;
-  const plant::Model longer = eval::apply_plant_error(m, e);
-  // a uniform string's T1 scales with its length; the lumped one within its discretisation
-  CHECK(t1(longer) / t1(m) == Approx(1.2).epsilon(0.01));
-  CHECK(longer.string_length == Approx(1.2 * m.string_length));
-  CHECK(longer.elements() == m.elements());
-  REQUIRE(!m.nominal.wall_normal.empty());
-  CHECK(longer.nominal.wall_normal[3] == Approx(1.2 * m.nominal.wall_normal[3]));
-  e = {};
-  e.stiffness = 1.1;
-  CHECK(t1(eval::apply_plant_error(m, e)) / t1(m) == Approx(1.0 / std::sqrt(1.1)).epsilon(1e-6));
-}
-
-TEST_CASE("model error: friction, bit law, WOB and drive change as the case says",
-          "[eval][model-error]") {
-  const plant::Model m = preset("deviated-3000m");
-  eval::PlantError e;
-  e.wall_friction = 1.3;
-  e.bit_p = 3.0;
-  e.wob = 0.7;
-  e.drive_gain = 0.5;
-  e.drive_inertia = 1.5;
-  REQUIRE(m.drive.kp > 0);  // a PI drive: its gains are there to halve
-  const plant::Model p = eval::apply_plant_error(m, e);
-  CHECK(p.nominal.wall_normal[0] == Approx(1.3 * m.nominal.wall_normal[0]));
-  CHECK(p.nominal.bit.p == 3.0);
-  CHECK(p.nominal.bit.normal == Approx(0.7 * m.nominal.bit.normal));
-  CHECK(p.drive.kp == Approx(0.5 * m.drive.kp));
-  CHECK(p.drive.ki == Approx(0.5 * m.drive.ki));
-  CHECK(p.drive.inertia == Approx(1.5 * m.drive.inertia));
-  CHECK(p.k == m.k);
-  const plant::Model same = eval::apply_plant_error(m, eval::PlantError{});
-  CHECK(same.k == m.k);
-  CHECK(same.j == m.j);
-  CHECK(same.nominal.bit.p == m.nominal.bit.p);
-}
 
 TEST_CASE("model error: the set is 19 cures, asked for by name and not part of \"all\"",
           "[eval][model-error]") {

@@ -54,6 +54,21 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/hil-delay --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_lockstep_delay PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+  # Model error in the HIL (issue 32): plant_sim runs the thesis string 30 % longer with its
+  # torque sensor reading 5 % of the steady torque high (--model-error), stickslipd the model
+  # commissioned for the well as it is written, NMPC and impedance through the cure, lockstep.
+  # Fails unless each bit-speed trace is within 0.05 rad/s of eval's on the same changed plant
+  # (eval's trace on the right plant is 11.8 rad/s from it: a plant_sim that dropped the option
+  # would fail), and on any setpoint outside the bounds or the slew. The cure's goal on this
+  # plant (1.5 x the nominal cure, no slower than the tuned baseline) is the model-error table's
+  # (docs/eval/model-error.md, not met on length), not this test's.
+  add_test(NAME daemon_hil_model_error
+    COMMAND $<TARGET_FILE:stickslip> hil ${PROJECT_SOURCE_DIR}/config/scenarios/cure.toml
+            --controller nmpc,impedance --model-error length=1.3,sensor_bias=0.05 --trace-only
+            ${TEST_WELL}
+            --out ${DAEMON_TEST_DIR}/hil-model-error --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
+  set_tests_properties(daemon_hil_model_error PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
+    LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # The speed guard (issue 31), lockstep: the NMPC's every plan forced to 0 rad/s (stall) or to
   # omega_max (runaway) from 1 s after it engaged (stickslipd --inject-solver). Each passes only
   # if stickslipd hands over to the baseline law (FALLBACK, [controller] baseline) after the

@@ -115,6 +115,9 @@ void setup(CLI::App& app) {
                   "rig loop delay [ms], half sensor, half actuation; the MPCs are told it");
   sub->add_flag("!--no-delay-compensation", o.compensate,
                 "the MPCs predict as if there were no loop delay (stickslipd --no-delay-compensation)");
+  sub->add_option("--model-error", o.model_error,
+                  "plant_sim runs a plant unlike the well, KEY=VALUE[,...] (length, stiffness, wall_mu, bit_mu, "
+                  "bit_p, wob, sensor_bias, sensor_gain, drive_gain, drive_inertia); eval, compared with, runs the same");
   sub->add_option("--inject-solver", o.inject_solver,
                   "test only: stickslipd --inject-solver SPEC (e.g. stall@+1: every plan 0 rad/s from 1 s after "
                   "engaging; needs --no-compare)");
@@ -135,6 +138,8 @@ void setup(CLI::App& app) {
       "(lockstep with a 40 ms rig delay)\n"
       "  build/tools/stickslip hil config/scenarios/cure.toml --well config/thesis-1200m.toml --controller nmpc --realtime "
       "--no-delay-compensation\n"
+      "  build/tools/stickslip hil config/scenarios/cure.toml --well config/thesis-1200m.toml --controller nmpc,impedance "
+      "--model-error length=1.3   (the string 30 % longer than the model)\n"
       "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --well config/thesis-1200m.toml --controller nmpc \\\n"
       "      --realtime --compare-lockstep --max-settle 1.5   (real time against eval given the measured delay; ctest "
       "daemon_hil_realtime)\n"

@@ -22,6 +22,8 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/depth.hpp"
+#include "stickslip/plant/dynamics.hpp"
+#include "stickslip/plant/model_error.hpp"
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/controller_names.hpp"
@@ -45,6 +47,7 @@ void on_signal(int) { g_stop = 1; }
 struct Args {
   std::string config, well, scenario, interface_name, csv, log_dir, controller;
   std::string bus_log;  // --bus-log: candump-format log of this process's frames
+  std::string model_error;  // --model-error: the plant unlike the well (plant/model_error.hpp)
   bool lockstep = false;
   double duration = 0;  // 0: the scenario's (or forever without a scenario)
   double lockstep_timeout = 5.0;
@@ -98,6 +101,31 @@ class TruthLog {
   runtime::PeriodicThread th_;
 };
 
+// What --model-error cannot mean: the scenario sets the bit's depth (the string there is built
+// from the well, without the error) or sets the WOB or bit mu the error scales.
+void check_model_error(const plant::ModelError& e, const rig::Scenario& sc) {
+  for (const rig::Event& ev : sc.events) {
+    if (!e.none() && ev.bit_depth)
+      throw InputError("--model-error", "scenario '" + sc.name + "' moves the bit (bit_depth at t = " +
+                                            std::to_string(ev.t) + " s): the string there would be the well's");
+    if (e.wob != 1 && ev.weight_on_bit)
+      throw InputError("--model-error", "wob: scenario '" + sc.name + "' sets weight_on_bit itself");
+    if (e.bit_friction != 1 && ev.mu)
+      throw InputError("--model-error", "bit_mu: scenario '" + sc.name + "' sets mu itself");
+  }
+}
+
+// The sensor's bias is a fraction of the steady torque at the scenario's last target (its
+// start speed without one), on the changed plant.
+void set_torque_sensor(const plant::Model& m, const plant::ModelError& e, const rig::Scenario& sc,
+                       rig::RigConfig& rc) {
+  double target = sc.start_speed;
+  for (const rig::Event& ev : sc.events)
+    if (ev.target) target = *ev.target;
+  rc.torque_sensor_gain = e.sensor_scale;
+  rc.torque_sensor_bias = e.sensor_bias * std::abs(plant::steady_torque(m, m.nominal, target));
+}
+
 int run(const Args& a) {
   // plant_sim.toml holds the rig only; the well comes from --well (one file per well).
   std::string ifname = "vcan0";
@@ -124,9 +152,6 @@ int run(const Args& a) {
 
   const ConfigDoc wdoc = ConfigDoc::load(well_path);
   const plant::WellConfig wcfg = plant::load_well_config(wdoc.root());
-  const plant::Model model = plant::build_model(wcfg);
-  // The string at other bit depths, for a scenario's bit_depth events (the string is drilled).
-  const std::shared_ptr<const plant::WellAtDepth> well = plant::well_at_depth(wcfg);
   const plant::SimOptions sopt = plant::load_sim_options(wdoc.root());
   rig::Scenario sc;
   if (!a.scenario.empty()) {
@@ -135,6 +160,12 @@ int run(const Args& a) {
     sc.name = "service";
     sc.duration = 1e12;
   }
+  const plant::ModelError err = plant::parse_model_error(a.model_error, "--model-error");
+  check_model_error(err, sc);
+  const plant::Model model = plant::apply_model_error(plant::build_model(wcfg), err);
+  // The string at other bit depths, for a scenario's bit_depth events (the string is drilled).
+  const std::shared_ptr<const plant::WellAtDepth> well = plant::well_at_depth(wcfg);
+  set_torque_sensor(model, err, sc, rc);
   if (a.duration > 0) sc.duration = a.duration;
   if (!a.controller.empty()) {
     const int k = proto::controller_kind(a.controller);
@@ -308,6 +339,10 @@ int main(int argc, char** argv) {
                  "status frames report the state this long before [ms] (overrides [rig] and the scenario)");
   app.add_option("--actuation-delay", a.actuation_delay_ms,
                  "a setpoint takes effect this long after it arrives [ms] (overrides [rig] and the scenario)");
+  app.add_option("--model-error", a.model_error,
+                 "run a plant unlike the well, KEY=VALUE[,...]: length, stiffness, wall_mu, bit_mu, "
+                 "bit_p, wob, sensor_bias (of the steady torque), sensor_gain, drive_gain, drive_inertia "
+                 "(docs/eval/model-error.md)");
   app.add_option("--csv", a.csv, "write simulator truth per step to this CSV");
   app.add_option("--log-dir", a.log_dir, "directory for the truth CSV (truth.csv) if --csv is not given");
   app.add_option("--bus-log", a.bus_log,
@@ -324,7 +359,9 @@ int main(int argc, char** argv) {
       "  build/bin/plant_sim --config config/plant_sim.toml --well config/thesis-1200m.toml \\\n"
       "      --scenario config/scenarios/faults.toml --controller softspeed --fifo 80 --cpu 1\n"
       "  build/bin/plant_sim --config config/plant_sim.toml --well config/thesis-1200m.toml \\\n"
-      "      --scenario config/scenarios/cure.toml --lockstep --sensor-delay 20 --actuation-delay 20   # a 40 ms loop delay");
+      "      --scenario config/scenarios/cure.toml --lockstep --sensor-delay 20 --actuation-delay 20   # a 40 ms loop delay\n"
+      "  build/bin/plant_sim --config config/plant_sim.toml --well config/thesis-1200m.toml \\\n"
+      "      --scenario config/scenarios/cure.toml --lockstep --model-error length=1.3   # the string 30 % longer");
   CLI11_PARSE(app, argc, argv);
   if (a.csv.empty() && !a.log_dir.empty()) a.csv = (fs::path(a.log_dir) / "truth.csv").string();
   std::signal(SIGINT, on_signal);

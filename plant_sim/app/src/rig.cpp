@@ -251,7 +251,8 @@ int Rig::status_frames(can_frame out[kMaxStatusFrames]) {
     // The drive reports the torque into the string: its motor torque less its own inertia
     // term (the inertia-compensated torque drives report; `report_torque = "motor"` sends the
     // raw motor torque instead).
-    s.motor_torque = clampv(cfg_.report_motor_torque ? seen[2] : seen[1], -100000, 100000);
+    const double torque = cfg_.report_motor_torque ? seen[2] : seen[1];
+    s.motor_torque = clampv(cfg_.torque_sensor_gain * torque + cfg_.torque_sensor_bias, -100000, 100000);
     s.status_word = status_word_;
     const uint8_t ctr = fault_ == Fault::StaleCounter ? ctr_status_ : ctr_status_++;
     can_frame f;

@@ -20,40 +20,9 @@ using control::Measurement;
 
 namespace {
 
-// A string s times as long with as many elements: each element s times as long.
-void scale_length(plant::Model& m, double s) {
-  for (int i = 0; i < m.elements(); ++i) {
-    const auto e = static_cast<std::size_t>(i);
-    m.k[e] /= s;
-    m.c[e] /= s;
-    m.j[e] *= s;
-    m.v[e] *= s;
-  }
-  for (double& n : m.nominal.wall_normal) n *= s;
-  m.element_length *= s;
-  m.string_length *= s;
-}
-
-}  // namespace
-
-plant::Model apply_plant_error(const plant::Model& base, const PlantError& e) {
-  plant::Model m = base;
-  if (e.length != 1) scale_length(m, e.length);
-  for (double& k : m.k) k *= e.stiffness;
-  for (double& n : m.nominal.wall_normal) n *= e.wall_friction;
-  if (e.bit_p >= 0) m.nominal.bit.p = e.bit_p;
-  m.nominal.bit.normal *= e.wob;
-  m.drive.kp *= e.drive_gain;
-  m.drive.ki *= e.drive_gain;
-  m.drive.inertia *= e.drive_inertia;
-  return m;
-}
-
-namespace {
-
 // The scenario's plant: its slew limit, bit friction and model error on the base model.
 plant::Model scenario_plant(const plant::Model& base, const ScenarioSpec& spec) {
-  plant::Model model = apply_plant_error(base, spec.error);
+  plant::Model model = plant::apply_model_error(base, spec.error);
   model.drive.slew_limit = spec.slew;
   model.nominal.bit.mu *= spec.friction_scale;
   return model;
@@ -107,8 +76,7 @@ class ClosedLoop {
         Tc_(per_ * spec.dt_plant),
         rng_(spec.seed),
         noise_sd_(spec.noise_rel * std::abs(plant::steady_torque(model_, model_.nominal, spec.target_end()))),
-        sensor_bias_(spec.error.sensor_bias *
-                     std::abs(plant::steady_torque(model_, model_.nominal, spec.target_end()))),
+        steady_torque_(std::abs(plant::steady_torque(model_, model_.nominal, spec.target_end()))),
         sensed_(spec.sensor_delay, spec.dt_plant),
         actuation_(spec.actuation_delay, 1.0 / spec.dt_plant),
         cmd_(spec.r0),                                // open-loop setpoint before switch-on
@@ -161,7 +129,7 @@ class ClosedLoop {
   void control_period(double t) {
     const auto& o = sim_.outputs();
     const auto seen = sensed_.at(t);
-    Measurement m{seen[0], spec_.error.sensor_scale * seen[1] + sensor_bias_ + noise_sd_ * gauss_(rng_)};
+    Measurement m{seen[0], plant::sensor_torque(spec_.error, seen[1], steady_torque_) + noise_sd_ * gauss_(rng_)};
     const double r = (spec_.t_step >= 0 && t >= spec_.t_step - 1e-9) ? spec_.r1 : spec_.r0;
     const double in_force = sim_.command();
     if (!on_ && t >= spec_.t_on - 1e-9) {
@@ -221,7 +189,7 @@ class ClosedLoop {
   std::mt19937 rng_;
   std::normal_distribution<double> gauss_{0.0, 1.0};
   const double noise_sd_;
-  const double sensor_bias_;  // the torque sensor's offset [N m] (model-error set)
+  const double steady_torque_;  // at the run's target: what a sensor bias is a fraction of
   plant::SensorDelay<2> sensed_;  // top-drive speed, surface torque
   plant::ActuationDelay actuation_;
   double cmd_;       // the setpoint sent to the plant

@@ -96,8 +96,8 @@ void model_error_set(const SetOptions& o, std::vector<ScenarioJob>& jobs) {
   add("cure stiffness +10%", [](ScenarioSpec& sp) { sp.error.stiffness = 1.1; });
   add("cure wall mu -30%", [](ScenarioSpec& sp) { sp.error.wall_friction = 0.7; });
   add("cure wall mu +30%", [](ScenarioSpec& sp) { sp.error.wall_friction = 1.3; });
-  add("cure bit mu -30%", [](ScenarioSpec& sp) { sp.friction_scale = 0.7; });
-  add("cure bit mu +30%", [](ScenarioSpec& sp) { sp.friction_scale = 1.3; });
+  add("cure bit mu -30%", [](ScenarioSpec& sp) { sp.error.bit_friction = 0.7; });
+  add("cure bit mu +30%", [](ScenarioSpec& sp) { sp.error.bit_friction = 1.3; });
   add("cure bit p 1.5", [](ScenarioSpec& sp) { sp.error.bit_p = 1.5; });
   add("cure bit p 3", [](ScenarioSpec& sp) { sp.error.bit_p = 3.0; });
   add("cure WOB -30%", [](ScenarioSpec& sp) { sp.error.wob = 0.7; });

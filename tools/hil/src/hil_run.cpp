@@ -30,6 +30,7 @@
 #include "stickslip/control/well_settings.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/delay_line.hpp"
+#include "stickslip/plant/model_error.hpp"
 #include "stickslip/rig/rig.hpp"
 #include "stickslip/proto/bus_log_check.hpp"
 #include "stickslip/rig/scenario.hpp"
@@ -107,6 +108,7 @@ eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double s
     }
   }
   if (s.t_on < 0) s.t_on = s.t_end;
+  s.error = plant::parse_model_error(o.model_error, "--model-error");
   return s;
 }
 
@@ -224,6 +226,7 @@ RunOut run_processes(const HilOptions& o, const fs::path& scenario_file, const s
     const std::string half = std::to_string(0.5 * o.delay_ms);
     extra.insert(extra.end(), {"--sensor-delay", half, "--actuation-delay", half});
   }
+  if (!o.model_error.empty()) extra.insert(extra.end(), {"--model-error", o.model_error});
   rig.start_plant(scenario_file, extra);
   const int prc = rig.wait_plant(o.timeout);
   int drc = rig.wait_daemon(10.0);
@@ -487,6 +490,9 @@ std::string timing_mode(const HilOptions& o) {
 
 void print_header(const HilOptions& o) {
   std::printf("timing: %s\n", timing_mode(o).c_str());
+  if (!o.model_error.empty())
+    std::printf("plant: the well with %s (--model-error; the controllers' model is the well's)\n",
+                plant::format_model_error(plant::parse_model_error(o.model_error, "--model-error")).c_str());
   std::printf("%-14s %-11s %8s %7s %6s %7s %5s %7s %9s %9s %6s %s\n", "scenario", "controller",
               "settle_s", "sse_%", "SSI", "over_%", "viol", "misses", "late99_us", "solve99_us",
               "gaps", !o.realtime ? "max|dw| vs eval"
@@ -661,6 +667,7 @@ void begin_json(const HilOptions& o, JsonWriter& js) {
   js.field("well", o.well.well).field("artifact", o.well.artifact);
   js.field("daemon_config", o.daemon_config).field("plant_config", o.plant_config);
   js.field("tolerance_rad_s", o.tolerance);
+  js.field("model_error", o.model_error);
   if (o.realtime && o.compare_lockstep) js.field("settle_tolerance_s", o.settle_tolerance);  // -1: not judged
   js.key("runs").begin_array();
 }
@@ -682,6 +689,7 @@ void check_hil_options(const HilOptions& o) {
     throw InputError("--expect-guard", "'" + o.expect_guard + "'; give stall or runaway");
   if (o.settle_tolerance != -1 && !(o.settle_tolerance > 0 && o.settle_tolerance < 60))
     throw InputError("--settle-tolerance", std::to_string(o.settle_tolerance) + " s; give a value in (0, 60)");
+  plant::parse_model_error(o.model_error, "--model-error");  // refused before any run
 }
 
 HilVerdict run_hil(const HilOptions& o) {

@@ -38,6 +38,9 @@ struct RigConfig {
   bool driller_panel = true;      // send DrillerCommand frames from the scenario
   double driller_period = 0.1;    // s
   plant::LoopDelays delays;       // [rig] sensor_delay, actuation_delay [s]
+  // The torque sensor as a model error has it (plant_sim --model-error): MotorTorque reports
+  // gain x torque + bias.
+  double torque_sensor_gain = 1, torque_sensor_bias = 0;  // [-], [N m]
 };
 
 // Loads [rig] and [driller] (validated, unknown keys refused).

@@ -26,10 +26,6 @@ struct RunResult {
 
 using ControllerFactory = std::function<std::unique_ptr<control::Controller>(const control::Limits&)>;
 
-// The plant of a model-error case: `base` changed as `e` says (scenario.hpp PlantError; the
-// torque sensor's part is applied to the measurements, not here).
-plant::Model apply_plant_error(const plant::Model& base, const PlantError& e);
-
 RunResult run_scenario(const plant::Model& model, const plant::SimOptions& sim,
                        const ScenarioSpec& spec, const ControllerFactory& make,
                        double omega_max);

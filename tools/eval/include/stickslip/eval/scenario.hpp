@@ -3,22 +3,13 @@
 // and the standard scenarios of issue 4.
 #include <string>
 
+#include "stickslip/plant/model_error.hpp"
+
 namespace stickslip::eval {
 
 // How the plant differs from the well the controllers were commissioned for (the model-error
-// set): every factor 1 and offset 0 is the commissioned plant.
-struct PlantError {
-  double length = 1;         // string length: every element's (k / s, inertia, viscous and wall
-                             // contact x s; the BHA with the pipe: a simplification)
-  double stiffness = 1;      // pipe stiffness (every k)
-  double wall_friction = 1;  // wall contact forces
-  double bit_p = -1;         // the bit law's static-friction parameter p (< 0: the well's)
-  double wob = 1;            // weight on bit, from the start
-  double sensor_bias = 0;    // torque sensor offset, a fraction of the steady torque
-  double sensor_scale = 1;   // torque sensor gain
-  double drive_gain = 1;     // the PI drive's kp and ki
-  double drive_inertia = 1;  // the top drive's inertia
-};
+// set; plant/model_error.hpp, as plant_sim's --model-error).
+using PlantError = plant::ModelError;
 
 struct ScenarioSpec {
   std::string name;

@@ -38,6 +38,9 @@ struct HilOptions {
   // "": any speed-guard trip fails the run (the shipped path); "stall" / "runaway": the run
   // fails unless the guard trips on it and the baseline takes over in time (guard_check.hpp).
   std::string expect_guard;
+  // The plant unlike the well (plant_sim --model-error, plant/model_error.hpp): eval, compared
+  // with, runs the same plant. "": the well's.
+  std::string model_error;
 };
 
 // Passed; Failed; or Excused: every failure was a real-time timing verdict of a run with more
