@@ -80,9 +80,12 @@ struct Panel {
 struct Sample {
   double t, bit_speed, setpoint;
   bool sent, mismatch;
-  int controller, model;
+  int controller, model;  // model: the member for the depth (Core::model_index)
+  int in_use;             // the member the NMPC answered with (Core::model_in_use)
   uint64_t limited, misses;
   double period, residual, torque;
+  double estimate;  // the bit-speed estimate of the tick's answer
+  double est0, est1;  // members 0 and 1's estimates after the tick
 };
 
 // stickslipd's daemon config with the well and the models of the test.
@@ -158,9 +161,10 @@ class Loop {
     if (!core_->setpoint_sent_last_tick()) bus_.have_setpoint = false;
     return {sim_->time(), sim_->outputs().bit_speed, bus_.setpoint,
             core_->setpoint_sent_last_tick(), bus_.status.model_mismatch,
-            static_cast<int>(bus_.status.active_controller), core_->model_index(),
+            static_cast<int>(bus_.status.active_controller), core_->model_index(), core_->model_in_use(),
             core_->guard().limited(), core_->stats().misses, core_->mismatch().measured_period(),
-            core_->mismatch().residual(), sim_->outputs().surface_torque};
+            core_->mismatch().residual(), sim_->outputs().surface_torque, core_->bit_estimate(),
+            ctl_.solver()->member_estimate(0), ctl_.solver()->member_estimate(1)};
   }
 
   // Runs to time t, recording every tick.
@@ -265,16 +269,21 @@ TEST_CASE("model bank: a depth change mid-run switches the NMPC's model bumpless
   CHECK(loop.core().stats().model_switches == 1);
   // bumpless: every setpoint within the slew limit of the one before, and none of them
   // clamped by the guard (the NMPC's own commands stayed within it), no miss, no fallback
-  double max_step = 0;
+  double max_step = 0, estimate_jump = -1;
   for (size_t i = at_switch; i < loop.trace.size(); ++i) {
     const Sample& s = loop.trace[i];
     const Sample& p = loop.trace[i - 1];
     REQUIRE(s.sent);
     REQUIRE(s.controller == static_cast<int>(proto::ControllerKind::Nmpc));
     max_step = std::max(max_step, std::abs(s.setpoint - p.setpoint));
+    if (s.in_use != p.in_use) estimate_jump = std::abs(s.est1 - s.est0);
   }
-  INFO("largest setpoint step after the switch " << max_step << " rad/s per tick");
+  INFO("largest setpoint step after the switch " << max_step << " rad/s per tick; estimate jump "
+                                                 << estimate_jump << " rad/s");
   CHECK(max_step <= cfg.limits.slew * kPeriod + 1e-3);  // 1e-3: the frame's resolution
+  CHECK(loop.core().model_in_use() == 1);
+  CHECK(estimate_jump >= 0);
+  CHECK(estimate_jump <= 0.5);
   CHECK(loop.trace.back().limited == limited_before);
   CHECK(loop.trace.back().misses == misses_before);
   check_cured(loop.trace, 25.0, 30.0, 7.0);
@@ -297,33 +306,77 @@ TEST_CASE("model bank: a depth change mid-run switches the NMPC's model bumpless
   CHECK(first_raise(loop.trace) < 0);  // each model matched its string: no mismatch
 }
 
-TEST_CASE("model bank: a depth change while the NMPC is still curing stays within the slew limit",
-          "[daemon][bank]") {
-  daemon::DaemonConfig cfg = daemon_config(BANK_DIR, true, false);
-  Loop loop(cfg, 0);
+// A depth change 0.4 s into the cure, the bit at 12.8 rad/s and slowing, the plant moved to the
+// new member's depth at once: the new member starts from the setpoint in force on its own
+// estimate. Bumpless is what the drive and the estimate see: every setpoint within the slew
+// limit of the one before, and at the switch the new member's bit-speed estimate within 0.5
+// rad/s of the old one's (issue 32). The neighbours' tracking ([daemon] bank_track_neighbours)
+// gives it an estimate, and the switch waits (at most bank_switch_wait_s) for the two to agree:
+// switched at once, they were 2.0 rad/s apart here (2.4 at 5.5 s; the two models, 8 % of the
+// string apart, disagree in a transient). Without the tracking the new member starts from a
+// steady state at the setpoint: 7.1 rad/s off, the second case.
+struct MidCureSwitch {
+  double max_step = 0, moved = 0, estimate_jump = -1, bit_at_switch = 0, t_switch = -1;
+  uint64_t limited_before = 0;  // speed-guard limitings before the depth change
+};
+MidCureSwitch switch_mid_cure(Loop& loop, double t_change) {
   const double d1 = loop.models().depths[1];
   loop.panel.depth = loop.models().depths[0];
   loop.run_to(5.0);
   loop.panel.enable = true;
-  loop.run_to(7.0);  // 2 s into the cure: the setpoint is moving
-  const size_t at_switch = loop.trace.size();
-  const uint64_t limited_before = loop.trace.back().limited;
+  loop.run_to(t_change);
+  const size_t at_change = loop.trace.size();
+  MidCureSwitch r;
+  r.limited_before = loop.trace.back().limited;
   loop.set_plant(d1);
   loop.panel.depth = d1;
   loop.run_to(25.0);
-  CHECK(loop.core().model_index() == 1);
-  double max_step = 0, moved = 0;
-  for (size_t i = at_switch; i < at_switch + 50; ++i) {
-    REQUIRE(loop.trace[i].sent);
-    const double step = std::abs(loop.trace[i].setpoint - loop.trace[i - 1].setpoint);
-    max_step = std::max(max_step, step);
-    moved += step;
+  for (size_t i = at_change; i < loop.trace.size(); ++i) {
+    const Sample& s = loop.trace[i];
+    const Sample& p = loop.trace[i - 1];
+    REQUIRE(s.sent);
+    const double step = std::abs(s.setpoint - p.setpoint);
+    r.max_step = std::max(r.max_step, step);
+    if (i < at_change + 50) r.moved += step;
+    if (s.in_use != p.in_use) {  // after the tick both members have an estimate: the jump
+      r.estimate_jump = std::abs(s.est1 - s.est0);
+      r.bit_at_switch = s.bit_speed;
+      r.t_switch = s.t;
+    }
   }
-  INFO("after the switch: largest step " << max_step << " rad/s per tick, " << moved
-                                         << " rad/s moved in 1 s");
-  CHECK(max_step <= cfg.limits.slew * kPeriod + 1e-3);
-  CHECK(loop.trace.back().limited == limited_before);
+  return r;
+}
+
+TEST_CASE("model bank: a depth change while the NMPC is still curing stays within the slew limit"
+          " and the estimate within 0.5 rad/s",
+          "[daemon][bank]") {
+  daemon::DaemonConfig cfg = daemon_config(BANK_DIR, true, false);
+  REQUIRE(cfg.bank_track_neighbours);  // the shipped setting
+  Loop loop(cfg, 0);
+  const MidCureSwitch r = switch_mid_cure(loop, 5.4);
+  CHECK(loop.core().model_in_use() == 1);
+  INFO("after the change: largest step " << r.max_step << " rad/s per tick, " << r.moved
+                                         << " rad/s moved in 1 s; switched at " << r.t_switch
+                                         << " s, estimate jump " << r.estimate_jump << " rad/s (bit at "
+                                         << r.bit_at_switch << ")");
+  REQUIRE(r.t_switch > 0);
+  CHECK(r.t_switch <= 5.4 + cfg.bank_switch_wait);
+  CHECK(r.max_step <= cfg.limits.slew * kPeriod + 1e-3);
+  CHECK(r.estimate_jump <= 0.5);
+  CHECK(loop.trace.back().limited == r.limited_before);
   check_cured(loop.trace, 20.0, 25.0, 7.0);
+}
+
+TEST_CASE("model bank: a bank whose neighbours do not track jumps the estimate at a mid-cure switch",
+          "[daemon][bank]") {
+  daemon::DaemonConfig cfg = daemon_config(BANK_DIR, true, false);
+  cfg.bank_track_neighbours = false;
+  Loop loop(cfg, 0);
+  const MidCureSwitch r = switch_mid_cure(loop, 5.4);
+  INFO("switched at " << r.t_switch << " s, estimate jump " << r.estimate_jump << " rad/s (bit at "
+                      << r.bit_at_switch << ")");
+  REQUIRE(r.t_switch > 0);
+  CHECK(r.estimate_jump > 0.5);  // the bumpless test above fails on it
 }
 
 // The cure scenario (config/scenarios/cure.toml): stick-slip at 7 rad/s from rest, the NMPC on

@@ -137,6 +137,9 @@ DaemonConfig load_daemon_config(const fs::path& file, const WellInputs& w) {
     c.delay_compensation = d->boolean_or("delay_compensation", c.delay_compensation);
     c.drive_latency = d->number_in_or("drive_latency_ms", 0.0, 100.0, 1e3 * c.drive_latency) / 1e3;
     c.bank_hysteresis = d->number_in_or("bank_hysteresis", 0.0, 0.45, c.bank_hysteresis);
+    c.bank_track_neighbours = d->boolean_or("bank_track_neighbours", c.bank_track_neighbours);
+    c.bank_switch_agreement = d->number_in_or("bank_switch_agreement", 0.0, 10.0, c.bank_switch_agreement);
+    c.bank_switch_wait = d->number_in_or("bank_switch_wait_s", 0.0, 60.0, c.bank_switch_wait);
     control::MismatchConfig& mm = c.mismatch;
     mm.period_bound = d->number_in_or("mismatch_period_bound", 0.01, 10.0, mm.period_bound);
     mm.residual_bound = d->number_in_or("mismatch_residual_bound", 0.0, 1e6, mm.residual_bound);

@@ -1,6 +1,7 @@
 #include "stickslip/daemon/controllers.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "stickslip/control/factory.hpp"
 #include "stickslip/runtime/clock.hpp"
@@ -46,10 +47,12 @@ OptimizerSolver::OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc,
     : OptimizerSolver(one(std::move(nmpc)), 0, std::move(linear_mpc), plan_length) {}
 
 OptimizerSolver::OptimizerSolver(std::vector<std::unique_ptr<control::Nmpc>> nmpc, int active,
-                                 std::unique_ptr<control::Nmpc> linear_mpc, int plan_length)
+                                 std::unique_ptr<control::Nmpc> linear_mpc, int plan_length,
+                                 BankSwitch bank)
     : nmpc_(std::move(nmpc)), linear_mpc_(std::move(linear_mpc)),
       active_(std::max(0, std::min(active, static_cast<int>(nmpc_.size()) - 1))),
-      plan_len_(std::max(1, std::min(supervisor::kMaxPlan, plan_length))) {}
+      plan_len_(std::max(1, std::min(supervisor::kMaxPlan, plan_length))),
+      bank_(bank) {}
 
 control::Nmpc* OptimizerSolver::optimizer(Optimizer o, int model) const noexcept {
   switch (o) {
@@ -74,19 +77,49 @@ void OptimizerSolver::track_neighbours(const SolveJob& job) noexcept {
   }
 }
 
+double OptimizerSolver::member_estimate(int i) const noexcept {
+  if (i < 0 || i >= members() || !nmpc_[static_cast<size_t>(i)]) return std::nan("");
+  return nmpc_[static_cast<size_t>(i)]->bit_estimate().speed;
+}
+
+// The member to solve with: the job's, once a tracking neighbour's estimate agrees with the
+// one in use's (or after the wait); at once when not engaged or for a member that has not been
+// tracking (nothing to wait for).
+int OptimizerSolver::member_for(const SolveJob& job) noexcept {
+  if (job.optimizer != Optimizer::Nmpc || job.model == active_ ||
+      optimizer(Optimizer::Nmpc, job.model) == nullptr) {
+    pending_since_ = -1;
+    return active_;
+  }
+  const bool tracked = bank_.track_neighbours && std::abs(job.model - active_) == 1;
+  if (job.track || !tracked) {
+    pending_since_ = -1;
+    return job.model;
+  }
+  if (pending_since_ < 0) pending_since_ = job.t;
+  const double gap = std::abs(member_estimate(job.model) - member_estimate(active_));
+  if (gap <= bank_.agreement || job.t - pending_since_ >= bank_.wait) {
+    pending_since_ = -1;
+    return job.model;
+  }
+  return active_;
+}
+
 void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
                             const supervisor::SolveContext&) noexcept {
   const int64_t t0 = runtime::now_ns();
-  control::Nmpc* mpc = optimizer(job.optimizer, job.model);
+  SolveJob j = job;
+  const int use = member_for(job);
+  if (job.optimizer == Optimizer::Nmpc && use != active_) {
+    active_ = use;
+    j.reset = !job.track;  // the new member starts from the setpoint in force
+  }
+  control::Nmpc* mpc = optimizer(job.optimizer, active_);
   out = SolveAnswer{};
+  out.model = active_;
   if (mpc == nullptr) {
     out.plan.status = supervisor::PlanStatus::NoOptimizer;
     return;
-  }
-  SolveJob j = job;
-  if (job.optimizer == Optimizer::Nmpc && job.model != active_) {
-    active_ = job.model;
-    j.reset = !job.track;  // the new member starts from the setpoint in force
   }
   if (j.track) {  // another law drives: keep the estimator converging
     mpc->track(j.m, j.setpoint_in_force, j.t);
@@ -101,7 +134,7 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
       out.plan.status = supervisor::PlanStatus::Exception;
     }
   }
-  if (j.optimizer == Optimizer::Nmpc) track_neighbours(j);
+  if (j.optimizer == Optimizer::Nmpc && bank_.track_neighbours) track_neighbours(j);
   out.plan.solve_ns = runtime::now_ns() - t0;
 }
 
@@ -147,7 +180,9 @@ ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
     nmpc.push_back(control::make_nmpc("nmpc", cfg.settings, plant, mi, cfg.limits));
   }
   solver_ = std::make_shared<OptimizerSolver>(std::move(nmpc), own, make_optimizer("linear-mpc"),
-                                              cfg.max_shifts + 1);
+                                              cfg.max_shifts + 1,
+                                              BankSwitch{cfg.bank_track_neighbours, cfg.bank_switch_agreement,
+                                                         cfg.bank_switch_wait});
 }
 
 std::array<control::Controller*, 5> ControllerSet::laws() {

@@ -68,6 +68,7 @@ CoreBase::CoreBase(const DaemonConfig& cfg, double drive_inertia, Bus& bus,
       events_(std::make_unique<runtime::SpscQueue<EventRecord, 256>>()), target_(cfg.target),
       models_(or_single(std::move(models))), model_(models_.own),
       monitor_(cfg.mismatch, cfg.period(), models_.torque_hysteresis), speed_guard_(cfg.guard) {
+  model_in_use_ = models_.own;
   select(cfg.controller);
   driller_kind_ = cfg.controller;
   monitor_.set_model(models_.periods[static_cast<std::size_t>(model_)]);
@@ -208,6 +209,7 @@ void CoreBase::choose_controller() {
 
 void CoreBase::note_estimate(const SolveAnswer& ans) noexcept {
   bit_estimate_ = ans.bit_speed;
+  if (ans.model >= 0 && ans.model < models_.size()) model_in_use_ = ans.model;
   nis_ = ans.innovation_variance > 0 ? ans.innovation * ans.innovation / ans.innovation_variance : -1;
 }
 

@@ -27,6 +27,9 @@ struct DaemonConfig {
   std::filesystem::path artifact;     // its reduced model (reduced_model.toml of --artifact)
   std::filesystem::path bank;         // the artifact directory when it holds a model bank (bank.toml)
   double bank_hysteresis = 0.1;       // of a neighbour spacing: the depth must pass the midpoint by it
+  bool bank_track_neighbours = true;  // the members next to the one in use track every tick
+  double bank_switch_agreement = 0.5; // rad/s: a switch to a tracking member waits for its estimate
+  double bank_switch_wait = 5.0;      // s: ... to come this close to the one in use, at most this long
   std::filesystem::path controllers;  // controller settings (controllers_source, well_inputs.hpp)
   std::string controllers_why;        // why that file
   control::ControllerSettings settings;

@@ -22,7 +22,16 @@ namespace stickslip::daemon {
 // (one without a bank), each built and preallocated at start-up: the job names the member for
 // the bit depth. A change of member is bumpless: the new one restarts (reset) from the setpoint
 // in force, on an estimate that has been converging all along, since the members next to the
-// one in use track what is applied every tick (Controller::track: the estimator only).
+// one in use track what is applied every tick (Controller::track: the estimator only). Two
+// models of one plant still disagree in a transient (a bank member 8 % of the string off the
+// other: 2.4 rad/s mid-cure), so a switch to a tracking member also waits, at most `wait`
+// seconds, until its bit-speed estimate is within `agreement` of the one in use's.
+struct BankSwitch {
+  bool track_neighbours = true;
+  double agreement = 0.5;  // rad/s
+  double wait = 5.0;       // s
+};
+
 class OptimizerSolver final {
  public:
   using Job = SolveJob;
@@ -30,21 +39,27 @@ class OptimizerSolver final {
   // Either optimizer may be null (that kind then reports PlanStatus::NoOptimizer).
   OptimizerSolver(std::unique_ptr<control::Nmpc> nmpc, std::unique_ptr<control::Nmpc> linear_mpc,
                   int plan_length);
-  // A model bank: nmpc[i] for member i, `active` the one to start with.
+  // A model bank: nmpc[i] for member i, `active` the one to start with ([daemon] bank_*).
   OptimizerSolver(std::vector<std::unique_ptr<control::Nmpc>> nmpc, int active,
-                  std::unique_ptr<control::Nmpc> linear_mpc, int plan_length);
+                  std::unique_ptr<control::Nmpc> linear_mpc, int plan_length,
+                  BankSwitch bank = {});
   void solve(const SolveJob& job, SolveAnswer& out, const supervisor::SolveContext& ctx) noexcept;
   bool has(Optimizer o) const noexcept { return optimizer(o, active_) != nullptr; }
   int members() const noexcept { return static_cast<int>(nmpc_.size()); }
+  // Member i's bit-speed estimate (NaN if it has none): the one in use, or a neighbour tracking.
+  double member_estimate(int i) const noexcept;
 
  private:
   control::Nmpc* optimizer(Optimizer o, int model) const noexcept;
   void solve_with(control::Nmpc& mpc, const SolveJob& job, SolveAnswer& out) const;
   void track_neighbours(const SolveJob& job) noexcept;
+  int member_for(const SolveJob& job) noexcept;
   std::vector<std::unique_ptr<control::Nmpc>> nmpc_;
   std::unique_ptr<control::Nmpc> linear_mpc_;
   int active_ = 0;
   int plan_len_;
+  BankSwitch bank_;
+  double pending_since_ = -1;  // when the job first named another member (< 0: none pending)
 };
 
 class ControllerSet {

@@ -99,7 +99,11 @@ class CoreBase {
   bool healthy() const { return healthy_; }
   // The model-bank member in use for the reported bit depth, and the model-mismatch monitor.
   int model_index() const { return model_; }
-  double model_depth() const { return models_.depths[static_cast<std::size_t>(model_)]; }
+  // The member the optimizer last answered with: model_index() once a switch has been made (it
+  // may wait for the estimates to agree, OptimizerSolver); its depth is telemetry's model_depth.
+  int model_in_use() const { return model_in_use_; }
+  double bit_estimate() const { return bit_estimate_; }  // the last answer's bit-speed estimate
+  double model_depth() const { return models_.depths[static_cast<std::size_t>(model_in_use_)]; }
   const control::MismatchMonitor& mismatch() const { return monitor_; }
   const supervisor::SpeedGuard& speed_guard() const { return speed_guard_; }
   supervisor::Transition last_transition() const { return last_tr_; }
@@ -134,6 +138,7 @@ class CoreBase {
   control::Controller* law_ = nullptr;
   Optimizer optimizer_ = Optimizer::None;
   double bit_estimate_ = 0;
+  int model_in_use_ = 0;
   double nis_ = -1;  // this tick's normalised innovation squared (< 0: no estimator update)
   void note_estimate(const SolveAnswer& ans) noexcept;
 

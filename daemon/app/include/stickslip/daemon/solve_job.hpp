@@ -29,6 +29,7 @@ struct SolveAnswer {
   double bit_variance_converged = 0;  // the estimator's in steady running (BitEstimate)
   // The estimator's last torque innovation and its predicted variance (model mismatch).
   double innovation = 0, innovation_variance = 0;
+  int model = 0;  // the model-bank member that answered (a switch may wait, OptimizerSolver)
 };
 
 // A solve's status from its command flags: failed or infeasible results are not applied.
