@@ -9,6 +9,8 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/depth.hpp"
+#include "stickslip/common/error.hpp"
+#include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/rig.hpp"
 
 using namespace stickslip;
@@ -85,4 +87,81 @@ TEST_CASE("rig: a bit_depth the well cannot give is refused before the run, nami
   const auto well = std::shared_ptr<const plant::WellAtDepth>(plant::well_at_depth(wc));
   CHECK_THROWS_WITH(rig::Rig(m, plant::load_sim_options(doc.root()), rig::RigConfig{}, drilling(3500), well),
                     Catch::Contains("bit_depth") && Catch::Contains("t = 2"));
+}
+
+// [drilling] (issue 32): the depth rises continuously at the rate of penetration, the panel
+// reports it, the simulated string follows in whole elements, and each connection stops the
+// top drive with the law disabled, then turns again and enables the law.
+TEST_CASE("rig: drilling on at a rate of penetration, with connections", "[rig][depth][drilling]") {
+  const ConfigDoc doc = ConfigDoc::load(std::string(STICKSLIP_SOURCE_DIR) + "/config/thesis-1200m.toml");
+  const plant::WellConfig wc = plant::load_well_config(doc.root());
+  const plant::Model m = plant::build_model(wc);
+  rig::Scenario sc;
+  sc.duration = 60;
+  sc.start_speed = 10;
+  rig::Event on;
+  on.enable = true;
+  on.top_drive = 10;
+  sc.events.push_back(on);
+  sc.drilling.from = 2;
+  sc.drilling.rop = 30;
+  sc.drilling.time_compression = 240;  // 2 m/s
+  sc.drilling.connection_every = 30;
+  sc.drilling.connection_time = 5;
+  sc.drilling.restart_after = 2;
+  const double d0 = m.string_length;  // 1204 m: connections at 1230, 1260, ...
+  const std::vector<double> tc = rig::connection_times(sc.drilling, d0, sc.duration);
+  REQUIRE(tc.size() >= 2);
+  CHECK(tc[0] == Approx(2 + (1230 - d0) / 2.0));
+  CHECK(tc[1] - tc[0] == Approx(30 / 2.0 + 5));
+  CHECK(rig::drilling_depth(sc.drilling, d0, 1.0) == d0);
+  CHECK(rig::drilling_depth(sc.drilling, d0, tc[0] + 2.5) == Approx(1230));  // held
+  CHECK(rig::drilling_depth(sc.drilling, d0, tc[0] + 6) == Approx(1232));
+
+  rig::Rig r(m, plant::load_sim_options(doc.root()), rig::RigConfig{}, sc,
+             std::shared_ptr<const plant::WellAtDepth>(plant::well_at_depth(wc)));
+  double prev_reported = 0, max_report_step = 0, min_top_drive_in_connection = 1e9;
+  double length_max = 0;
+  bool enabled_in_connection = false, enabled_after = false;
+  while (r.time() < tc[1] - 0.01) {
+    REQUIRE(r.advance(0.01));
+    can_frame f;
+    REQUIRE(r.driller_frame(f));
+    proto::DrillerCommand d;
+    REQUIRE(proto::decode(f, d) == proto::DecodeResult::Ok);
+    if (prev_reported > 0) max_report_step = std::max(max_report_step, d.bit_depth - prev_reported);
+    prev_reported = d.bit_depth;
+    // the simulated string within an element of the reported depth, never ahead of it
+    CHECK(r.model().string_length <= d.bit_depth + 1e-6);
+    CHECK(d.bit_depth - r.model().string_length < r.model().element_length + 1e-6);
+    length_max = std::max(length_max, r.model().string_length);
+    const double t = r.time();
+    if (t > tc[0] + 3 && t < tc[0] + 5) {  // the drive has ramped down (10 rad/s at its slew)
+      min_top_drive_in_connection = std::min(min_top_drive_in_connection, r.sample().top_drive_speed);
+      enabled_in_connection |= d.enable;
+    }
+    if (t > tc[0] + 5 + 2 + 0.05) enabled_after = d.enable;
+  }
+  INFO("largest step of the reported depth " << max_report_step << " m per 10 ms");
+  CHECK(max_report_step <= 2.0 * 0.01 + 0.25);  // continuous: the frame's resolution is 0.25 m
+  CHECK(length_max > d0 + 28 - 1e-6);           // the string did grow, in whole elements
+  CHECK(std::abs(min_top_drive_in_connection) < 0.5);
+  CHECK_FALSE(enabled_in_connection);
+  CHECK(enabled_after);
+}
+
+TEST_CASE("rig: a [drilling] table is validated, naming the key", "[rig][depth][drilling]") {
+  const auto refused = [](const std::string& toml, const std::string& says) {
+    INFO(toml);
+    try {
+      rig::parse_scenario(ConfigDoc::parse(toml, "scenario.toml").root());
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Catch::Contains(says));
+    }
+  };
+  refused("duration = 10\n[drilling]\nrop = 0\n", "rop");
+  refused("duration = 10\n[drilling]\nrop = 30\nconnection_every = 0.5\n", "connection_every");
+  refused("duration = 10\n[drilling]\nrop = 30\nrpo = 1\n", "rpo");
+  refused("duration = 10\n[[event]]\nt = 1\nbit_depth = 1300\n[drilling]\nrop = 30\n", "give one or the other");
 }

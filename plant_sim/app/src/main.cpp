@@ -104,6 +104,9 @@ class TruthLog {
 // What --model-error cannot mean: the scenario sets the bit's depth (the string there is built
 // from the well, without the error) or sets the WOB or bit mu the error scales.
 void check_model_error(const plant::ModelError& e, const rig::Scenario& sc) {
+  if (!e.none() && sc.drilling.on())
+    throw InputError("--model-error", "scenario '" + sc.name + "' drills ([drilling]): the string at the "
+                                      "depths it drills to would be the well's");
   for (const rig::Event& ev : sc.events) {
     if (!e.none() && ev.bit_depth)
       throw InputError("--model-error", "scenario '" + sc.name + "' moves the bit (bit_depth at t = " +

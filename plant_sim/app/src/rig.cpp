@@ -79,6 +79,7 @@ Rig::Rig(const plant::Model& model, const plant::SimOptions& opts, const RigConf
           throw InputError("bit_depth", "the event at t = " + std::to_string(e.t) + " s: " + err.what());
         }
       }
+  if (scenario_.drilling.on()) start_drilling();
   top_drive_ = scenario_.start_speed;
   cmd_ = top_drive_;
   if (scenario_.start_rest)
@@ -109,6 +110,35 @@ void Rig::move_bit_to(double depth) {
   sim_ = std::move(sim);
   deeper_ = std::move(m);
   model_ = deeper_.get();
+}
+
+// [drilling]: the depth reported from the start, the connections' events merged in, and the
+// deepest string the run reaches checked against the well before it starts.
+void Rig::start_drilling() {
+  const Drilling& d = scenario_.drilling;
+  drill_d0_ = d.depth > 0 ? d.depth : model_->string_length;
+  bit_depth_ = sim_depth_ = drill_d0_;
+  add_connections(scenario_, drill_d0_);
+  if (!well_) return;
+  const double deepest = drilling_depth(d, drill_d0_, scenario_.duration);
+  try {
+    if (d.depth > 0) (void)well_->at(d.depth);
+    (void)well_->at(deepest);
+  } catch (const InputError& err) {
+    throw InputError("[drilling]", "the run drills from " + std::to_string(drill_d0_) + " to " +
+                                       std::to_string(deepest) + " m: " + err.what());
+  }
+  if (std::abs(drill_d0_ - model_->string_length) >= model_->element_length) move_bit_to(drill_d0_);
+}
+
+// Drilling: the depth as it rises; the simulated string follows in whole elements (the
+// lumped string's resolution), so the rig rebuilds it (allocating) once per element drilled.
+void Rig::drill() {
+  bit_depth_ = drilling_depth(scenario_.drilling, drill_d0_, sim_->time());
+  if (well_ && std::abs(bit_depth_ - sim_depth_) >= model_->element_length) {
+    move_bit_to(bit_depth_);
+    sim_depth_ = bit_depth_;
+  }
 }
 
 double Rig::time() const { return sim_->time(); }
@@ -165,6 +195,7 @@ void Rig::apply_events() {
     }
   }
   if (fault_ != Fault::None && t >= fault_until_ - 1e-9) fault_ = Fault::None;
+  if (scenario_.drilling.on()) drill();
 }
 
 // Setpoints whose actuation delay has run out are the drive's (its watchdog counts from then,

@@ -1,6 +1,7 @@
 #include "stickslip/rig/scenario.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
@@ -73,10 +74,101 @@ Scenario parse_scenario(const ConfigTable& root) {
     e.reject_unknown();
     s.events.push_back(ev);
   }
+  if (auto d = root.table("drilling")) {
+    Drilling& g = s.drilling;
+    g.from = d->number_in_or("from", 0.0, 1e6, g.from);
+    g.rop = d->number_in("rop", 0.1, 500.0);
+    g.time_compression = d->number_in_or("time_compression", 1.0, 1e4, g.time_compression);
+    g.depth = d->number_in_or("depth", 1.0, 16000.0, 0.0);
+    g.connection_every = d->number_in_or("connection_every", 0.0, 1000.0, g.connection_every);
+    if (g.connection_every > 0 && g.connection_every < 1)
+      d->fail("connection_every", "a connection every " + std::to_string(g.connection_every) +
+                                      " m; give 0 (none) or at least 1 m");
+    g.connection_time = d->number_in_or("connection_time", 0.5, 3600.0, g.connection_time);
+    g.restart_after = d->number_in_or("restart_after", 0.0, 600.0, g.restart_after);
+    d->reject_unknown();
+    for (const Event& e : s.events)
+      if (e.bit_depth)
+        d->fail("rop", "the scenario also moves the bit by events (bit_depth at t = " + std::to_string(e.t) +
+                           " s): give one or the other");
+  }
   root.reject_unknown();
   return s;
 }
 
+namespace {
+// The first connection's depth after d0 and its start time; connections then come every
+// `period` seconds (connection_every drilled, then connection_time held).
+double first_connection(const Drilling& d, double d0) {
+  return (std::floor(d0 / d.connection_every + 1e-9) + 1) * d.connection_every;
+}
+double first_connection_time(const Drilling& d, double d0) {
+  return d.from + (first_connection(d, d0) - d0) / d.rate();
+}
+double connection_period(const Drilling& d) { return d.connection_every / d.rate() + d.connection_time; }
+}  // namespace
+
+std::vector<double> connection_times(const Drilling& d, double d0, double duration) {
+  std::vector<double> t;
+  if (!d.on() || d.connection_every <= 0) return t;
+  for (double tk = first_connection_time(d, d0); tk < duration; tk += connection_period(d)) t.push_back(tk);
+  return t;
+}
+
+// Allocation-free: the rig calls it every step.
+double drilling_depth(const Drilling& d, double d0, double t) {
+  if (!d.on() || t <= d.from) return d0;
+  double drilled = t - d.from;  // seconds of drilling: less the connections begun before t
+  if (d.connection_every > 0) {
+    const double t0 = first_connection_time(d, d0), p = connection_period(d);
+    if (t >= t0) {
+      const double n = std::floor((t - t0) / p);  // whole connections (with their drilling) before
+      drilled -= n * d.connection_time + std::min(d.connection_time, t - (t0 + n * p));
+    }
+  }
+  return d0 + d.rate() * drilled;
+}
+
+void add_connections(Scenario& s, double d0) {
+  const Drilling& d = s.drilling;
+  std::vector<Event> out;
+  std::size_t next = 0;
+  bool enabled = false;
+  double top_drive = s.start_speed;
+  const auto take_until = [&](double t) {  // the scenario's own events before t, in order
+    for (; next < s.events.size() && s.events[next].t < t; ++next) {
+      const Event& e = s.events[next];
+      if (e.enable) enabled = *e.enable;
+      if (e.top_drive) top_drive = *e.top_drive;
+      out.push_back(e);
+    }
+  };
+  for (double tk : connection_times(d, d0, s.duration)) {
+    take_until(tk);
+    const bool was_enabled = enabled;
+    const double speed = top_drive;
+    Event stop;  // the driller takes the drive back and stops it for the connection
+    stop.t = tk;
+    stop.enable = false;
+    stop.top_drive = 0;
+    out.push_back(stop);
+    take_until(tk + d.connection_time);
+    Event turn;
+    turn.t = tk + d.connection_time;
+    turn.top_drive = speed;
+    out.push_back(turn);
+    if (was_enabled) {
+      take_until(turn.t + d.restart_after);
+      Event on;
+      on.t = turn.t + d.restart_after;
+      on.enable = true;
+      out.push_back(on);
+    }
+    enabled = was_enabled;
+  }
+  take_until(1e300);
+  s.events = std::move(out);
+}
 Scenario load_scenario(const std::filesystem::path& file) {
   const ConfigDoc doc = ConfigDoc::load(file);
   return parse_scenario(doc.root());

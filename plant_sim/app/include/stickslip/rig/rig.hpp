@@ -107,6 +107,8 @@ class Rig {
   void take_due_setpoints();
   void sense();
   void move_bit_to(double depth);
+  void start_drilling();
+  void drill();
   const plant::Model* model_;  // the string simulated now (the given one, or deeper_'s)
   plant::SimOptions opts_;
   std::shared_ptr<const plant::WellAtDepth> well_;
@@ -126,6 +128,9 @@ class Rig {
   int controller_ = 0;
   double target_ = 0, top_drive_ = 0;
   double bit_depth_ = 0;  // reported to the controller; 0: not known
+  double drill_d0_ = 0;   // [drilling]: the depth it starts from
+  double sim_depth_ = 0;  // the bit depth of the string simulated now (drilling: moved in
+                          // whole elements behind bit_depth_)
   // drive watchdog
   double setpoint_ = 0, last_sp_t_ = -1e9, cmd_ = 0;
   double rx_window_ = 0;  // set_receive_window()

@@ -40,6 +40,15 @@
 //   fault_rate = 0.1           # loss: probability per frame (seeded, reproducible)
 //   fault_burst = 5            # burst_loss: frames per burst
 //   fault_delay = 0.05         # delay: s
+//   [drilling]                 # the bit drills on (optional)
+//   from = 20.0                # s: drilling starts
+//   rop = 30.0                 # m/h of rig time
+//   time_compression = 60      # rig seconds per simulated second (30 m/h x 60: 0.5 m/s)
+//   depth = 1204.0             # m at `from` (default: the well's own bit depth)
+//   connection_every = 30.0    # m: a connection at every multiple of it (0: none). The driller
+//                              #   disables the law and stops the top drive; the depth holds
+//   connection_time = 20.0     # s: then the top drive turns again at the driller's speed
+//   restart_after = 5.0        # s: and the law, if it was enabled, is enabled again
 // Keys are validated (unknown keys and bad values are refused, naming the key).
 #include <filesystem>
 #include <optional>
@@ -69,6 +78,15 @@ struct Event {
   int fault_burst = 5;
 };
 
+// Drilling on at a rate of penetration: the depth rises continuously, holding at connections.
+struct Drilling {
+  double from = 0, rop = 0, time_compression = 1;  // s, m/h (0: no drilling), -
+  double depth = 0;                                // m at `from`; 0: the well's own
+  double connection_every = 0, connection_time = 20, restart_after = 5;  // m, s, s
+  bool on() const { return rop > 0; }
+  double rate() const { return rop / 3600.0 * time_compression; }  // m per simulated second
+};
+
 struct Scenario {
   std::string name = "idle";
   double duration = 10;
@@ -76,7 +94,20 @@ struct Scenario {
   double start_speed = 0;
   std::optional<double> sensor_delay, actuation_delay;  // [s]; unset: the rig config's
   std::vector<Event> events;
+  Drilling drilling;
 };
+
+// The bit depth at time t of a drilling scenario that starts at depth d0 (connections hold it
+// for connection_time each).
+double drilling_depth(const Drilling& d, double d0, double t);
+// The connections' start times within `duration`, for a start at depth d0.
+std::vector<double> connection_times(const Drilling& d, double d0, double duration);
+// The driller's events of each connection merged into s.events (the rig does it, with d0 the
+// drilling's start depth): at its start the law disabled and the top drive stopped; after
+// connection_time the top drive at the speed it had; restart_after later the law enabled again
+// if it was. The scenario's own events in between keep their times (the driller's panel state
+// after the connection is the one from before it).
+void add_connections(Scenario& s, double d0);
 
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const ConfigTable& root);
