@@ -69,6 +69,18 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
             --out ${DAEMON_TEST_DIR}/hil-model-error --bin-dir ${PROJECT_BINARY_DIR}/bin --no-plots --timeout 300)
   set_tests_properties(daemon_hil_model_error PROPERTIES FIXTURES_REQUIRED daemon_artifact TIMEOUT 600
     LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
+  # Drilling as it happens (issue 32), lockstep, NMPC on the thesis bank (1204 / 1400 m, the
+  # daemon_model_bank fixture): config/scenarios/drilling.toml cures at 7 rad/s, then drills
+  # 1204 -> ~1387 m at 30 m/h x 400 with a connection every 30 m (law disabled, top drive
+  # stopped 5 s, law enabled 3 s after it turns again). Fails on the cure before the first
+  # connection settling later than 1.5 s, any speed-guard trip (the connections are the
+  # driller's: the guard is not armed with the law disabled), a setpoint while not engaged or
+  # outside the bounds or the slew, and (check_drilling.sh) unless the panel reported the bit
+  # past 1380 m and the model in use at the end is the 1400 m member.
+  add_test(NAME daemon_hil_drilling
+    COMMAND sh -c "'$<TARGET_FILE:stickslip>' hil '${PROJECT_SOURCE_DIR}/config/scenarios/drilling.toml' --controller nmpc --no-compare --max-settle 1.5 --well '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --artifact '${PROJECT_BINARY_DIR}/tests/daemon/model_bank' --out '${DAEMON_TEST_DIR}/hil-drilling' --bin-dir '${PROJECT_BINARY_DIR}/bin' --no-plots --timeout 300 && '${CMAKE_CURRENT_SOURCE_DIR}/check_drilling.sh' '${DAEMON_TEST_DIR}/hil-drilling/runs/drilling_nmpc/telemetry.csv'")
+  set_tests_properties(daemon_hil_drilling PROPERTIES FIXTURES_REQUIRED model_bank TIMEOUT 600
+    LABELS "daemon;vcan" SKIP_RETURN_CODE 77 ENVIRONMENT "${STICKSLIP_VCAN_TEST_ENV}")
   # The speed guard (issue 31), lockstep: the NMPC's every plan forced to 0 rad/s (stall) or to
   # omega_max (runaway) from 1 s after it engaged (stickslipd --inject-solver). Each passes only
   # if stickslipd hands over to the baseline law (FALLBACK, [controller] baseline) after the

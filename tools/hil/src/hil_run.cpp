@@ -78,10 +78,23 @@ plant::LoopDelays run_delays(const HilOptions& o, const rig::Scenario& sc) {
   return rig::run_delays(rig::load_rig_config(pdoc.root()), sc);
 }
 
+// The trace's samples up to t_end (a drilling scenario's KPIs end at its first connection).
+eval::Trace until(const eval::Trace& tr, double t_end) {
+  std::size_t n = 0;
+  while (n < tr.t.size() && tr.t[n] <= t_end + 1e-9) ++n;
+  if (n == tr.t.size()) return tr;
+  eval::Trace c = tr;
+  for (auto* v : {&c.t, &c.bit, &c.bit_est, &c.bit_sd, &c.setpoint, &c.top_speed, &c.torque, &c.target})
+    if (v->size() > n) v->resize(n);
+  return c;
+}
+
 // What the KPI code needs from a scenario file, read with plant_sim's validating parser;
-// `controller` gets the scenario's first one.
+// `controller` gets the scenario's first one. A drilling scenario's KPIs end at its first
+// connection (the driller stops the string there); well_depth: where its drilling starts
+// unless it says.
 eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double slew,
-                             std::string& controller) {
+                             double well_depth, std::string& controller) {
   const ConfigDoc doc = ConfigDoc::load(file);
   const rig::Scenario sc = rig::parse_scenario(doc.root());
   eval::ScenarioSpec s;
@@ -108,6 +121,9 @@ eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double s
     }
   }
   if (s.t_on < 0) s.t_on = s.t_end;
+  const rig::Drilling& dr = sc.drilling;
+  const auto conn = rig::connection_times(dr, dr.depth > 0 ? dr.depth : well_depth, sc.duration);
+  if (!conn.empty()) s.t_end = std::max(s.t_on, conn.front());
   s.error = plant::parse_model_error(o.model_error, "--model-error");
   return s;
 }
@@ -362,7 +378,7 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
       tr = hil_trace(truth, tele, tele.col("t"), m.cs.period, spec.r0);
       r.guard = read_guard(truth, tele, tele.col("t"), daemon::supervisor::SpeedGuard(m.guard));
     }
-    r.kpi = eval::compute_kpis(spec, tr);
+    r.kpi = eval::compute_kpis(spec, until(tr, spec.t_end));
     check_setpoints(tele, m.cs, spec.slew, r);
     read_timing(tele, dir, r);
     check_own_bus_logs(dir, r);
@@ -704,7 +720,7 @@ HilVerdict run_hil(const HilOptions& o) {
   bool all_ok = true, any_excused = false;
   for (const auto& sf : o.scenarios) {
     std::string scenario_controller;
-    const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, scenario_controller);
+    const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, m.pm.string_length, scenario_controller);
     std::vector<std::string> ctls = o.controllers;
     if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
     for (const auto& c : ctls)
