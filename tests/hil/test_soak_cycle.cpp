@@ -77,6 +77,22 @@ TEST_CASE("soak cycle: the episodes of two minutes, in order, and a scenario pla
   CHECK(sc.events[8].enable == false);
 }
 
+TEST_CASE("soak cycle: drilling, the cycle's disabled phase stops the top drive as a connection") {
+  const soak::Schedule s = soak::make_schedule(120, "nmpc", kWob, 30, 12);
+  REQUIRE(s.episodes.size() == 12);  // the same episodes
+  const rig::Scenario sc = rig::parse_scenario(ConfigDoc::parse(s.scenario, "soak_scenario.toml").root());
+  CHECK(sc.drilling.on());
+  CHECK(sc.drilling.from == 0);
+  CHECK(sc.drilling.rate() == Approx(0.1));  // 30 m/h x 12 = 360 m/h
+  CHECK(sc.drilling.connection_every == 0);  // the cycle's own stops are the connections
+  CHECK(*sc.events[0].top_drive == 0.0);
+  CHECK(sc.events[0].enable == false);
+  CHECK(*sc.events[8].top_drive == 0.0);
+  CHECK(rig::drilling_depth(sc.drilling, 1204, 3600) == Approx(1204 + 360));
+  // without drilling: no [drilling] table, the dip to kKickSpeed
+  CHECK(soak::make_schedule(120, "nmpc", kWob).scenario.find("[drilling]") == std::string::npos);
+}
+
 TEST_CASE("soak cycle: a short soak has only the episodes that start before its end") {
   const soak::Schedule s = soak::make_schedule(16, "softspeed", kWob);
   REQUIRE(s.episodes.size() == 2);

@@ -77,6 +77,11 @@ void setup(CLI::App& app) {
   sub->add_flag("--report-only", o.report_only,
                 "judge the run already in --out again, without running (give the run's --duration "
                 "and --controller; the machine is not judged loaded)");
+  sub->add_option("--rop", o.rop, "drill as it happens: rate of penetration [m/h of rig time] (0: the depth stays)")
+      ->check(CLI::Range(0.0, 500.0));
+  sub->add_option("--time-compression", o.time_compression,
+                  "rig seconds per simulated second while drilling (30 m/h x 60 = 0.5 m/s)")
+      ->check(CLI::Range(1.0, 10000.0));
   sub->add_option("--fifo", o.fifo, "run stickslipd with SCHED_FIFO at this priority (+ mlockall)");
   add_well_options(*sub, o.well);
   sub->add_option("--daemon-config", o.daemon_config, "stickslipd's rig and daemon settings (default config/stickslipd.toml)")
@@ -101,7 +106,9 @@ void setup(CLI::App& app) {
       "  build/tools/stickslip soak --well config/thesis-1200m.toml --duration 3600 --controller nmpc --fifo 40 --json soak.json\n"
       "  build/tools/stickslip soak --well config/thesis-1200m.toml --duration 120 --fifo 40 --inject-solver fail@0   # must fail\n"
       "  build/tools/stickslip soak --well config/thesis-1200m.toml --duration 3600 --report-only --out out/soak   # judge it again\n"
-      "  build/tools/stickslip soak --well config/thesis-1200m.toml --duration 600 --controller softspeed --out out/soak-softspeed");
+      "  build/tools/stickslip soak --well config/thesis-1200m.toml --duration 600 --controller softspeed --out out/soak-softspeed\n"
+      "  build/tools/stickslip soak --well config/thesis-1200m.toml --artifact out/bank --duration 3600 --rop 30 \\\n"
+      "      --time-compression 12 --out out/soak-drilling   # drilling 1204 -> 1564 m on a bank (commission --depths 1400,1600)");
   sub->callback([a] { run(*a); });
 }
 

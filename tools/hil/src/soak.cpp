@@ -135,7 +135,7 @@ double load_average() {
 soak::Schedule schedule_for(const SoakOptions& o) {
   const ConfigDoc wdoc = ConfigDoc::load(o.well.well);
   const plant::Model pm = plant::load_model(wdoc.root());
-  return soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal);
+  return soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal, o.rop, o.time_compression);
 }
 
 soak::Schedule write_soak_scenario(const SoakOptions& o, const fs::path& out) {
@@ -240,6 +240,9 @@ struct SoakStats {
   std::vector<double> lateness_us, solve_us, latency_us;  // for the histograms
   uint64_t frames = 0, lost = 0;
   SolverHeap heap;
+  // Drilling: the reported bit depth first and last, and each model the NMPC used from when.
+  double depth_first = 0, depth_last = 0;
+  std::vector<std::pair<double, double>> models;  // (t, model depth)
   std::size_t unexplained() const {
     return static_cast<std::size_t>(std::count_if(faults.begin(), faults.end(), [](const FaultEpisode& f) { return !f.explained; }));
   }
@@ -421,6 +424,18 @@ std::vector<double> status_frame_times(const fs::path& bus_log) {
   return v;
 }
 
+// The depths drilled and the bank members used, from the telemetry.
+void read_depths(const Csv& t, SoakStats& s) {
+  const auto& tt = t.col("t");
+  const auto& bd = t.col("bit_depth");
+  const auto& md = t.col("model_depth");
+  if (tt.empty()) return;
+  s.depth_first = bd.front();
+  s.depth_last = bd.back();
+  for (std::size_t i = 0; i < tt.size(); ++i)
+    if (s.models.empty() || md[i] != s.models.back().second) s.models.emplace_back(tt[i], md[i]);
+}
+
 SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::path& out) {
   SoakStats s;
   s.budget_ms = budget_ms(o.daemon_config);
@@ -439,6 +454,7 @@ SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::p
   s.lost = bl.total_gaps();
   s.heap = read_solver_heap(out / "stickslipd.log");
   s.transitions = transitions(out / "stickslipd.log");
+  read_depths(t, s);
   return s;
 }
 
@@ -503,6 +519,12 @@ void print_report(const SoakOptions& o, const SoakStats& s) {
   std::printf("  host                       %s%s\n", o.host.c_str(), o.loaded ? " (loaded: timing figures not judged)" : "");
   if (!o.inject_solver.empty()) std::printf("  injected solver fault      --inject-solver %s\n", o.inject_solver.c_str());
   print_episodes(o, s);
+  if (o.rop > 0) {
+    std::printf("  drilling                   %g m/h x %g: bit from %.1f to %.1f m; models used:", o.rop,
+                o.time_compression, s.depth_first, s.depth_last);
+    for (const auto& [t, d] : s.models) std::printf(" %.0f m from %.1f s;", d, t);
+    std::printf("\n");
+  }
   std::printf("  engaged ticks w/o setpoint %zu; setpoints while not engaged %zu; ticks woken after their deadline %zu\n",
               s.gaps, s.sent_disengaged, s.woke_late);
   std::printf("  engaged ticks              %zu, %zu on the solver's plan (%.1f %%)\n", s.engaged, s.on_solver,
@@ -553,6 +575,9 @@ void put_kind(JsonWriter& js, const char* k, const KindFigures& f) {
 void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
   JsonWriter js;
   js.begin_object().field("duration_s", o.duration).field("controller", o.controller)
+      .field("rop_m_per_h", o.rop).field("time_compression", o.time_compression)
+      .field("depth_first_m", s.depth_first).field("depth_last_m", s.depth_last)
+      .field("models_used", static_cast<long>(s.models.size()))
       .field("host", o.host).field("loaded", o.loaded).field("inject_solver", o.inject_solver)
       .field("cycle_s", soak::cycle_seconds()).field("max_cure_s", o.max_cure_s)
       .field("ticks", static_cast<long>(s.ticks)).field("active_ticks", static_cast<long>(s.active))

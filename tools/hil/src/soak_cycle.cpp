@@ -49,7 +49,11 @@ class Writer {
   }
   Schedule finish() {
     if (!open_.empty()) close(duration_ + 3.0);
-    return Schedule{std::move(eps_), s_.str()};
+    return Schedule{std::move(eps_), s_.str() + tail_};
+  }
+  // The [drilling] table, after the events (the cycle's stops are its connections).
+  void drilling(double rop, double time_compression) {
+    tail_ = "\n[drilling]\nfrom = 0.0\nrop = " + num(rop) + "\ntime_compression = " + num(time_compression) + "\n";
   }
   std::string ctl() const { return "controller = \"" + ctl_ + "\"\n"; }
 
@@ -64,6 +68,7 @@ class Writer {
   double duration_;
   std::string ctl_;
   std::ostringstream s_;
+  std::string tail_;
   std::vector<Episode> open_, eps_;
 };
 
@@ -75,15 +80,17 @@ std::string label_step(double a, double b) {
 
 }  // namespace
 
-Schedule make_schedule(double duration, const std::string& controller, double wob_nominal) {
+Schedule make_schedule(double duration, const std::string& controller, double wob_nominal,
+                       double rop, double time_compression) {
   Writer w(duration, controller);
+  const double kick_speed = rop > 0 ? 0.0 : kKickSpeed;
   const double steps[] = {10.0, 15.0, 5.0, kCycleSpeed};
   double t = 0;
   for (int c = 0; w.fits(t); ++c) {
     // The panel disables the law: the drive at the driller's speed (a dip to kKickSpeed, then
     // the cycle's speed), the WOB back to nominal.
     w.event(t, "enable = false\n" + w.ctl() + "target = " + num(kCycleSpeed) + "\ntop_drive = " +
-                   num(kKickSpeed) + "\nweight_on_bit = " + num(wob_nominal) + "\n");
+                   num(kick_speed) + "\nweight_on_bit = " + num(wob_nominal) + "\n");
     if (!w.fits(t + kKick)) break;
     w.event(t + kKick, "top_drive = " + num(kCycleSpeed) + "\n");
     t += kBuild;
@@ -107,6 +114,7 @@ Schedule make_schedule(double duration, const std::string& controller, double wo
               Episode{Kind::Wob, wob, 0, 0, r, r, c});
     t += kHold;
   }
+  if (rop > 0) w.drilling(rop, time_compression);
   return w.finish();
 }
 

@@ -44,8 +44,11 @@ struct Schedule {
   std::string scenario;  // the plant_sim scenario (TOML)
 };
 // The cycle repeated until `duration` (the last event before it), for `controller`;
-// `wob_nominal` [N] is the well's weight on bit.
-Schedule make_schedule(double duration, const std::string& controller, double wob_nominal);
+// `wob_nominal` [N] is the well's weight on bit. With rop > 0 the scenario drills from the
+// start ([drilling], rop m/h x time_compression) and each cycle's disabled phase stops the top
+// drive for kKick s, as a connection does, instead of slowing it to kKickSpeed.
+Schedule make_schedule(double duration, const std::string& controller, double wob_nominal,
+                       double rop = 0, double time_compression = 1);
 
 // One episode as it ran: its KPIs from the truth, and whether it can be judged.
 struct EpisodeResult {
