@@ -430,7 +430,11 @@ void read_depths(const Csv& t, SoakStats& s) {
   const auto& bd = t.col("bit_depth");
   const auto& md = t.col("model_depth");
   if (tt.empty()) return;
-  s.depth_first = bd.front();
+  for (double d : bd)  // the first the panel reported (0 before its first frame)
+    if (d > 0) {
+      s.depth_first = d;
+      break;
+    }
   s.depth_last = bd.back();
   for (std::size_t i = 0; i < tt.size(); ++i)
     if (s.models.empty() || md[i] != s.models.back().second) s.models.emplace_back(tt[i], md[i]);
