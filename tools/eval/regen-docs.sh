@@ -8,7 +8,10 @@
 # Everything is written to a scratch directory first and moved into docs/eval only when every
 # run succeeded.
 #
-#   tools/eval/regen-docs.sh [BUILD_DIR]        # default build; ~25 min of CPU on 2 cores
+#   tools/eval/regen-docs.sh [BUILD_DIR] [KEEP]  # default build; ~25 min of CPU on 2 cores
+#
+# KEEP: also keep the three commissioned artifacts as KEEP/WELL (for tools/eval/model-error.sh
+# BUILD_DIR KEEP, which then need not commission them again).
 #
 # Example: cmake --build build && tools/eval/regen-docs.sh build && git diff --stat docs/eval
 set -euo pipefail
@@ -73,4 +76,9 @@ for n in thesis thesis-tuned field deviated-3000m; do
   rm -rf "docs/eval/$n" && mv "docs/eval/$n.new" "docs/eval/$n"
 done
 cp "$tmp/comparison.md" docs/eval/comparison.md
+if [[ -n ${2:-} ]]; then
+  mkdir -p "$2"
+  for w in thesis-1200m field-1200m deviated-3000m; do rm -rf "${2:?}/$w" && cp -r "$tmp/com-$w" "$2/$w"; done
+  step "kept the artifacts in $2/{thesis-1200m,field-1200m,deviated-3000m}"
+fi
 step "wrote docs/eval/{thesis,thesis-tuned,field,deviated-3000m}/ (table.txt, summary.json/csv, plots) and docs/eval/comparison.md"
