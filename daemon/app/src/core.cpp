@@ -30,7 +30,6 @@ static_assert(static_cast<int>(proto::GuardTrip::Runaway) ==
 
 namespace {
 constexpr int kSoftSpeed = static_cast<int>(proto::ControllerKind::Softspeed);
-constexpr int kImpedance = static_cast<int>(proto::ControllerKind::Impedance);
 
 // No bank given (tests with fakes): one model of unknown period, so no mismatch check.
 BankModels or_single(BankModels b) {
@@ -188,16 +187,16 @@ supervisor::GuardTrip CoreBase::step_guard(const supervisor::Observations& o, do
 }
 
 // The controller in use: the driller's; after a speed-guard trip the baseline law (SoftSpeed if
-// the baseline itself tripped); else the impedance law in place of an optimizer while the model
-// mismatches, if so configured ([daemon] mismatch_fallback).
+// the baseline itself tripped); else the baseline (the well's best tuned one) in place of an
+// optimizer while the model mismatches, if so configured ([daemon] mismatch_fallback).
 void CoreBase::choose_controller() {
   int want = driller_kind_;
   if (speed_guard_.tripped() != supervisor::GuardTrip::None)
     want = driller_kind_ == cfg_.baseline ? kSoftSpeed : cfg_.baseline;
   else if (cfg_.mismatch_fallback && monitor_.mismatch() &&
            optimizer_for(want) != Optimizer::None &&
-           laws_[static_cast<std::size_t>(kImpedance)] != nullptr)
-    want = kImpedance;
+           laws_[static_cast<std::size_t>(cfg_.baseline)] != nullptr)
+    want = cfg_.baseline;
   if (laws_[static_cast<std::size_t>(want)] == nullptr && optimizer_for(want) == Optimizer::None)
     want = driller_kind_;  // no such law built (tests): FALLBACK's SoftSpeed drives instead
   if (want == kind_) return;
