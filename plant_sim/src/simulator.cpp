@@ -6,7 +6,9 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 namespace stickslip::plant {
@@ -43,6 +45,18 @@ int f_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, 
   return 0;
 }
 
+std::atomic<long> g_warnings{0}, g_errors{0};
+std::mutex g_first_mutex;
+std::string g_first;
+
+// CVODE's error handler: counts instead of printing (CV_WARNING is its one non-error code).
+void on_cvode_message(int code, const char* module, const char* function, char* msg, void*) {
+  (code == CV_WARNING ? g_warnings : g_errors).fetch_add(1, std::memory_order_relaxed);
+  std::lock_guard<std::mutex> lock(g_first_mutex);
+  if (g_first.empty())
+    g_first = std::string(module ? module : "CVODE") + " " + (function ? function : "") + ": " + (msg ? msg : "");
+}
+
 void check(int flag, const char* what) {
   if (flag < 0) throw std::runtime_error(std::string("CVODE: ") + what + " failed");
 }
@@ -75,6 +89,7 @@ Simulator::Simulator(const Model& model, const SimOptions& opts)
   if (!c.cvode) throw std::runtime_error("CVODE: CVodeCreate failed");
   check(CVodeInit(c.cvode, f_rhs, 0.0, c.y), "CVodeInit");
   check(CVodeSetUserData(c.cvode, &c), "CVodeSetUserData");
+  check(CVodeSetErrHandlerFn(c.cvode, on_cvode_message, nullptr), "CVodeSetErrHandlerFn");
   check(CVodeSVtolerances(c.cvode, opts_.rtol, c.atol), "CVodeSVtolerances");
   c.A = SUNBandMatrix(n, 2, 2, c.sun);
   c.LS = SUNLinSol_Band(c.y, c.A, c.sun);
@@ -153,6 +168,26 @@ long Simulator::internal_steps() const {
   long n = 0;
   CVodeGetNumSteps(ctx_->cvode, &n);
   return n;
+}
+
+IntegratorMessages integrator_messages() {
+  IntegratorMessages m;
+  m.warnings = g_warnings.load(std::memory_order_relaxed);
+  m.errors = g_errors.load(std::memory_order_relaxed);
+  std::lock_guard<std::mutex> lock(g_first_mutex);
+  m.first = g_first;
+  return m;
+}
+
+std::string integrator_note() {
+  const IntegratorMessages m = integrator_messages();
+  if (m.warnings == 0 && m.errors == 0) return "";
+  std::string s = "the plant's integrator (CVODE) reported " + std::to_string(m.warnings) + " warning" +
+                  (m.warnings == 1 ? "" : "s") + " and " + std::to_string(m.errors) + " error" +
+                  (m.errors == 1 ? "" : "s") + " (the first: \"" + m.first + "\")";
+  if (m.warnings) s += "; at a warning it shortened its step and went on, within its tolerances";
+  if (m.errors) s += "; at an error that simulation step failed, and the run it belonged to said so";
+  return s;
 }
 
 }  // namespace stickslip::plant

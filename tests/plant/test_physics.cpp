@@ -1,10 +1,17 @@
 // Physics checks: natural frequencies against continuous-string solutions, and energy balance.
 #include <catch2/catch.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include "helpers.hpp"
+#include "stickslip/common/config_reader.hpp"
 #include "stickslip/plant/linearize.hpp"
+#include "stickslip/plant/simulator.hpp"
 
 using namespace stickslip;
 
@@ -108,4 +115,35 @@ TEST_CASE("energy balance through stick-slip: work in - dissipation = change of 
   INFO("stored energy change " << de << " J, integral of net power " << integral
                                << " J, work in " << work_in << " J");
   CHECK(std::abs(de - integral) < 1e-4 * std::abs(work_in));
+}
+
+// CVODE's messages are caught and counted, not printed (issue 33): a step it cannot finish
+// within max_steps is its error "at t = ..., mxstep steps taken before reaching tout".
+TEST_CASE("simulator: CVODE's messages are counted, nothing reaches stderr", "[plant][cvode]") {
+  const plant::Model m = plant::load_model(
+      ConfigDoc::load(std::string(STICKSLIP_SOURCE_DIR) + "/config/thesis-1200m.toml").root());
+  plant::SimOptions so;
+  so.max_steps = 1;
+  plant::Simulator sim(m, so);
+  sim.reset_rest();
+  const plant::IntegratorMessages before = plant::integrator_messages();
+  char path[] = "/tmp/stickslip-stderr-XXXXXX";
+  const int fd = mkstemp(path);
+  REQUIRE(fd >= 0);
+  std::fflush(stderr);
+  const int saved = dup(2);
+  dup2(fd, 2);
+  const plant::SimStatus st = sim.step(5.0, 7.0);  // far more than one internal step
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  const off_t written = lseek(fd, 0, SEEK_END);
+  close(fd);
+  unlink(path);
+  CHECK(st == plant::SimStatus::SolverFailure);
+  const plant::IntegratorMessages after = plant::integrator_messages();
+  CHECK(after.errors == before.errors + 1);
+  CHECK_FALSE(after.first.empty());
+  CHECK(written == 0);
+  CHECK_THAT(plant::integrator_note(), Catch::Contains("CVODE"));
 }

@@ -5,6 +5,7 @@
 
 #include "command.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/plant/simulator.hpp"
 
 namespace stickslip::cli {
 namespace {
@@ -34,16 +35,20 @@ int main(int argc, char** argv) {
       "  build/tools/stickslip eval config/thesis-1200m.toml --artifact out/commission/thesis-1200m\n"
       "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller nmpc --bin-dir build/bin");
   stickslip::cli::setup_all(app);
+  int rc = 0;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const stickslip::InputError& e) {
     std::fprintf(stderr, "stickslip: error: %s\n", e.what());
-    return 2;
+    rc = 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "stickslip: error: %s\n", e.what());
-    return 1;
+    rc = 1;
   }
-  return 0;
+  // CVODE's messages, caught by the plant library, once at the end.
+  if (const std::string note = stickslip::plant::integrator_note(); !note.empty())
+    std::fprintf(stderr, "stickslip: note: %s\n", note.c_str());
+  return rc;
 }

@@ -24,6 +24,7 @@
 #include "stickslip/plant/depth.hpp"
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/model_error.hpp"
+#include "stickslip/plant/simulator.hpp"
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/controller_names.hpp"
@@ -370,7 +371,10 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    return run(a);
+    const int rc = run(a);
+    if (const std::string note = plant::integrator_note(); !note.empty())
+      std::fprintf(stderr, "plant_sim: note: %s\n", note.c_str());
+    return rc;
   } catch (const InputError& e) {
     std::fprintf(stderr, "plant_sim: error: %s\n", e.what());
     return 2;

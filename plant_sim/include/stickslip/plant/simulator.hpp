@@ -5,6 +5,7 @@
 // The speed command is rate-limited by the drive's slew limit and applied as a linear ramp over
 // each step, with a CVODE stop time at the step's end, so the input is exact within the step.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "stickslip/plant/config.hpp"
@@ -13,6 +14,18 @@
 namespace stickslip::plant {
 
 enum class SimStatus : int { Ok = 0, SolverFailure = -1, BadInput = -2 };
+
+// CVODE's own messages, caught (it would print them to stderr) and counted for the whole
+// process: warnings (it went on: a step it shortened, a tolerance it could not meet at once)
+// and errors (the step failed: that Simulator::step returned SolverFailure and its caller says
+// so). The tools report them once, in their words (integrator_note()).
+struct IntegratorMessages {
+  long warnings = 0, errors = 0;
+  std::string first;  // the first message, as CVODE wrote it ("" without one)
+};
+IntegratorMessages integrator_messages();
+// One line for a tool to print at its end ("" when CVODE said nothing).
+std::string integrator_note();
 
 class Simulator {
  public:
