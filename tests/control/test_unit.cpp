@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <vector>
 
@@ -771,14 +772,14 @@ TEST_CASE("nmpc_objective skips the gradient only where SLSQP cannot use it", "[
   Measurement meas;
   meas.top_drive_speed = 7;
   nmpc_reset(pb, st, meas, 7, 7);
-  ws.deadline = std::chrono::steady_clock::time_point::max();
+  ws.deadline_ns = std::numeric_limits<int64_t>::max();
   const double target = 10, in_force = 7;
   const auto gradient = [&](std::vector<double> p) {  // by nmpc_evaluate, from scratch
     std::vector<double> g(p.size());
     NmpcWorkspace ws1(pb);
     NmpcState st1(pb, EstimatorConfig{});
     nmpc_reset(pb, st1, meas, 7, 7);
-    ws1.deadline = ws.deadline;
+    ws1.deadline_ns = ws.deadline_ns;
     nmpc_evaluate(pb, ws1, st1, target, in_force, p.data(), g.data());
     return g;
   };

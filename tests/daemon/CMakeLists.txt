@@ -32,6 +32,13 @@ if(TARGET stickslipd_core)
   target_compile_definitions(test_fault_injection PRIVATE
     DAEMON_TEST_ARTIFACT="${STICKSLIP_DAEMON_TEST_ARTIFACT}")
   add_test(NAME daemon_fault_injection COMMAND test_fault_injection)
+  add_executable(test_solve_deadline test_solve_deadline.cpp)
+  target_link_libraries(test_solve_deadline PRIVATE stickslipd_core stickslip_test_main)
+  target_compile_definitions(test_solve_deadline PRIVATE
+    DAEMON_TEST_ARTIFACT="${STICKSLIP_DAEMON_TEST_ARTIFACT}")
+  add_test(NAME daemon_solve_deadline COMMAND test_solve_deadline)
+  set_tests_properties(daemon_solve_deadline PROPERTIES TIMEOUT 60 LABELS daemon
+    FIXTURES_REQUIRED daemon_artifact)
   set_tests_properties(daemon_fault_injection PROPERTIES TIMEOUT 60 LABELS daemon
     FIXTURES_REQUIRED daemon_artifact)
 

@@ -106,7 +106,7 @@ int OptimizerSolver::member_for(const SolveJob& job) noexcept {
 }
 
 void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
-                            const supervisor::SolveContext&) noexcept {
+                            const supervisor::SolveContext& ctx) noexcept {
   const int64_t t0 = runtime::now_ns();
   SolveJob j = job;
   const int use = member_for(job);
@@ -129,6 +129,7 @@ void OptimizerSolver::solve(const SolveJob& job, SolveAnswer& out,
     fill_estimate(*mpc, out);
   } else {
     try {
+      mpc->set_solve_limit(ctx.deadline_ns, ctx.cancel);  // one clock: the job's deadline
       solve_with(*mpc, j, out);
     } catch (...) {
       out.plan.status = supervisor::PlanStatus::Exception;

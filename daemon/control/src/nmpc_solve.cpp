@@ -3,6 +3,8 @@
 
 #include <nlopt.h>
 
+#include "stickslip/runtime/clock.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -237,11 +239,11 @@ bool stalled(nlopt_result res) { return res == NLOPT_FTOL_REACHED || res == NLOP
 
 // SLSQP from the warm start within the time budget; the plan chosen into st.plan.
 std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,
-                    double in_force, std::chrono::steady_clock::time_point t0) {
+                    double in_force, int64_t t0_ns) {
   st.stats = SolveStats{};
   ws.best_cost = INFINITY;
-  ws.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                         std::chrono::duration<double>(pb.cfg.max_time));
+  ws.deadline_ns = t0_ns + static_cast<int64_t>(pb.cfg.max_time * 1e9);
+  if (ws.limit.deadline_ns > 0) ws.deadline_ns = std::min(ws.deadline_ns, ws.limit.deadline_ns);
   ws.ctx.state = &st;
   ws.ctx.target = target;
   ws.ctx.in_force = in_force;
@@ -383,7 +385,9 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
   // host), more than an evaluation (10-20 us); the budget then runs over by at most
   // kClockEvery - 1 evaluations.
   constexpr int kClockEvery = 4;
-  if ((st.stats.evaluations + 1) % kClockEvery == 0 && std::chrono::steady_clock::now() > ws.deadline)
+  if ((st.stats.evaluations + 1) % kClockEvery == 0 &&
+      (runtime::now_ns() > ws.deadline_ns ||
+       (ws.limit.cancel && ws.limit.cancel->load(std::memory_order_relaxed))))
     nlopt_force_stop(ws.opt);
   ShootingStart s;
   s.x0 = ws.x0 ? ws.x0 : &st.est.x();
@@ -407,7 +411,7 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
 
 Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
                   double target, const AppliedSetpoints& applied) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const int64_t t0 = runtime::now_ns();
   Command c;
   const bool started = st.started;
   if (!started) nmpc_reset(pb, st, m, m.top_drive_speed, target);
@@ -428,7 +432,8 @@ Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const
   st.command = u;
   c.setpoint = u;
   st.stats.flags = c.flags;
-  st.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  st.stats.seconds = 1e-9 * static_cast<double>(runtime::now_ns() - t0);
+  ws.limit = {};  // the job's limit was this step's only
   return c;
 }
 

@@ -87,6 +87,11 @@ class Nmpc final : public Controller {
   // Before the first step after construction with no reset or track, it is not used (the step
   // resets from m, as step(m, t) does).
   Command step(const Measurement& m, double t, const AppliedSetpoints& applied);
+  // The next step's solve also ends by deadline_ns (CLOCK_MONOTONIC, runtime::now_ns; 0: only
+  // max_time) and when *cancel turns true (null: never): a deadline worker's job limits.
+  void set_solve_limit(int64_t deadline_ns, const std::atomic<bool>* cancel) noexcept {
+    ws_.limit = {deadline_ns, cancel};
+  }
   BitEstimate bit_estimate() const override;
 
   const SolveStats& last_solve() const { return state_.stats; }

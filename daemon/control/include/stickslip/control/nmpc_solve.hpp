@@ -11,7 +11,7 @@
 // whoever drives the NMPC; the state keeps only the NMPC's own last command and the start of
 // its plan. Nothing here allocates after construction (the solve's mallocs go to the arena).
 #include <Eigen/Dense>
-#include <chrono>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -108,7 +108,14 @@ class NmpcWorkspace {
   Predictor ahead;                // the estimate carried over the loop delay
   Eigen::VectorXd x_ahead;        // ... to when this step's setpoint takes effect
   const Eigen::VectorXd* x0 = nullptr;  // where the solve's prediction starts
-  std::chrono::steady_clock::time_point deadline;
+  // The solve's deadline on CLOCK_MONOTONIC (runtime::now_ns: the daemon's one clock): max_time
+  // after the step began, or the job's own deadline if sooner (limit); SLSQP also stops when
+  // the limit's cancel flag is raised (the deadline worker raises it on a miss).
+  int64_t deadline_ns = 0;
+  struct Limit {
+    int64_t deadline_ns = 0;                  // 0: none
+    const std::atomic<bool>* cancel = nullptr;
+  } limit;  // for the next step only (Nmpc::set_solve_limit)
   SolveContext ctx;
   // The line search's bookkeeping (nmpc_objective): the last point evaluated, and the cost at
   // SLSQP's current iterate (the last point whose gradient was computed).
