@@ -1,5 +1,6 @@
 #include "stickslip/plant/model_error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -72,9 +73,13 @@ Model apply_model_error(const Model& base, const ModelError& e) {
 ModelError parse_model_error(const std::string& text, const std::string& where) {
   ModelError e;
   std::set<std::string> seen;
+  if (!text.empty() && (text.front() == ',' || text.back() == ','))
+    throw InputError(where, "an empty item in '" + text + "' (KEY=VALUE,KEY=VALUE)");
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
+    item.erase(std::remove(item.begin(), item.end(), ' '), item.end());
+    if (item.empty()) throw InputError(where, "an empty item in '" + text + "' (KEY=VALUE,KEY=VALUE)");
     const auto eq = item.find('=');
     if (eq == std::string::npos)
       throw InputError(where, "'" + item + "' is not KEY=VALUE (keys: " + key_list() + ")");
@@ -103,7 +108,7 @@ std::string format_model_error(const ModelError& e) {
   for (const Key& k : kKeys) {
     if (e.*(k.field) == k.none) continue;
     char v[48];
-    std::snprintf(v, sizeof v, "%s=%g", k.name, e.*(k.field));
+    std::snprintf(v, sizeof v, "%s=%.12g", k.name, e.*(k.field));
     s += (s.empty() ? "" : ",") + std::string(v);
   }
   return s;

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <mutex>
+#include <cstdio>
 #include <stdexcept>
 
 namespace stickslip::plant {
@@ -46,15 +46,18 @@ int f_jac(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, 
 }
 
 std::atomic<long> g_warnings{0}, g_errors{0};
-std::mutex g_first_mutex;
-std::string g_first;
+std::atomic<int> g_first_state{0};  // 0: none yet, 1: being written, 2: written
+char g_first[256];
 
-// CVODE's error handler: counts instead of printing (CV_WARNING is its one non-error code).
+// CVODE's error handler, called inside step(): counts instead of printing (CV_WARNING is its one
+// non-error code); the first message into a fixed buffer (no allocation, no lock).
 void on_cvode_message(int code, const char* module, const char* function, char* msg, void*) {
   (code == CV_WARNING ? g_warnings : g_errors).fetch_add(1, std::memory_order_relaxed);
-  std::lock_guard<std::mutex> lock(g_first_mutex);
-  if (g_first.empty())
-    g_first = std::string(module ? module : "CVODE") + " " + (function ? function : "") + ": " + (msg ? msg : "");
+  int none = 0;
+  if (!g_first_state.compare_exchange_strong(none, 1, std::memory_order_acq_rel)) return;
+  std::snprintf(g_first, sizeof g_first, "%s %s: %s", module ? module : "CVODE", function ? function : "",
+                msg ? msg : "");
+  g_first_state.store(2, std::memory_order_release);
 }
 
 void check(int flag, const char* what) {
@@ -174,8 +177,7 @@ IntegratorMessages integrator_messages() {
   IntegratorMessages m;
   m.warnings = g_warnings.load(std::memory_order_relaxed);
   m.errors = g_errors.load(std::memory_order_relaxed);
-  std::lock_guard<std::mutex> lock(g_first_mutex);
-  m.first = g_first;
+  if (g_first_state.load(std::memory_order_acquire) == 2) m.first = g_first;
   return m;
 }
 

@@ -390,7 +390,7 @@ TEST_CASE("model mismatch: a plant 30 % longer than the model raises the flag; t
   daemon::DaemonConfig cfg = daemon_config(BANK_DIR, false, true);
   const ConfigDoc doc = ConfigDoc::load(cfg.well);
   const double own = plant::load_model(doc.root()).string_length;
-  SECTION("plant 30 % longer: flagged, and the impedance law takes over") {
+  SECTION("plant 30 % longer: flagged, and the baseline (here impedance) takes over") {
     Loop longer(cfg, 1.3 * own);
     INFO("plant " << longer.plant_depth() << " m, model " << own << " m");
     longer.run_to(10.0);
@@ -403,6 +403,15 @@ TEST_CASE("model mismatch: a plant 30 % longer than the model raises the flag; t
     CHECK(t <= kRaiseBy);
     CHECK(longer.trace.back().mismatch);
     CHECK(longer.trace.back().controller == static_cast<int>(proto::ControllerKind::Impedance));
+  }
+  SECTION("plant 30 % longer, the well's baseline stiff-pi: the baseline takes over, not impedance") {
+    cfg.baseline = static_cast<int>(proto::ControllerKind::StiffPi);
+    Loop longer(cfg, 1.3 * own);
+    longer.run_to(10.0);
+    longer.panel.enable = true;
+    longer.run_to(25.0);
+    CHECK(longer.trace.back().mismatch);
+    CHECK(longer.trace.back().controller == static_cast<int>(proto::ControllerKind::StiffPi));
   }
   SECTION("plant at the model's depth: not flagged") {
     Loop loop(cfg, 0);

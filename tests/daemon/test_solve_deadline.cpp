@@ -79,8 +79,12 @@ TEST_CASE("solve limits: the job's deadline and cancel flag stop the NMPC's solv
   INFO("cancelled: " << h.nmpc->last_solve().evaluations << " evaluations");
   CHECK(h.nmpc->last_solve().evaluations <= 4);
   CHECK((cancelled.flags & control::kTimeBudget) != 0);
-  // The limit was that step's only: the next solve runs unlimited again.
-  const daemon::SolveAnswer next = h.solve(runtime::now_ns() + 10 * runtime::kNsPerSec, false);
+  // The limit was that step's only: the NMPC stepped directly (no new limit set) runs unlimited.
+  control::Measurement m;
+  m.top_drive_speed = 7.0;
+  m.torque = 4148;
+  h.nmpc->reset(m, 7.0, 7.0);
+  const control::Command next = h.nmpc->step(m, 0.0);
   CHECK(h.nmpc->last_solve().evaluations > 4);
   CHECK((next.flags & control::kTimeBudget) == 0);
 }

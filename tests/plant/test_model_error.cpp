@@ -95,6 +95,8 @@ TEST_CASE("model error: the command-line text reads back, and a bad one is refus
   refused("wob=0", "wob = 0 is outside 0.2 to 5");
   refused("sensor_bias=0.9", "sensor_bias = 0.9 is outside -0.5 to 0.5");
   refused("bit_p=nan", "is not a number");
+  refused("length=1.3,", "an empty item");
+  CHECK(plant::parse_model_error(" length = 1.3 ", "x").length == 1.3);
 }
 
 TEST_CASE("model error: the rig's torque sensor reports gain x torque + bias", "[model-error][rig]") {

@@ -30,6 +30,9 @@ void run(Args a) {
     throw InputError("--duration", "must be at least " + std::to_string(static_cast<int>(hil::kSoakMinDuration)) +
                                        " s (the first episode of the cycle, the cure, ends 15 s in)");
   if (!(a.o.max_cure_s > 0)) throw InputError("--max-cure", "must be > 0 s");
+  if (a.o.rop != 0 && a.o.rop < 0.1) throw InputError("--rop", std::to_string(a.o.rop) + " m/h; give 0 (no drilling) or 0.1 to 500");
+  if (a.o.rop == 0 && a.o.time_compression != 1)
+    throw InputError("--time-compression", "only with --rop (nothing is drilled without it)");
   // A deadline check means nothing on a machine that is already saturated: the soak runs all the
   // same and judges the guarantees and the episodes, but over-limit misses are a skip (exit 77,
   // ctest's SKIP_RETURN_CODE) instead of a failure. Inside vcan the flag comes from outside.

@@ -253,8 +253,10 @@ std::uint32_t solve(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, dou
   ws.have_last = ws.have_iterate = false;
   const int budget = st.cold ? kColdEvalFactor * pb.max_eval : pb.max_eval;
   nlopt_result res = optimize(ws, st, budget, f);
-  if ((st.cold || st.target_changed) && stalled(res) && st.stats.evaluations + kRestartMin < budget)
+  if ((st.cold || st.target_changed) && stalled(res) && st.stats.evaluations + kRestartMin <= budget) {
+    ws.have_last = ws.have_iterate = false;  // a fresh run: no iterate of the last one to compare with
     res = optimize(ws, st, budget - static_cast<int>(st.stats.evaluations), f);
+  }
   st.cold = false;
   st.stats.result = static_cast<int>(res);
   const std::uint32_t flags = choose_plan(pb, ws, st, in_force, res, f);

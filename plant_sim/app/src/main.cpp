@@ -102,23 +102,6 @@ class TruthLog {
   runtime::PeriodicThread th_;
 };
 
-// What --model-error cannot mean: the scenario sets the bit's depth (the string there is built
-// from the well, without the error) or sets the WOB or bit mu the error scales.
-void check_model_error(const plant::ModelError& e, const rig::Scenario& sc) {
-  if (!e.none() && sc.drilling.on())
-    throw InputError("--model-error", "scenario '" + sc.name + "' drills ([drilling]): the string at the "
-                                      "depths it drills to would be the well's");
-  for (const rig::Event& ev : sc.events) {
-    if (!e.none() && ev.bit_depth)
-      throw InputError("--model-error", "scenario '" + sc.name + "' moves the bit (bit_depth at t = " +
-                                            std::to_string(ev.t) + " s): the string there would be the well's");
-    if (e.wob != 1 && ev.weight_on_bit)
-      throw InputError("--model-error", "wob: scenario '" + sc.name + "' sets weight_on_bit itself");
-    if (e.bit_friction != 1 && ev.mu)
-      throw InputError("--model-error", "bit_mu: scenario '" + sc.name + "' sets mu itself");
-  }
-}
-
 // The sensor's bias is a fraction of the steady torque at the scenario's last target (its
 // start speed without one), on the changed plant.
 void set_torque_sensor(const plant::Model& m, const plant::ModelError& e, const rig::Scenario& sc,
@@ -165,7 +148,7 @@ int run(const Args& a) {
     sc.duration = 1e12;
   }
   const plant::ModelError err = plant::parse_model_error(a.model_error, "--model-error");
-  check_model_error(err, sc);
+  rig::check_model_error(err, sc, "--model-error");
   const plant::Model model = plant::apply_model_error(plant::build_model(wcfg), err);
   // The string at other bit depths, for a scenario's bit_depth events (the string is drilled).
   const std::shared_ptr<const plant::WellAtDepth> well = plant::well_at_depth(wcfg);

@@ -6,6 +6,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/plant/delay_line.hpp"
+#include "stickslip/plant/model_error.hpp"
 #include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::rig {
@@ -87,6 +88,10 @@ Scenario parse_scenario(const ConfigTable& root) {
     g.connection_time = d->number_in_or("connection_time", 0.5, 3600.0, g.connection_time);
     g.restart_after = d->number_in_or("restart_after", 0.0, 600.0, g.restart_after);
     d->reject_unknown();
+    // The law back on before the next connection stops the drive: events stay in time order.
+    if (g.connection_every > 0 && g.restart_after >= g.connection_every / g.rate())
+      d->fail("restart_after", std::to_string(g.restart_after) + " s reaches the next connection (" +
+                                   std::to_string(g.connection_every / g.rate()) + " s of drilling apart)");
     for (const Event& e : s.events)
       if (e.bit_depth)
         d->fail("rop", "the scenario also moves the bit by events (bit_depth at t = " + std::to_string(e.t) +
@@ -129,14 +134,28 @@ double drilling_depth(const Drilling& d, double d0, double t) {
   return d0 + d.rate() * drilled;
 }
 
+void check_model_error(const plant::ModelError& e, const Scenario& sc, const std::string& where) {
+  if (!e.none() && sc.drilling.on())
+    throw InputError(where, "scenario '" + sc.name + "' drills ([drilling]): the string at the depths it "
+                            "drills to would be the well's");
+  for (const Event& ev : sc.events) {
+    if (!e.none() && ev.bit_depth)
+      throw InputError(where, "scenario '" + sc.name + "' moves the bit (bit_depth at t = " + std::to_string(ev.t) +
+                                  " s): the string there would be the well's");
+    if (e.wob != 1 && ev.weight_on_bit)
+      throw InputError(where, "wob: scenario '" + sc.name + "' sets weight_on_bit itself");
+    if (e.bit_friction != 1 && ev.mu) throw InputError(where, "bit_mu: scenario '" + sc.name + "' sets mu itself");
+  }
+}
+
 void add_connections(Scenario& s, double d0) {
   const Drilling& d = s.drilling;
   std::vector<Event> out;
   std::size_t next = 0;
   bool enabled = false;
   double top_drive = s.start_speed;
-  const auto take_until = [&](double t) {  // the scenario's own events before t, in order
-    for (; next < s.events.size() && s.events[next].t < t; ++next) {
+  const auto take_until = [&](double t) {  // the scenario's own events up to t, in order (a
+    for (; next < s.events.size() && s.events[next].t <= t; ++next) {  // connection's come after)
       const Event& e = s.events[next];
       if (e.enable) enabled = *e.enable;
       if (e.top_drive) top_drive = *e.top_drive;

@@ -125,6 +125,7 @@ eval::ScenarioSpec load_spec(const HilOptions& o, const fs::path& file, double s
   const auto conn = rig::connection_times(dr, dr.depth > 0 ? dr.depth : well_depth, sc.duration);
   if (!conn.empty()) s.t_end = std::max(s.t_on, conn.front());
   s.error = plant::parse_model_error(o.model_error, "--model-error");
+  rig::check_model_error(s.error, sc, "--model-error");
   return s;
 }
 
@@ -718,9 +719,17 @@ HilVerdict run_hil(const HilOptions& o) {
   std::ostringstream csv;
   csv << kCsvHeader;
   bool all_ok = true, any_excused = false;
+  // Every scenario read (and checked against --model-error) before the first run.
+  std::vector<eval::ScenarioSpec> specs;
+  std::vector<std::string> scenario_controllers;
   for (const auto& sf : o.scenarios) {
-    std::string scenario_controller;
-    const eval::ScenarioSpec spec = load_spec(o, sf, m.pm.drive.slew_limit, m.pm.string_length, scenario_controller);
+    scenario_controllers.emplace_back();
+    specs.push_back(load_spec(o, sf, m.pm.drive.slew_limit, m.pm.string_length, scenario_controllers.back()));
+  }
+  for (std::size_t k = 0; k < o.scenarios.size(); ++k) {
+    const std::string& sf = o.scenarios[k];
+    const std::string& scenario_controller = scenario_controllers[k];
+    const eval::ScenarioSpec& spec = specs[k];
     std::vector<std::string> ctls = o.controllers;
     if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
     for (const auto& c : ctls)

@@ -46,7 +46,8 @@ struct Schedule {
 // The cycle repeated until `duration` (the last event before it), for `controller`;
 // `wob_nominal` [N] is the well's weight on bit. With rop > 0 the scenario drills from the
 // start ([drilling], rop m/h x time_compression) and each cycle's disabled phase stops the top
-// drive for kKick s, as a connection does, instead of slowing it to kKickSpeed.
+// drive for kKick s instead of slowing it to kKickSpeed: the stop of a connection, though the
+// depth does not hold through it (the scenario has no connection_every).
 Schedule make_schedule(double duration, const std::string& controller, double wob_nominal,
                        double rop = 0, double time_compression = 1);
 

@@ -41,8 +41,8 @@ inline double sensor_torque(const ModelError& e, double torque, double steady) {
 // sensor_bias -0.5-0.5, sensor_gain 0.5-2) or an unknown key throws InputError naming it, under
 // `where` (the option).
 ModelError parse_model_error(const std::string& text, const std::string& where);
-// The text parse_model_error() reads back, the keys that differ from the well only ("" for
-// none).
+// The text parse_model_error() reads back (12 digits), the keys that differ from the well only
+// ("" for none). Spaces are ignored; an empty item is refused.
 std::string format_model_error(const ModelError& e);
 
 }  // namespace stickslip::plant

@@ -47,6 +47,7 @@ class OptimizerSolver final {
   bool has(Optimizer o) const noexcept { return optimizer(o, active_) != nullptr; }
   int members() const noexcept { return static_cast<int>(nmpc_.size()); }
   // Member i's bit-speed estimate (NaN if it has none): the one in use, or a neighbour tracking.
+  // The members are the worker thread's: read from elsewhere only while no job is in flight.
   double member_estimate(int i) const noexcept;
 
  private:

@@ -58,6 +58,9 @@
 namespace stickslip {
 class ConfigTable;
 }
+namespace stickslip::plant {
+struct ModelError;
+}
 
 namespace stickslip::rig {
 
@@ -108,6 +111,10 @@ std::vector<double> connection_times(const Drilling& d, double d0, double durati
 // if it was. The scenario's own events in between keep their times (the driller's panel state
 // after the connection is the one from before it).
 void add_connections(Scenario& s, double d0);
+// What a model error (plant/model_error.hpp) cannot mean for this scenario: it moves the bit
+// (bit_depth events, [drilling]: the string there would be the well's) or sets the WOB or mu
+// the error scales. Throws InputError under `where`.
+void check_model_error(const plant::ModelError& e, const Scenario& s, const std::string& where);
 
 Scenario load_scenario(const std::filesystem::path& file);
 Scenario parse_scenario(const ConfigTable& root);

@@ -28,7 +28,8 @@ struct SoakOptions {
   bool report_only = false;       // judge the run already in `out` again (no processes)
   std::string inject_solver;      // test only: stickslipd --inject-solver KIND@T
   // Drilling as it happens: the bit drills at rop m/h of rig time, time_compression rig seconds
-  // per second, from the start; each cycle's disabled phase stops the top drive (a connection).
+  // per second, from the start; each cycle's disabled phase stops the top drive (a connection's
+  // stop; the depth does not hold through it).
   double rop = 0, time_compression = 1;  // m/h (0: the depth stays), -
   std::string host;               // the machine's description, for the report
 };
