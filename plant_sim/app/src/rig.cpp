@@ -117,7 +117,7 @@ void Rig::move_bit_to(double depth) {
 void Rig::start_drilling() {
   const Drilling& d = scenario_.drilling;
   drill_d0_ = d.depth > 0 ? d.depth : model_->string_length;
-  bit_depth_ = sim_depth_ = drill_d0_;
+  bit_depth_ = drill_d0_;
   add_connections(scenario_, drill_d0_);
   if (!well_) return;
   const double deepest = drilling_depth(d, drill_d0_, scenario_.duration);
@@ -129,15 +129,16 @@ void Rig::start_drilling() {
                                        std::to_string(deepest) + " m: " + err.what());
   }
   if (std::abs(drill_d0_ - model_->string_length) >= model_->element_length) move_bit_to(drill_d0_);
+  sim_depth_ = model_->string_length;  // whole elements: within one of the reported depth
 }
 
 // Drilling: the depth as it rises; the simulated string follows in whole elements (the
 // lumped string's resolution), so the rig rebuilds it (allocating) once per element drilled.
 void Rig::drill() {
   bit_depth_ = drilling_depth(scenario_.drilling, drill_d0_, sim_->time());
-  if (well_ && std::abs(bit_depth_ - sim_depth_) >= model_->element_length) {
+  if (well_ && bit_depth_ - sim_depth_ >= model_->element_length) {
     move_bit_to(bit_depth_);
-    sim_depth_ = bit_depth_;
+    sim_depth_ = model_->string_length;
   }
 }
 
