@@ -312,9 +312,16 @@ void check_own_bus_logs(const fs::path& dir, RunOut& r) {
 }
 
 // The control path's allocation: NLopt's work arrays must come from the arenas.
-void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::string& controller, RunOut& r) {
+// The MPC's arenas must have served its solves, if it solved at all: with mismatch_fallback the
+// well's baseline may drive every engaged tick (telemetry `controller`).
+void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::string& controller,
+                       const Csv& tele, RunOut& r) {
   r.heap = read_solver_heap(dir / "stickslipd.log");
-  const std::string hp = solver_heap_problem(r.heap, is_mpc(controller), !o.wrap_daemon.empty());
+  const auto& ctl = tele.txt("controller");
+  const auto& mode = tele.txt("mode");
+  bool solved = false;
+  for (std::size_t i = 0; i < ctl.size() && !solved; ++i) solved = mode[i] == "ACTIVE" && ctl[i] == controller;
+  const std::string hp = solver_heap_problem(r.heap, is_mpc(controller) && solved, !o.wrap_daemon.empty());
   if (r.ok && !hp.empty()) {
     r.ok = false;
     r.why = hp + " (see " + (dir / "stickslipd.log").string() + ")";
@@ -384,7 +391,7 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
     read_timing(tele, dir, r);
     check_own_bus_logs(dir, r);
     eval::write_trace_csv(trace_file, tr);
-    check_solver_heap(o, dir, controller, r);
+    check_solver_heap(o, dir, controller, tele, r);
   } catch (const std::exception& e) {
     r.ok = false;
     r.why = e.what();
