@@ -11,6 +11,7 @@
 #include "stickslip/plant/model_error.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/rig.hpp"
+#include "stickslip/rig/scenario.hpp"
 
 using namespace stickslip;
 
@@ -124,4 +125,29 @@ TEST_CASE("model error: the rig's torque sensor reports gain x torque + bias", "
   REQUIRE(t > 1000);
   CHECK(torque_seen(1.03, 0) == Approx(1.03 * t).margin(1.0));  // the frame's resolution: 1 N m
   CHECK(torque_seen(1, -250) == Approx(t - 250).margin(1.0));
+}
+
+TEST_CASE("model error: a scenario it cannot mean is refused, naming the option", "[model-error][rig]") {
+  const auto scenario = [](const std::string& toml) {
+    return rig::parse_scenario(ConfigDoc::parse("duration = 10\n" + toml, "scenario.toml").root());
+  };
+  const plant::ModelError longer = plant::parse_model_error("length=1.3", "--model-error");
+  const plant::ModelError heavier = plant::parse_model_error("wob=1.3", "--model-error");
+  const plant::ModelError slippier = plant::parse_model_error("bit_mu=0.7", "--model-error");
+  const auto refused = [](const plant::ModelError& e, const rig::Scenario& s, const std::string& says) {
+    try {
+      rig::check_model_error(e, s, "--model-error");
+      FAIL("accepted");
+    } catch (const InputError& err) {
+      CHECK(err.where() == "--model-error");
+      CHECK_THAT(err.what(), Catch::Contains(says));
+    }
+  };
+  refused(longer, scenario("[drilling]\nrop = 30\n"), "drills");
+  refused(longer, scenario("[[event]]\nt = 1\nbit_depth = 1300\n"), "moves the bit");
+  refused(heavier, scenario("[[event]]\nt = 1\nweight_on_bit = 2e5\n"), "wob");
+  refused(slippier, scenario("[[event]]\nt = 1\nmu = 0.1\n"), "bit_mu");
+  // what the error does not scale the scenario may set; no error, anything goes
+  CHECK_NOTHROW(rig::check_model_error(longer, scenario("[[event]]\nt = 1\nweight_on_bit = 2e5\nmu = 0.1\n"), "x"));
+  CHECK_NOTHROW(rig::check_model_error(plant::ModelError{}, scenario("[drilling]\nrop = 30\n"), "x"));
 }
