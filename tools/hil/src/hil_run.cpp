@@ -718,6 +718,13 @@ void check_hil_options(const HilOptions& o) {
 
 HilVerdict run_hil(const HilOptions& o) {
   const Models m = load_models(o);
+  // Every scenario read (and checked against --model-error) before the first run.
+  std::vector<eval::ScenarioSpec> specs;
+  std::vector<std::string> scenario_controllers;
+  for (const auto& sf : o.scenarios) {
+    scenario_controllers.emplace_back();
+    specs.push_back(load_spec(o, sf, m.pm.drive.slew_limit, m.pm.string_length, scenario_controllers.back()));
+  }
   fs::create_directories(fs::path(o.out) / "traces");
   JsonWriter js;
   begin_json(o, js);
@@ -726,13 +733,6 @@ HilVerdict run_hil(const HilOptions& o) {
   std::ostringstream csv;
   csv << kCsvHeader;
   bool all_ok = true, any_excused = false;
-  // Every scenario read (and checked against --model-error) before the first run.
-  std::vector<eval::ScenarioSpec> specs;
-  std::vector<std::string> scenario_controllers;
-  for (const auto& sf : o.scenarios) {
-    scenario_controllers.emplace_back();
-    specs.push_back(load_spec(o, sf, m.pm.drive.slew_limit, m.pm.string_length, scenario_controllers.back()));
-  }
   for (std::size_t k = 0; k < o.scenarios.size(); ++k) {
     const std::string& sf = o.scenarios[k];
     const std::string& scenario_controller = scenario_controllers[k];
