@@ -84,7 +84,6 @@ struct Sample {
   int in_use;             // the member the NMPC answered with (Core::model_in_use)
   uint64_t limited, misses;
   double period, residual, torque;
-  double estimate;  // the bit-speed estimate of the tick's answer
   double est0, est1;  // members 0 and 1's estimates after the tick
 };
 
@@ -163,7 +162,7 @@ class Loop {
             core_->setpoint_sent_last_tick(), bus_.status.model_mismatch,
             static_cast<int>(bus_.status.active_controller), core_->model_index(), core_->model_in_use(),
             core_->guard().limited(), core_->stats().misses, core_->mismatch().measured_period(),
-            core_->mismatch().residual(), sim_->outputs().surface_torque, core_->bit_estimate(),
+            core_->mismatch().residual(), sim_->outputs().surface_torque,
             ctl_.solver()->member_estimate(0), ctl_.solver()->member_estimate(1)};
   }
 

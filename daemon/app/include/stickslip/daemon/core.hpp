@@ -102,7 +102,6 @@ class CoreBase {
   // The member the optimizer last answered with: model_index() once a switch has been made (it
   // may wait for the estimates to agree, OptimizerSolver); its depth is telemetry's model_depth.
   int model_in_use() const { return model_in_use_; }
-  double bit_estimate() const { return bit_estimate_; }  // the last answer's bit-speed estimate
   double model_depth() const { return models_.depths[static_cast<std::size_t>(model_in_use_)]; }
   const control::MismatchMonitor& mismatch() const { return monitor_; }
   const supervisor::SpeedGuard& speed_guard() const { return speed_guard_; }
