@@ -5,6 +5,6 @@ file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(stickslip_eval STATIC ${EVAL_SOURCES})
 target_include_directories(stickslip_eval PUBLIC include)
 target_link_libraries(stickslip_eval PUBLIC stickslip_control stickslip_plant stickslip_model
-                      stickslip_common)
+                      stickslip_common stickslip_proto)
 # stickslipd's speed guard (a header of its supervisor), counted over every run.
 target_link_libraries(stickslip_eval PUBLIC stickslipd_supervisor)

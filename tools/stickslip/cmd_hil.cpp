@@ -91,7 +91,8 @@ void setup(CLI::App& app) {
   sub->add_flag("--realtime", o.realtime,
                 "real time instead of lockstep; reports the loop delay measured (plant time, p50/p99)");
   sub->add_flag("--compare-lockstep", o.compare_lockstep,
-                "real time: also run eval in process given the measured loop delay and tick phase; fail if "
+                "real time: also run eval in process replaying the run (the controller at the daemon's ticks, on "
+                "the frames they read, each predicting over its delay; traces/<run>_eval_ticks.csv); fail if "
                 "the bit speed is further than --tolerance from it (and, if given, the settle times by more "
                 "than --settle-tolerance)");
   sub->add_option("--settle-tolerance", o.settle_tolerance,
@@ -141,7 +142,7 @@ void setup(CLI::App& app) {
       "  build/tools/stickslip hil config/scenarios/cure.toml --well config/thesis-1200m.toml --controller nmpc,impedance "
       "--model-error length=1.3   (the string 30 % longer than the model)\n"
       "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --well config/thesis-1200m.toml --controller nmpc \\\n"
-      "      --realtime --compare-lockstep --max-settle 1.5   (real time against eval given the measured delay; ctest "
+      "      --realtime --compare-lockstep --max-settle 1.5   (real time against eval replaying its ticks; ctest "
       "daemon_hil_realtime)\n"
       "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --well config/thesis-1200m.toml --controller nmpc "
       "--realtime --repeat 10 --json rt.json\n"

@@ -12,6 +12,7 @@
 #include "stickslip/plant/delay_line.hpp"
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/simulator.hpp"
+#include "stickslip/proto/rig_messages.hpp"
 
 namespace stickslip::eval {
 
@@ -97,7 +98,7 @@ class ClosedLoop {
     for (long i = 0; i <= steps; ++i) {
       const double t = static_cast<double>(i) * spec_.dt_plant;
       apply_wob_step(t);
-      if (i % per_ == offset_) control_period(t);
+      for (int n = ticks_at(i); n > 0; --n) control_period(t);
       if (i == steps) break;
       double v = 0, te = 0;
       if (actuation_.due(t, v, te)) drive_cmd_ = v;
@@ -120,6 +121,42 @@ class ClosedLoop {
     wob_done_ = true;
   }
 
+  // The controller's ticks at plant step i: one every period, or the replayed run's there.
+  int ticks_at(long i) {
+    if (spec_.replay_steps.empty()) return i % per_ == offset_ ? 1 : 0;
+    const std::vector<long>& at = spec_.replay_steps;
+    while (next_tick_ < at.size() && at[next_tick_] < i) ++next_tick_;  // out of order: dropped
+    int n = 0;
+    for (std::size_t k = next_tick_; k < at.size() && at[k] == i; ++k) ++n;
+    return n;
+  }
+
+  // The measurement as the bus carries it (the codec's own rounding), if the spec asks.
+  Measurement measured(double speed, double torque) const {
+    Measurement m{speed, torque};
+    if (!spec_.bus_quantized) return m;
+    proto::TopDriveStatus st;
+    st.speed = speed;
+    st.motor_torque = torque;
+    can_frame f{};
+    if (proto::encode(st, 0, f) == proto::EncodeResult::Ok && proto::unpack(f, st) == proto::DecodeResult::Ok) {
+      m.top_drive_speed = st.speed;
+      m.torque = st.motor_torque;
+    }
+    return m;
+  }
+
+  // The setpoint as the drive decodes it, if the spec asks for the bus's rounding (1 mrad/s).
+  double sent(double u) const {
+    if (!spec_.bus_quantized) return u;
+    proto::SpeedSetpoint sp;
+    sp.speed = u;
+    can_frame f{};
+    return proto::encode(sp, 0, f) == proto::EncodeResult::Ok && proto::unpack(f, sp) == proto::DecodeResult::Ok
+               ? sp.speed
+               : u;
+  }
+
   // What the drive's sensors read at plant time t (reported sensor_delay later).
   void sense(double t) {
     sensed_.push(t, {sim_.outputs().top_drive_speed, sim_.outputs().surface_torque});
@@ -129,9 +166,12 @@ class ClosedLoop {
   void control_period(double t) {
     const auto& o = sim_.outputs();
     const auto seen = sensed_.at(t);
-    Measurement m{seen[0], plant::sensor_torque(spec_.error, seen[1], steady_torque_) + noise_sd_ * gauss_(rng_)};
+    Measurement m = measured(seen[0], plant::sensor_torque(spec_.error, seen[1], steady_torque_) + noise_sd_ * gauss_(rng_));
+    if (next_tick_ < spec_.replay_delay.size()) m.measured_delay = spec_.replay_delay[next_tick_];
+    if (!spec_.replay_steps.empty()) ++next_tick_;
     const double r = (spec_.t_step >= 0 && t >= spec_.t_step - 1e-9) ? spec_.r1 : spec_.r0;
-    const double in_force = sim_.command();
+    // stickslipd, not engaged, takes the measured top-drive speed for the setpoint in force.
+    const double in_force = spec_.replay_steps.empty() || on_ ? sim_.command() : m.top_drive_speed;
     if (!on_ && t >= spec_.t_on - 1e-9) {
       ctl_->reset(m, in_force, r);
       on_ = true;
@@ -142,7 +182,7 @@ class ClosedLoop {
     else
       ctl_->track(m, in_force, t);
     prev_cmd_ = on_ ? cmd_ : in_force;
-    actuation_.push(t, cmd_);  // takes effect actuation_delay from now
+    actuation_.push(t, sent(cmd_));  // takes effect actuation_delay from now
     record(t, o.bit_speed, o.top_drive_speed, o.surface_torque, r);
   }
 
@@ -196,6 +236,7 @@ class ClosedLoop {
   double drive_cmd_; // the setpoint the drive acts on (cmd_, actuation_delay later)
   double prev_cmd_;  // the setpoint in force before this period's command
   bool on_ = false, wob_done_ = false;
+  std::size_t next_tick_ = 0;  // the replayed run's next tick
   RunResult res_;
 };
 

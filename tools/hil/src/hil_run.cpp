@@ -188,6 +188,12 @@ struct RunOut {
   // share of engaged ticks there.
   int phase_steps = 0;
   double phase_share = 1;
+  // The controller ticks the daemon ran (STANDBY tracking, engaged steps; not FAULT or a busy
+  // worker's): the plant step of each one's status frame and the loop delay predicted over [s],
+  // for eval to replay; the ticks it did not run while it had a frame.
+  std::vector<long> replay_steps;
+  std::vector<double> replay_delay;
+  long ticks_not_run = 0;
   // Real time with --compare-lockstep: the eval given that delay, and the settle difference.
   double eval_sensor_ms = -1, eval_actuation_ms = -1, eval_predicted_ms = -1, settle_diff = -1;
   double lateness_p99_us = 0, latency_p99_us = 0, solve_p99_us = 0;
@@ -328,6 +334,35 @@ void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::stri
   }
 }
 
+// Real time: the ticks at which the daemon ran its controller, for eval to run it at the same
+// ones (ScenarioSpec::replay_steps). A tick runs it in STANDBY (tracking) and engaged, with a
+// status frame found and the worker not busy. Before, eval ticked every period from t = 0, and
+// the estimator's state at the switch-on carried the run's history: the daemon starting 20-30 ms
+// into the plant's run, or a stall of the shared CPU before the switch-on (a 104 ms one left
+// its bit-speed estimate 5 rad/s off eval's, 0.05 rad/s still at the switch-on 3 s later), and
+// the cure parted by up to 0.35 rad/s (docs/daemon.md "Real-time HIL").
+void replay_ticks(const LoopDelay& d, const Csv& tele, double dt_plant, RunOut& r) {
+  const auto& mode = tele.txt("mode");
+  const auto& busy = tele.col("solver_busy");
+  const auto& ld = tele.col("loop_delay_ms");
+  double prev_busy = 0;
+  long last = -1;
+  for (std::size_t i = 0; i < mode.size(); ++i) {
+    const bool was_busy = busy[i] > prev_busy;
+    prev_busy = busy[i];
+    const bool runs = mode[i] == "STANDBY" || mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
+    if (!runs || !std::isfinite(d.status_t[i])) continue;
+    const long step = std::lround(d.status_t[i] / dt_plant);
+    if (was_busy || step < last) {
+      ++r.ticks_not_run;
+      continue;
+    }
+    r.replay_steps.push_back(step);
+    r.replay_delay.push_back(1e-3 * ld[i]);
+    last = step;
+  }
+}
+
 // Real time: the measured loop delay's percentiles, and what the daemon's MPCs predicted over.
 void summarize_delay(const LoopDelay& d, const Csv& tele, double period, double dt_plant, RunOut& r) {
   r.delay_n = d.plant_ms.size();
@@ -366,6 +401,7 @@ void summarize_delay(const LoopDelay& d, const Csv& tele, double period, double 
   for (std::size_t i = 0; i < ld.size(); ++i)
     if (sent[i] == 1) used.push_back(ld[i]);
   if (!used.empty()) r.predicted_p50_ms = percentile(used, 50);
+  replay_ticks(d, tele, dt_plant, r);
 }
 
 // The run's CSVs and logs into KPIs and checks; its trace written to trace_file.
@@ -449,19 +485,27 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
   judge_against_eval(o, tr, ev, r);
 }
 
+// The ticks eval replayed: plant time of each one's status frame and the delay predicted over.
+void write_replay_csv(const fs::path& file, const eval::ScenarioSpec& s) {
+  std::string out = "t,loop_delay_ms\n";
+  char b[64];
+  for (std::size_t i = 0; i < s.replay_steps.size(); ++i) {
+    std::snprintf(b, sizeof b, "%.3f,%.4f\n", static_cast<double>(s.replay_steps[i]) * s.dt_plant,
+                  1e3 * s.replay_delay[i]);
+    out += b;
+  }
+  write_file_atomic(file, out);
+}
+
 // Real time: the same scenario and controller in process (eval, as lockstep: no solve cut short)
-// given the loop delay the run measured: the rig's sensor delay as configured, the rest of the
-// measured median as actuation delay, the MPCs predicting over the median delay the daemon's
-// did (telemetry loop_delay_ms), and the ticks on the plant steps the daemon's locked to (its
-// phase lock takes whichever 100 Hz status frame comes first: the even or the odd 10 ms step).
+// replaying the run: the rig's sensor delay as configured, the rest of the measured median as
+// actuation delay, and the controller run at the daemon's ticks (replay_ticks: each on the plant
+// step whose frame it read, predicting over the delay it predicted over), on the bus's rounding.
 // Judged on the bit-speed trace from the switch-on (or step): within --tolerance; with
-// --settle-tolerance also the settle times (or both never). Measured (docs/daemon.md, "Real-time
-// HIL"): with plant_sim's causal loop (10 ms of loop delay), given the phase and the delay, the
-// cure's trace was within 0.003-0.049 rad/s of eval's in 16 of 19 settled runs on a loaded host,
-// 0.08 in 3 (compensated; cause not established). Before (0 ms, acausal) a quiet run's was within
-// 0.004-0.014 and given the wrong phase 0.13 rad/s off, and a run 0.004 rad/s from eval's trace
-// settled at 1.46 s against eval's 1.16 s: the cure's settle time is no good verdict (the last
-// exit from the band flips on a few mrad/s).
+// --settle-tolerance also the settle times (or both never). What is left to differ is what the
+// daemon did that eval does not: a deadline miss (the shifted plan), the drive's 1 mrad/s
+// setpoint in the controller's own input history. The cure's settle time is no good verdict
+// (the last exit from the band flips on a few mrad/s): docs/daemon.md, "Real-time HIL".
 void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval::ScenarioSpec& spec,
                                 const std::string& controller, const eval::Trace& tr,
                                 const fs::path& trace_file, RunOut& r) {
@@ -471,13 +515,17 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   }
   eval::ScenarioSpec s = spec;
   s.control_offset = r.phase_steps;  // the ticks on the plant steps the daemon locked to
+  s.replay_steps = r.replay_steps;   // ... at the very ticks it ran, on its frames' values
+  s.replay_delay = r.replay_delay;   // each predicting over the daemon's delay of that tick
+  s.bus_quantized = true;
+  if (r.first_engaged_t > s.t_on) s.t_on = r.first_engaged_t;
   s.actuation_delay = std::max(0.0, 1e-3 * r.delay_p50_ms - spec.sensor_delay);
   control::ControllerSettings cs = m.cs;
   cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
-  cs.delay = std::max(0.0, 1e-3 * r.predicted_p50_ms);
+  cs.delay = 0;  // the whole delay is each tick's replay_delay
   r.eval_sensor_ms = 1e3 * s.sensor_delay;
   r.eval_actuation_ms = 1e3 * s.actuation_delay;
-  r.eval_predicted_ms = 1e3 * cs.delay;
+  r.eval_predicted_ms = r.predicted_p50_ms;  // the median of the replayed ticks' delays
   const control::InternalModels im = m.internal();
   auto factory = [&](const control::Limits& lim) {
     return control::make_controller(controller, cs, m.pm, im, lim);
@@ -485,6 +533,7 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   const eval::RunResult ev = eval::run_scenario(m.pm, m.so, s, factory, cs.omega_max);
   r.eval_kpi = ev.kpi;
   eval::write_trace_csv(trace_file, ev.trace);
+  write_replay_csv(fs::path(trace_file).replace_extension("").string() + "_ticks.csv", s);
   // From the switch-on or step (a real-time truth has no t = 0).
   const std::size_t n = bit_speed_distance(tr, ev.trace, spec.t_ref(), r);
   const double mx = r.max_diff;
@@ -495,10 +544,10 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
   const bool trace_ok = n > 0 && mx <= o.tolerance;
   r.within = r.kpi_within && trace_ok;
   if (!trace_ok)
-    r.fail_timing("bit speed up to " + std::to_string(mx).substr(0, 6) + " rad/s from eval given the measured delay, over --tolerance " +
+    r.fail_timing("bit speed up to " + std::to_string(mx).substr(0, 6) + " rad/s from eval replaying the run, over --tolerance " +
            std::to_string(o.tolerance).substr(0, 6) + " rad/s");
   if (!r.kpi_within)
-    r.fail_timing("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval given the measured delay " +
+    r.fail_timing("settled " + (hs < 0 ? std::string("never") : eval::format_settle(hs) + " s") + ", eval replaying the run " +
            (es < 0 ? std::string("never") : eval::format_settle(es) + " s") + ": more than --settle-tolerance " +
            eval::format_settle(o.settle_tolerance) + " s apart");
 }

@@ -19,6 +19,7 @@ LoopDelay measure_loop_delay(const Csv& truth, const Csv& tele, const std::strin
   const auto& ttq = truth.col(torque_column);
   const auto& ut = tele.col("unix_time");
   const auto& age = tele.col("status_age_us");
+  const auto& late = tele.col("lateness_us");
   const auto& speed = tele.col("top_drive_speed");
   const auto& tq = tele.col("motor_torque");
   const auto& sp = tele.col("setpoint");
@@ -36,15 +37,23 @@ LoopDelay measure_loop_delay(const Csv& truth, const Csv& tele, const std::strin
     const bool engaged = mode[k] == "ACTIVE" || mode[k] == "FALLBACK";
     if (!(std::isfinite(ut[k]) && std::isfinite(age[k]) && age[k] > 0)) continue;
     // The status frame: the step within the window whose state decodes to what the tick read.
-    while (lo < n && wake[lo] < ut[k] - 0.040) ++lo;
+    // unix_time is the tick's due time; it read the bus `lateness` after it (a tick 45 ms late
+    // read a frame published 44 ms after its due time, outside a window around the due time).
+    const double read_at = ut[k] + (std::isfinite(late[k]) ? 1e-6 * std::max(0.0, late[k]) : 0.0);
+    while (lo < n && wake[lo] < read_at - 0.040) ++lo;
     std::size_t best = n;
     double best_score = 1e300;
-    for (std::size_t i = lo; i < n && wake[i] <= ut[k] + 0.015; ++i) {
-      const double ds = std::abs(tspeed[i] - speed[k]), dq = std::abs(ttq[i] - tq[k]);
-      if (ds > 1.05 * kSpeedQuantum || dq > 1.05 * kTorqueQuantum) continue;
-      // Ties (a settled drive reads the same for several steps): the step nearest to where the
-      // phase lock puts it, published ~3 ms before the tick's due time.
-      const double score = ds / kSpeedQuantum + dq / kTorqueQuantum + 0.01 * std::abs(wake[i] - (ut[k] - 0.003)) / 0.01;
+    for (std::size_t i = lo; i < n && wake[i] <= read_at + 0.015; ++i) {
+      // In quanta of the frame: the step's state as the codec rounds it against what the tick
+      // decoded (a quantum off at most, where the rounding is on its edge).
+      const double ds = std::abs(std::round(tspeed[i] / kSpeedQuantum) - std::round(speed[k] / kSpeedQuantum));
+      const double dq = std::abs(std::round(ttq[i] / kTorqueQuantum) - std::round(tq[k] / kTorqueQuantum));
+      if (ds > 1 || dq > 1) continue;
+      // Ties (the drive's speed held over two steps, a torque that moved less than 1 N m): the
+      // step published nearest to the frame's age before the read. A quantum off costs as much
+      // as 100 ms away. Before, the distance within a quantum counted: a tick on the 2.25 s
+      // frame (2593.82 N m, read 2594) went to 2.26 s (2593.97).
+      const double score = ds + dq + 0.1 * std::abs(wake[i] - (read_at - 1e-6 * age[k])) / 0.01;
       if (score < best_score) best_score = score, best = i;
     }
     if (best == n) {

@@ -2,6 +2,7 @@
 // A closed-loop scenario on the full-order plant: start, switch-on, target steps, disturbances;
 // and the standard scenarios of issue 4.
 #include <string>
+#include <vector>
 
 #include "stickslip/plant/model_error.hpp"
 
@@ -33,6 +34,16 @@ struct ScenarioSpec {
   // t = 0, per, 2 per, ...). A real-time daemon locks to whichever status frame it sees first, so
   // its ticks may fall on the odd 10 ms step (`stickslip hil --realtime --compare-lockstep`).
   int control_offset = 0;
+  // A real-time run replayed (`stickslip hil --realtime --compare-lockstep`): the plant steps
+  // whose status frame each of the daemon's controller ticks used, in order, and the loop delay
+  // its MPCs predicted over at each [s]. Empty: a tick every period from control_offset. A tick
+  // the daemon did not run (a stalled wake-up, a busy worker) is not run here either, and a late
+  // one reads the later frame it read: the estimator sees what the daemon's saw.
+  std::vector<long> replay_steps;
+  std::vector<double> replay_delay;
+  // The measurements rounded as the TopDriveStatus frame carries them (2 mrad/s, 1 N m), and the
+  // setpoint the drive acts on as the SpeedSetpoint frame does (1 mrad/s).
+  bool bus_quantized = false;
   // The time KPIs count from: the step if any, else the WOB step if any, else switch-on.
   double t_ref() const { return t_step >= 0 ? t_step : (wob_step != 0 ? t_wob : t_on); }
   double target_end() const { return t_step >= 0 ? r1 : r0; }

@@ -39,8 +39,8 @@ struct LoopDelay {
   double p(const std::vector<double>& v, double q) const { return percentile(v, q); }
 };
 
-// Needs telemetry columns unix_time, status_age_us, top_drive_speed, motor_torque, setpoint,
-// sent, mode and truth columns t, setpoint, unix_time, lateness_us, top_drive_speed and
+// Needs telemetry columns unix_time, lateness_us, status_age_us, top_drive_speed, motor_torque,
+// setpoint, sent, mode and truth columns t, setpoint, unix_time, lateness_us, top_drive_speed and
 // torque_column (surface_torque, or motor_torque where the rig reports that); InputError names a
 // missing one.
 LoopDelay measure_loop_delay(const Csv& truth, const Csv& tele, const std::string& torque_column);
