@@ -19,23 +19,29 @@ struct Call {
   double in_force;
 };
 
-// Records every call; steps hold the setpoint in force.
+// Records every call; steps hold the setpoint in force, or ramp it by `ramp` a step.
 class Recorder final : public control::Controller {
  public:
-  Recorder(const control::Limits& lim, std::vector<Call>& calls)
-      : Controller(0.02, lim), calls_(calls) {}
+  Recorder(const control::Limits& lim, std::vector<Call>& calls, double ramp = 0)
+      : Controller(0.02, lim), calls_(calls), ramp_(ramp) {}
   std::string_view name() const override { return "recorder"; }
-  void reset(const control::Measurement&, double in_force, double) override { u_ = in_force; }
+  void reset(const control::Measurement&, double in_force, double) override {
+    u_ = in_force;
+    ++resets;
+  }
   void track(const control::Measurement& m, double in_force, double) override {
     calls_.push_back({false, m, in_force});
   }
   control::Command step(const control::Measurement& m, double) override {
     calls_.push_back({true, m, u_});
+    u_ += ramp_;
     return {u_, control::kOk};
   }
+  static inline int resets = 0;
 
  private:
   std::vector<Call>& calls_;
+  double ramp_;
   double u_ = 0;
 };
 
@@ -116,4 +122,35 @@ TEST_CASE("replay: the bus's rounding, and the measured speed as the setpoint in
     if (!bus[i].step) CHECK(bus[i].in_force == bus[i].m.top_drive_speed);
   }
   CHECK(rounded > 30);
+}
+
+TEST_CASE("replay: a setpoint in force from the step the rig had it, a re-engagement resets",
+          "[eval][replay]") {
+  eval::ScenarioSpec s = short_cure();
+  s.start_at_rest = false;  // steady at 7: the drive follows each setpoint at once
+  s.actuation_delay = 0.01;
+  for (long k = 0; k <= 80; k += 2) s.replay_steps.push_back(k);
+  s.replay_apply.assign(s.replay_steps.size(), -1);
+  s.replay_reset.assign(s.replay_steps.size(), 0);
+  auto run_ramp = [&](const eval::ScenarioSpec& spec) {
+    std::vector<Call> calls;
+    Recorder::resets = 0;
+    return eval::run_scenario(thesis(), plant::SimOptions{}, spec, [&](const control::Limits& lim) {
+      return std::make_unique<Recorder>(lim, calls, 0.1);
+    }, 25.0);
+  };
+  const eval::RunResult median = run_ramp(s);
+  CHECK(Recorder::resets == 1);  // the switch-on
+  eval::ScenarioSpec late = s;
+  late.replay_apply[30] = 63;  // the tick at step 60 woke late: its setpoint in force from 63, not 61
+  late.replay_reset[35] = 1;   // the tick at step 70 re-engaged after a FAULT
+  const eval::RunResult r = run_ramp(late);
+  CHECK(Recorder::resets == 2);
+  auto top_at = [](const eval::RunResult& x, double t) {
+    for (std::size_t i = 0; i < x.trace.t.size(); ++i)
+      if (std::abs(x.trace.t[i] - t) < 1e-9) return x.trace.top_speed[i];
+    return std::nan("");
+  };
+  CHECK(top_at(r, 0.60) == top_at(median, 0.60));
+  CHECK(top_at(r, 0.62) < top_at(median, 0.62) - 0.01);  // still on the step-58 setpoint at 0.61
 }

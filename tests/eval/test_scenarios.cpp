@@ -625,3 +625,35 @@ TEST_CASE("switch-on in stick-slip: the NMPC's first move and cure do not jump w
     CHECK(mx <= 0.05);
   }
 }
+
+// The estimate over ticks that did not run (ScenarioSpec::replay_steps leaves them out, as a
+// stalled wake-up or a busy worker does in stickslipd): the NMPC carries it over the periods
+// missed (nmpc_solve.cpp, carry_over_missed). Measured before that: one tick missed at 8.1 s of
+// the cure's stick-slip (STANDBY) put the bit-speed estimate up to 0.42 rad/s off the run that
+// missed none, ten (0.2 s) 4.24 rad/s; with it 0.071 and 1.26. Goal: one missed tick moves it
+// less than 0.1 rad/s (a third of the estimator's rms error in the cure, 0.28).
+TEST_CASE("a tick that did not run: the NMPC's estimate is carried over the period it missed",
+          "[scenario][replay]") {
+  Fixture& f = fx();
+  ScenarioSpec s = cure_scenario(10.0);
+  s.t_end = 11;
+  const RunResult ref = f.run("nmpc", s);
+  auto estimate_off = [&](long from, long to) {  // the ticks at plant steps [from, to) not run
+    ScenarioSpec r = s;
+    for (long k = 0; k <= 1100; k += 2)
+      if (k < from || k >= to) r.replay_steps.push_back(k);
+    const RunResult g = f.run("nmpc", r);
+    REQUIRE(g.trace.t.size() == ref.trace.t.size() - static_cast<std::size_t>((to - from) / 2));
+    double off = 0;
+    for (std::size_t i = 0, j = 0; i < ref.trace.t.size(); ++i) {
+      while (j < g.trace.t.size() && g.trace.t[j] < ref.trace.t[i] - 1e-9) ++j;
+      if (j == g.trace.t.size() || std::abs(g.trace.t[j] - ref.trace.t[i]) > 1e-9) continue;
+      if (ref.trace.t[i] < s.t_on) off = std::max(off, std::abs(g.trace.bit_est[j] - ref.trace.bit_est[i]));
+    }
+    return off;
+  };
+  const double one = estimate_off(810, 812), ten = estimate_off(810, 830);
+  INFO("estimate off the run that missed none: one tick missed " << one << " rad/s, ten " << ten);
+  CHECK(one < 0.1);
+  CHECK(ten < 2.0);  // 4.24 without the carry-over
+}

@@ -113,9 +113,8 @@ void Ekf::reset(double u, double torque) {
   bias_ = lp_td_ - lp_bit_;
 }
 
-std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
-  const int n = static_cast<int>(P_.rows());
-  // Predict: RK4 with the transition matrix [dx/dx0, dx/dd].
+void Ekf::predict(double u_from, double u_to) {
+  // RK4 with the transition matrix [dx/dx0, dx/dd].
   S_.setZero();
   for (int i = 0; i < r_; ++i) S_(i, i) = 1.0;
   const double h = period_ / substeps_;
@@ -142,8 +141,13 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
   tmp_.noalias() = F_ * P_;
   P_.noalias() = tmp_ * F_.transpose();
   P_ += Q_;
-  // Update with the torque (scalar measurement).
   u_ = u_to;
+}
+
+std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
+  const int n = static_cast<int>(P_.rows());
+  predict(u_from, u_to);
+  // Update with the torque (scalar measurement).
   const double y = model::surface_torque(m_, x_, u_to);
   output_jacobian(u_to);
   PH_.noalias() = P_ * H_;

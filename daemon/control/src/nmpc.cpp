@@ -29,14 +29,14 @@ void Nmpc::reset(const Measurement& m, double setpoint_in_force, double target) 
   nmpc_reset(problem_, state_, m, setpoint_in_force, target);
 }
 
-void Nmpc::track(const Measurement& m, double setpoint_in_force, double) {
-  nmpc_track(problem_, state_, m, setpoint_in_force);
+void Nmpc::track(const Measurement& m, double setpoint_in_force, double t) {
+  nmpc_track(problem_, state_, m, setpoint_in_force, t);
 }
 
 Command Nmpc::step(const Measurement& m, double t) { return step(m, t, state_.own()); }
 
-Command Nmpc::step(const Measurement& m, double, const AppliedSetpoints& applied) {
-  return nmpc_step(problem_, ws_, state_, m, target_, applied);
+Command Nmpc::step(const Measurement& m, double t, const AppliedSetpoints& applied) {
+  return nmpc_step(problem_, ws_, state_, m, target_, applied, t);
 }
 
 double Nmpc::evaluate(const double* p, double* grad) {

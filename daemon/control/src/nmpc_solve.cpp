@@ -76,6 +76,27 @@ double input_ago(const NmpcState& st, double ticks) {
   return f > 0 ? st.inputs(i) + f * (st.inputs(i + 1) - st.inputs(i)) : st.inputs(i);
 }
 
+// At most this many periods are carried over (0.5 s at 50 Hz): a longer gap (a FAULT) leaves
+// the estimate to the measurements, and bounds the work of one step.
+constexpr long kMaxCarried = 25;
+
+// The periods since the last update that no tick ran (a stalled wake-up, a busy worker, a
+// FAULT): the estimate is carried over them on the setpoint held, so that it stays on the
+// plant's clock. Without it, one tick skipped in the cure's stick-slip put the bit-speed estimate
+// 0.42 rad/s off one that was not, a 0.2 s gap 4.2 rad/s (docs/controllers.md, "A tick that did
+// not run"). t: the controller's time [s]; held: the setpoint in force over the gap.
+void carry_over_missed(const NmpcProblem& pb, NmpcState& st, double t, double held) {
+  const double last = st.last_t;
+  st.last_t = t;
+  if (!std::isfinite(last) || !std::isfinite(t)) return;
+  const long missed = std::min(std::lround((t - last) / pb.period) - 1, kMaxCarried);
+  const double lag = st.delay / pb.period;
+  for (long i = 0; i < missed; ++i) {
+    shift_inputs(st, {st.inputs(0), held});
+    st.est.predict(input_ago(st, lag + 1), input_ago(st, lag));
+  }
+}
+
 // The loop delay of this step: configured plus measured, within the history.
 double loop_delay(const NmpcProblem& pb, const Measurement& m) {
   const double age = std::clamp(std::isfinite(m.measured_delay) ? m.measured_delay : 0.0, 0.0,
@@ -303,12 +324,13 @@ void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
 }
 
 void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
-                double setpoint_in_force) {
+                double setpoint_in_force, double t) {
   if (!st.started) {
     start_estimate(pb, st, m, setpoint_in_force);
     st.started = true;
     st.command = setpoint_in_force;
   }
+  carry_over_missed(pb, st, t, st.command);
   shift_inputs(st, {st.command, setpoint_in_force});
   st.delay = loop_delay(pb, m);
   update_estimate(pb, st, m);
@@ -412,13 +434,14 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
 }
 
 Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
-                  double target, const AppliedSetpoints& applied) {
+                  double target, const AppliedSetpoints& applied, double t) {
   const int64_t t0 = runtime::now_ns();
   Command c;
   const bool started = st.started;
   if (!started) nmpc_reset(pb, st, m, m.top_drive_speed, target);
   // Before the first reset nothing was applied: the start is the state's own (from the reset).
   const AppliedSetpoints in = started ? applied : st.own();
+  carry_over_missed(pb, st, t, in.previous);
   shift_inputs(st, in);
   st.delay = loop_delay(pb, m);
   c.flags |= update_estimate(pb, st, m);

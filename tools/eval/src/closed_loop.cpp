@@ -8,6 +8,8 @@
 #include <cmath>
 #include <ctime>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "stickslip/plant/delay_line.hpp"
 #include "stickslip/plant/dynamics.hpp"
@@ -102,6 +104,7 @@ class ClosedLoop {
       if (i == steps) break;
       double v = 0, te = 0;
       if (actuation_.due(t, v, te)) drive_cmd_ = v;
+      for (; applied_ < apply_.size() && apply_[applied_].first <= i; ++applied_) drive_cmd_ = apply_[applied_].second;
       if (sim_.step(spec_.dt_plant, drive_cmd_) != plant::SimStatus::Ok) {
         res_.kpi.failed = true;
         break;
@@ -167,7 +170,9 @@ class ClosedLoop {
     const auto& o = sim_.outputs();
     const auto seen = sensed_.at(t);
     Measurement m = measured(seen[0], plant::sensor_torque(spec_.error, seen[1], steady_torque_) + noise_sd_ * gauss_(rng_));
-    if (next_tick_ < spec_.replay_delay.size()) m.measured_delay = spec_.replay_delay[next_tick_];
+    const std::size_t k = next_tick_;  // the replayed tick (if any)
+    if (k < spec_.replay_delay.size()) m.measured_delay = spec_.replay_delay[k];
+    const double tc = k < spec_.replay_t.size() ? spec_.replay_t[k] : t;  // controller's clock
     if (!spec_.replay_steps.empty()) ++next_tick_;
     const double r = (spec_.t_step >= 0 && t >= spec_.t_step - 1e-9) ? spec_.r1 : spec_.r0;
     // stickslipd, not engaged, takes the measured top-drive speed for the setpoint in force.
@@ -177,12 +182,19 @@ class ClosedLoop {
       on_ = true;
       prev_cmd_ = in_force;  // the first command is checked against the setpoint in force now
     }
+    if (on_ && k < spec_.replay_reset.size() && spec_.replay_reset[k]) {
+      ctl_->reset(m, m.top_drive_speed, r);  // stickslipd re-engaging after a FAULT
+      prev_cmd_ = m.top_drive_speed;
+    }
     if (on_)
-      step_controller(m, r, t);
+      step_controller(m, r, tc);
     else
-      ctl_->track(m, in_force, t);
+      ctl_->track(m, in_force, tc);
     prev_cmd_ = on_ ? cmd_ : in_force;
-    actuation_.push(t, sent(cmd_));  // takes effect actuation_delay from now
+    if (k < spec_.replay_apply.size() && spec_.replay_apply[k] >= 0)
+      apply_.emplace_back(spec_.replay_apply[k], sent(cmd_));  // in force from that step, as on the rig
+    else
+      actuation_.push(t, sent(cmd_));  // takes effect actuation_delay from now
     record(t, o.bit_speed, o.top_drive_speed, o.surface_torque, r);
   }
 
@@ -237,6 +249,8 @@ class ClosedLoop {
   double prev_cmd_;  // the setpoint in force before this period's command
   bool on_ = false, wob_done_ = false;
   std::size_t next_tick_ = 0;  // the replayed run's next tick
+  std::vector<std::pair<long, double>> apply_;  // replayed setpoints: (in force from step, value)
+  std::size_t applied_ = 0;
   RunResult res_;
 };
 

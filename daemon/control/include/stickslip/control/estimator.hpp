@@ -65,6 +65,9 @@ class Ekf {
   // Propagate over one period while the input ramps u_from -> u_to, then update with m.
   // Returns kOk or kEstimatorReset.
   std::uint32_t update(double u_from, double u_to, const Measurement& m);
+  // Propagate over one period without a measurement: a period no tick updated (a stalled
+  // wake-up, a busy solver), so that the estimate stays on the plant's clock.
+  void predict(double u_from, double u_to);
 
   const Eigen::VectorXd& x() const { return x_; }
   double disturbance() const { return d_; }

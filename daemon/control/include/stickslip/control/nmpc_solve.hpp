@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -56,6 +57,7 @@ struct NmpcState {
   // prediction runs through the ones still in flight.
   Eigen::VectorXd inputs;
   double delay = 0;               // the loop delay of the last step [s] (config + age)
+  double last_t = std::numeric_limits<double>::quiet_NaN();  // the controller time of the last update [s]
   Eigen::VectorXd plan;           // the knots p_0..p_{m-1}
   double plan_start = 0;          // the setpoint in force when the plan was solved (its start)
   double command = 0;             // the last command (after reset or track: the setpoint in force)
@@ -129,12 +131,14 @@ class NmpcWorkspace {
 void nmpc_reset(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
                 double setpoint_in_force, double target);
 // While another law drives: the estimate follows, the plan holds the setpoint in force.
+// t: the controller's time [s]; periods since the last update that no tick ran are carried over.
 void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
-                double setpoint_in_force);
-// One control period with `applied` in force. Before the state has started (no reset or track
-// yet) it resets from m first and `applied` is not used: nothing was applied yet.
+                double setpoint_in_force, double t);
+// One control period with `applied` in force, at the controller's time t [s]. Before the state
+// has started (no reset or track yet) it resets from m first and `applied` is not used: nothing
+// was applied yet.
 Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
-                  double target, const AppliedSetpoints& applied);
+                  double target, const AppliedSetpoints& applied, double t);
 // Cost and gradient at p (moves values) from the state's estimate with `in_force` as p_{-1};
 // counts the evaluation and keeps the best feasible point of the solve.
 double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,

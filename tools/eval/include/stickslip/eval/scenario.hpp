@@ -41,6 +41,11 @@ struct ScenarioSpec {
   // one reads the later frame it read: the estimator sees what the daemon's saw.
   std::vector<long> replay_steps;
   std::vector<double> replay_delay;
+  std::vector<double> replay_t;  // the daemon's clock at each (what its controllers were given) [s]
+  // The plant step from which each one's setpoint was in force on the rig (-1: actuation_delay
+  // after it), and whether it re-engaged after a FAULT (stickslipd resets its controller).
+  std::vector<long> replay_apply;
+  std::vector<char> replay_reset;
   // The measurements rounded as the TopDriveStatus frame carries them (2 mrad/s, 1 N m), and the
   // setpoint the drive acts on as the SpeedSetpoint frame does (1 mrad/s).
   bool bus_quantized = false;
