@@ -6,7 +6,7 @@ pkgs=(cmake g++ make pkg-config
       libeigen3-dev libsundials-dev libnlopt-cxx-dev catch2
       libtomlplusplus-dev libcli11-dev libsystemd-dev nlohmann-json3-dev parallel
       can-utils kmod user-mode-linux iproute2 systemd
-      python3 python3-matplotlib python3-numpy
+      python3 python3-matplotlib python3-numpy pngquant
       clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do

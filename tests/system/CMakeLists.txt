@@ -9,6 +9,10 @@ add_test(NAME systemd_security COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" securit
 add_test(NAME systemd_network COMMAND bash ${UNIT_CHECK} ${UNIT_DIR} "" network)
 set_tests_properties(systemd_verify systemd_security systemd_network PROPERTIES TIMEOUT 60 LABELS system)
 
+# docs/ within its budget: files, bytes, every PNG written by tools/plot/pngsave.py.
+add_test(NAME docs_budget COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_budget.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_budget PROPERTIES TIMEOUT 60 LABELS system)
+
 # The layers of docs/architecture.md: includes only go down, stickslipd links neither CVODE nor
 # the rig library.
 if(TARGET stickslipd)

@@ -14,6 +14,8 @@ import os
 import platform
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+from pngsave import save_png  # noqa: E402
 
 DELAYS = [0, 10, 20, 40, 60]
 SCENARIOS = ["cure", "step 7-10", "step 10-15"]
@@ -94,7 +96,7 @@ def plot(res, out):
     axes[0].legend(fontsize=8)
     fig.suptitle("in-process eval with the rig's loop delay; dotted: the goal")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "delay-sweep.png"), dpi=110)
+    save_png(fig, os.path.join(out, "delay-sweep.png"), 110)
 
 
 def main():

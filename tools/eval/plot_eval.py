@@ -11,6 +11,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+from pngsave import save_png  # noqa: E402
 
 COLORS = {"stiff-pi": "tab:gray", "softspeed": "tab:orange", "impedance": "tab:green",
           "linear-mpc": "tab:purple", "nmpc": "tab:blue"}
@@ -60,7 +62,7 @@ def main(out):
         for a in ax:
             a.grid(alpha=0.3)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, "%s_s%s.png" % (slug(scen), slew)), dpi=110)
+        save_png(fig, os.path.join(out, "%s_s%s.png" % (slug(scen), slew)), 110)
         plt.close(fig)
     sweep = [r for r in summary if r["set"] == "sweep"]
     if sweep:
@@ -102,7 +104,7 @@ def cure_plot(rows, x_of, xlabel, title, path, log_x):
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_png(fig, path, 110)
     plt.close(fig)
 
 if __name__ == "__main__":

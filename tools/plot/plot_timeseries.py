@@ -7,7 +7,10 @@ Several CSVs may be given (CSV1,CSV2 with --label per file) to overlay runs.
 """
 import argparse
 import csv
+import os
 import sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pngsave import save_png  # noqa: E402
 
 
 def read(path):
@@ -50,7 +53,7 @@ def main():
     if a.title:
         axes[0, 0].set_title(a.title)
     fig.tight_layout()
-    fig.savefig(a.png, dpi=110)
+    save_png(fig, a.png, 110)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,8 @@ import csv
 import glob
 import os
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+from pngsave import save_png  # noqa: E402
 
 try:
     import matplotlib
@@ -44,7 +46,7 @@ def hankel(d):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(os.path.join(d, "hankel.png"), dpi=110)
+    save_png(fig, os.path.join(d, "hankel.png"), 110)
     plt.close(fig)
 
 
@@ -76,7 +78,7 @@ def case(path, title):
     a2.grid(alpha=0.3)
     a2.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path[:-4] + ".png", dpi=110)
+    save_png(fig, path[:-4] + ".png", 110)
     plt.close(fig)
 
 

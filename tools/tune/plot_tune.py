@@ -9,6 +9,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "plot"))
+from pngsave import save_png  # noqa: E402
 
 
 def main(out):
@@ -41,7 +43,7 @@ def main(out):
     axes[-1].set_xlabel("evaluation")
     fig.suptitle("stickslip tune: DIRECT-L then BOBYQA (in-process eval)")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "search.png"), dpi=100)
+    save_png(fig, os.path.join(out, "search.png"), 100)
 
 
 if __name__ == "__main__":
