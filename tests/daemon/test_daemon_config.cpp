@@ -5,6 +5,7 @@
 // guard's baseline come from the artifact where commissioning wrote them, and a missing or
 // stale artifact is refused naming the command that makes it.
 #include <catch2/catch.hpp>
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
 #include "stickslip/control/well_settings.hpp"
+#include "stickslip/control/factory.hpp"
 #include "stickslip/daemon/config.hpp"
 #include "stickslip/daemon/well_inputs.hpp"
 #include "stickslip/plant/config.hpp"
@@ -82,6 +84,14 @@ std::string error_of(const std::string& from, const std::string& to) {
   return "";
 }
 }  // namespace
+
+TEST_CASE("controller names: the factory builds exactly the controllers the bus can name",
+          "[config]") {
+  std::vector<std::string> made = control::controller_names(), bus = proto::controller_names();
+  std::sort(made.begin(), made.end());
+  std::sort(bus.begin(), bus.end());
+  CHECK(made == bus);
+}
 
 TEST_CASE("daemon config: the shipped file loads with its documented values", "[config]") {
   const daemon::DaemonConfig c = daemon::load_daemon_config(kShipped, well_only("thesis-1200m"));

@@ -13,7 +13,6 @@
 #include "stickslip/common/json_writer.hpp"
 #include "stickslip/control/factory.hpp"
 #include "stickslip/eval/closed_loop.hpp"
-#include "stickslip/eval/controllers.hpp"
 #include "stickslip/eval/guarded.hpp"
 #include "stickslip/eval/trace_io.hpp"
 #include "stickslip/model/artifact.hpp"
@@ -71,7 +70,7 @@ Bench::Bench(const EvalOptions& o) {
   }
   if (o.guarded && (o.guard_baseline.find("mpc") != std::string::npos || o.guard_baseline == "nmpc"))
     throw InputError("--guard-baseline", "'" + o.guard_baseline + "' is an optimizer: the guard falls back to a baseline");
-  names = o.only.empty() ? controller_order() : o.only;
+  names = o.only.empty() ? control::controller_names() : o.only;
   if (!art) names = without_mpcs(names);
 }
 

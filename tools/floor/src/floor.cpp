@@ -14,7 +14,6 @@
 #include "stickslip/common/error.hpp"
 #include "stickslip/control/factory.hpp"
 #include "stickslip/control/well_settings.hpp"
-#include "stickslip/eval/controllers.hpp"
 #include "stickslip/eval/evaluation.hpp"
 #include "stickslip/eval/well_targets.hpp"
 #include "stickslip/model/artifact.hpp"
@@ -58,7 +57,7 @@ class Bench {
       im.nonlinear = &art->nonlinear;
       im.linear = &art->linear;
     }
-    const auto& names = o.only.empty() ? eval::controller_order() : o.only;
+    const auto& names = o.only.empty() ? control::controller_names() : o.only;
     for (const auto& n : names) add(n, n, settings);
     if (!o.tuned.empty()) {
       const control::ControllerSettings t = load(o.tuned, o.solve_time);
@@ -100,8 +99,8 @@ class Bench {
       std::fprintf(stderr, "floor: %s skipped: no --artifact\n", label.c_str());
       return;
     }
-    if (std::find(eval::controller_order().begin(), eval::controller_order().end(), name) ==
-        eval::controller_order().end())
+    if (std::find(control::controller_names().begin(), control::controller_names().end(), name) ==
+        control::controller_names().end())
       throw InputError("--only/--extra", "'" + name + "' is not a controller (stiff-pi softspeed impedance linear-mpc nmpc)");
     contenders.push_back({name, label, s});
   }

@@ -51,7 +51,9 @@ struct InternalModels {
   const model::LinearReducedModel* linear = nullptr;   // "linear-mpc" (commissioned; its u_op)
 };
 
-// Names: "stiff-pi", "softspeed", "impedance", "linear-mpc", "nmpc".
+// The controllers make_controller builds, in the order tables show them: "stiff-pi",
+// "softspeed", "impedance", "linear-mpc", "nmpc". The bus's names (proto::controller_names,
+// from the DBC's value table) are the same set, in value order (tests/daemon/test_daemon_config.cpp).
 const std::vector<std::string>& controller_names();
 
 // Builds one controller. The plant model gives what commissioning knows from the config: the

@@ -14,7 +14,7 @@ struct EvalOptions {
   std::string artifact;     // commissioning artifact (file or directory); empty: MPCs skipped
   std::string out;          // directory for traces/ and summary.csv/json; empty: none
   std::string json;         // file for the JSON summary; empty: none
-  std::vector<std::string> only;  // controllers to run; empty: all, in controller_order()
+  std::vector<std::string> only;  // controllers to run; empty: all, in control::controller_names() order
   SetOptions scenarios;
   // The rig's loop delays [s] in every run (plant/delay_line.hpp), and whether the MPCs are told
   // their sum (their configured [controller] delay is replaced by it) or left at the config's.
