@@ -29,6 +29,23 @@ for dir in "${!allowed[@]}"; do
   fi
 done
 
+# daemon/ and plant_sim/ side by side: daemon/ takes the plant's model library only (its headers
+# in plant_sim/include, never the simulator's or the rig's delay lines), plant_sim/ nothing of daemon/.
+bad=$(grep -rnE '#include "stickslip/plant/(simulator|delay_line)\.hpp"' "$src/daemon" --include='*.cpp' \
+        --include='*.hpp' || true)
+if [ -n "$bad" ]; then
+  echo "layers: daemon/ includes the plant's simulator side (only its model library is allowed):"
+  echo "$bad" | sed "s|$src/||; s/^/  /"
+  fail=1
+fi
+bad=$(grep -rnE '#include "stickslip/(daemon|control|model)/' "$src/plant_sim" --include='*.cpp' \
+        --include='*.hpp' --include='*.inl' || true)
+if [ -n "$bad" ]; then
+  echo "layers: plant_sim/ includes a header of daemon/:"
+  echo "$bad" | sed "s|$src/||; s/^/  /"
+  fail=1
+fi
+
 libs=$(ldd "$daemon_bin")
 if grep -qi 'sundials' <<<"$libs"; then
   echo "layers: $daemon_bin links CVODE (SUNDIALS):"; grep -i sundials <<<"$libs" | sed 's/^/  /'
