@@ -188,7 +188,9 @@ TEST_CASE("decode_any dispatches by id and the DBC receiver lists keep SimTruth 
   CHECK(decode_any(f, [](const auto&) {}) == DecodeResult::UnknownId);
   for (uint32_t id : rx::kStickslipd) CHECK(id != SimTruth::kId);
   CHECK(rx::kStickslipd.size() == 3);
-  CHECK(rx::kPlantSim.size() == 2);
+  // plant_sim: the setpoint, the heartbeat, and the controller's status (its lockstep tick).
+  CHECK(rx::kPlantSim == std::array<uint32_t, 3>{SpeedSetpoint::kId, ControllerStatus::kId,
+                                                 ControllerHeartbeat::kId});
   CHECK(rx::kLogger.size() == kMessages.size());
   CHECK(describe(SpeedSetpoint{1.5}) == "SpeedSetpoint speed=1.500 rad/s");
 }

@@ -172,9 +172,9 @@ int run(const Args& a) {
   if (sc.actuation_delay) plant::check_delay("--actuation-delay", *sc.actuation_delay);
   rig::Rig rig(model, sopt, rc, sc, well);
   proto::CanSocket sock;
-  const uint32_t ids[] = {proto::SpeedSetpoint::kId, proto::ControllerStatus::kId,
-                          proto::ControllerHeartbeat::kId};
-  if (std::string e = sock.open(ifname, ids); !e.empty()) throw InputError(ifname, e);
+  // The frames the DBC lists PLANT_SIM as a receiver of: setpoints, the heartbeat, and the
+  // controller's status (in lockstep, the end of its tick).
+  if (std::string e = sock.open(ifname, proto::rx::kPlantSim); !e.empty()) throw InputError(ifname, e);
   std::unique_ptr<proto::BusLog> bus_log;
   if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
 
