@@ -169,6 +169,8 @@ TEST_CASE("NMPC step with a loop delay allocates nothing (history, prediction ov
     CHECK(c.setpoint > 0);
     n.track(meas, c.setpoint, 0.02 * i);
   }
+  // Ticks that did not run (a stall): the estimate carried over the periods missed.
+  for (int i = 21; i <= 60; i += 3) CHECK(n.step(Measurement{7.2, 1900.0}, 0.02 * i).setpoint > 0);
   CHECK(g.count() == 0);
 }
 

@@ -131,7 +131,7 @@ TEST_CASE("replay: a setpoint in force from the step the rig had it, a re-engage
   s.actuation_delay = 0.01;
   for (long k = 0; k <= 80; k += 2) s.replay_steps.push_back(k);
   s.replay_apply.assign(s.replay_steps.size(), -1);
-  s.replay_reset.assign(s.replay_steps.size(), 0);
+  s.replay_engaged.assign(s.replay_steps.size(), 1);
   auto run_ramp = [&](const eval::ScenarioSpec& spec) {
     std::vector<Call> calls;
     Recorder::resets = 0;
@@ -143,7 +143,8 @@ TEST_CASE("replay: a setpoint in force from the step the rig had it, a re-engage
   CHECK(Recorder::resets == 1);  // the switch-on
   eval::ScenarioSpec late = s;
   late.replay_apply[30] = 63;  // the tick at step 60 woke late: its setpoint in force from 63, not 61
-  late.replay_reset[35] = 1;   // the tick at step 70 re-engaged after a FAULT
+  late.replay_engaged[35] = 0;  // at step 70 STANDBY after a FAULT: tracks, sends nothing
+  late.replay_engaged[36] = 0;  // ... and 72; engaged again at 74: a reset
   const eval::RunResult r = run_ramp(late);
   CHECK(Recorder::resets == 2);
   auto top_at = [](const eval::RunResult& x, double t) {
@@ -153,4 +154,9 @@ TEST_CASE("replay: a setpoint in force from the step the rig had it, a re-engage
   };
   CHECK(top_at(r, 0.60) == top_at(median, 0.60));
   CHECK(top_at(r, 0.62) < top_at(median, 0.62) - 0.01);  // still on the step-58 setpoint at 0.61
+  // The tick at 62 (-1: in force from 63) does not overtake the one at 60 (from 63 too): in order.
+  CHECK(top_at(r, 0.66) == Approx(top_at(median, 0.66)).margin(1e-6));
+  // Not engaged at 70 and 72: nothing sent, the drive holds (the median run ramped on).
+  CHECK(top_at(r, 0.74) == Approx(top_at(r, 0.72)).margin(1e-9));
+  CHECK(top_at(median, 0.74) > top_at(median, 0.72) + 0.05);
 }

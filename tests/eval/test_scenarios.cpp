@@ -637,12 +637,15 @@ TEST_CASE("a tick that did not run: the NMPC's estimate is carried over the peri
   Fixture& f = fx();
   ScenarioSpec s = cure_scenario(10.0);
   s.t_end = 11;
-  const RunResult ref = f.run("nmpc", s);
-  auto estimate_off = [&](long from, long to) {  // the ticks at plant steps [from, to) not run
+  auto replayed = [&](long from, long to) {  // every tick but those at plant steps [from, to)
     ScenarioSpec r = s;
     for (long k = 0; k <= 1100; k += 2)
       if (k < from || k >= to) r.replay_steps.push_back(k);
-    const RunResult g = f.run("nmpc", r);
+    return r;
+  };
+  const RunResult ref = f.run("nmpc", replayed(0, 0));
+  auto estimate_off = [&](long from, long to) {
+    const RunResult g = f.run("nmpc", replayed(from, to));
     REQUIRE(g.trace.t.size() == ref.trace.t.size() - static_cast<std::size_t>((to - from) / 2));
     double off = 0;
     for (std::size_t i = 0, j = 0; i < ref.trace.t.size(); ++i) {

@@ -241,6 +241,11 @@ TickInput CoreBase::read(int64_t now_ns) {
     t0_ns_ = now_ns;
     window_start_ = now_ns;
   }
+  // A period no tick ran (the loop skipped its due time after a stall): nothing was sent in it,
+  // so the setpoint in force held through it; the MPCs carry their estimate over it on that.
+  if (last_tick_ns_ >= 0 && static_cast<double>(now_ns - last_tick_ns_) > 1.5e9 * period_)
+    prev_sp_in_force_ = sp_in_force_;
+  last_tick_ns_ = now_ns;
   TickInput in;
   in.t = static_cast<double>(now_ns - t0_ns_) / 1e9;
   ++stats_.ticks;

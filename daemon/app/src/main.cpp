@@ -1,6 +1,7 @@
 // stickslipd: the stick-slip controller daemon. Reads TopDriveStatus and DrillerCommand frames,
 // runs the configured controller at a fixed rate under the deadline watchdog, writes
 // SpeedSetpoint and ControllerStatus frames. docs/daemon.md describes running it.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -275,7 +276,10 @@ void realtime_loop(Core& core, SocketBus& bus, const Args& a, const daemon::Daem
     const runtime::Tick t = loop.wait_next();
     const int64_t woke_rt = runtime::realtime_ns();  // the status timestamps' clock
     late.record(t.lateness_ns);
-    core.tick(t.due_ns, t.due_ns + budget, t.lateness_ns);
+    // The solve's budget runs from the wake-up: a tick that woke 19 ms late with a deadline of
+    // its due time + budget had its solve stopped at the first clock check (4 evaluations), a
+    // poor move counted as no miss (docs/daemon.md "Real-time HIL").
+    core.tick(t.due_ns, t.due_ns + std::max<int64_t>(0, t.lateness_ns) + budget, t.lateness_ns);
     if (core.healthy() && t.skipped == 0) notifier.healthy_tick(runtime::now_ns());
     if (cfg.phase_lock && bus.last_status_rt() > 0) {
       // The phase is measured at the due time (in the status frames' clock): a late wake-up

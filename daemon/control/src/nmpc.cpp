@@ -33,10 +33,12 @@ void Nmpc::track(const Measurement& m, double setpoint_in_force, double t) {
   nmpc_track(problem_, state_, m, setpoint_in_force, t);
 }
 
-Command Nmpc::step(const Measurement& m, double t) { return step(m, t, state_.own()); }
+Command Nmpc::step(const Measurement& m, double t) {
+  return nmpc_step(problem_, ws_, state_, m, target_, state_.own(), t, false);
+}
 
 Command Nmpc::step(const Measurement& m, double t, const AppliedSetpoints& applied) {
-  return nmpc_step(problem_, ws_, state_, m, target_, applied, t);
+  return nmpc_step(problem_, ws_, state_, m, target_, applied, t, true);
 }
 
 double Nmpc::evaluate(const double* p, double* grad) {

@@ -76,8 +76,8 @@ double input_ago(const NmpcState& st, double ticks) {
   return f > 0 ? st.inputs(i) + f * (st.inputs(i + 1) - st.inputs(i)) : st.inputs(i);
 }
 
-// At most this many periods are carried over (0.5 s at 50 Hz): a longer gap (a FAULT) leaves
-// the estimate to the measurements, and bounds the work of one step.
+// At most this many periods are carried over (0.5 s at 50 Hz): a longer gap (a FAULT) is not
+// carried at all but left to the measurements, which bounds the work of one step.
 constexpr long kMaxCarried = 25;
 
 // The periods since the last update that no tick ran (a stalled wake-up, a busy worker, a
@@ -85,16 +85,19 @@ constexpr long kMaxCarried = 25;
 // plant's clock. Without it, one tick skipped in the cure's stick-slip put the bit-speed estimate
 // 0.42 rad/s off one that was not, a 0.2 s gap 4.2 rad/s (docs/controllers.md, "A tick that did
 // not run"). t: the controller's time [s]; held: the setpoint in force over the gap.
-void carry_over_missed(const NmpcProblem& pb, NmpcState& st, double t, double held) {
+// Returns the periods carried over.
+long carry_over_missed(const NmpcProblem& pb, NmpcState& st, double t, double held) {
   const double last = st.last_t;
   st.last_t = t;
-  if (!std::isfinite(last) || !std::isfinite(t)) return;
-  const long missed = std::min(std::lround((t - last) / pb.period) - 1, kMaxCarried);
+  if (!std::isfinite(last) || !std::isfinite(t)) return 0;
+  const long missed = std::lround((t - last) / pb.period) - 1;
+  if (missed <= 0 || missed > kMaxCarried) return 0;
   const double lag = st.delay / pb.period;
   for (long i = 0; i < missed; ++i) {
     shift_inputs(st, {st.inputs(0), held});
     st.est.predict(input_ago(st, lag + 1), input_ago(st, lag));
   }
+  return missed;
 }
 
 // The loop delay of this step: configured plus measured, within the history.
@@ -434,14 +437,20 @@ double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, do
 }
 
 Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
-                  double target, const AppliedSetpoints& applied, double t) {
+                  double target, const AppliedSetpoints& applied, double t, bool told) {
   const int64_t t0 = runtime::now_ns();
   Command c;
   const bool started = st.started;
   if (!started) nmpc_reset(pb, st, m, m.top_drive_speed, target);
   // Before the first reset nothing was applied: the start is the state's own (from the reset).
-  const AppliedSetpoints in = started ? applied : st.own();
-  carry_over_missed(pb, st, t, in.previous);
+  AppliedSetpoints in = started ? applied : st.own();
+  // Told what was applied (stickslipd), the setpoint in force over a gap is the one before the
+  // last: on a tick whose worker was busy it sent the shifted plan's move, and over a period the
+  // loop skipped it makes the previous one the current (CoreBase::read). On its own commands
+  // (eval's replay), nothing was sent over the gap: the last command held, then as well.
+  const bool own = !told || !started;
+  if (carry_over_missed(pb, st, t, own ? st.command : in.previous) > 0 && own)
+    in = {st.command, st.command};
   shift_inputs(st, in);
   st.delay = loop_delay(pb, m);
   c.flags |= update_estimate(pb, st, m);

@@ -182,19 +182,31 @@ class ClosedLoop {
       on_ = true;
       prev_cmd_ = in_force;  // the first command is checked against the setpoint in force now
     }
-    if (on_ && k < spec_.replay_reset.size() && spec_.replay_reset[k]) {
-      ctl_->reset(m, m.top_drive_speed, r);  // stickslipd re-engaging after a FAULT
+    const bool engaged = !(on_ && k < spec_.replay_engaged.size() && !spec_.replay_engaged[k]);
+    if (on_ && engaged && !engaged_) {
+      ctl_->reset(m, m.top_drive_speed, r);  // stickslipd engaging again (after a FAULT, FALLBACK)
       prev_cmd_ = m.top_drive_speed;
     }
-    if (on_)
+    engaged_ = engaged;
+    if (on_ && engaged)
       step_controller(m, r, tc);
     else
-      ctl_->track(m, in_force, tc);
+      ctl_->track(m, on_ ? m.top_drive_speed : in_force, tc);
+    if (on_ && !engaged) {  // no setpoint sent: the drive holds what it has
+      record(t, o.bit_speed, o.top_drive_speed, o.surface_torque, r);
+      return;
+    }
     prev_cmd_ = on_ ? cmd_ : in_force;
-    if (k < spec_.replay_apply.size() && spec_.replay_apply[k] >= 0)
-      apply_.emplace_back(spec_.replay_apply[k], sent(cmd_));  // in force from that step, as on the rig
-    else
+    if (spec_.replay_apply.empty()) {
       actuation_.push(t, sent(cmd_));  // takes effect actuation_delay from now
+    } else {  // one queue in tick order: in force from the step the rig had it, else the delay after
+      const long i = std::lround(t / spec_.dt_plant);
+      long at = k < spec_.replay_apply.size() && spec_.replay_apply[k] >= 0
+                    ? spec_.replay_apply[k]
+                    : i + std::lround(spec_.actuation_delay / spec_.dt_plant);
+      if (!apply_.empty()) at = std::max(at, apply_.back().first);
+      apply_.emplace_back(at, sent(cmd_));
+    }
     record(t, o.bit_speed, o.top_drive_speed, o.surface_torque, r);
   }
 
@@ -248,6 +260,7 @@ class ClosedLoop {
   double drive_cmd_; // the setpoint the drive acts on (cmd_, actuation_delay later)
   double prev_cmd_;  // the setpoint in force before this period's command
   bool on_ = false, wob_done_ = false;
+  bool engaged_ = true;  // the replayed daemon's last tick was engaged (or not replaying)
   std::size_t next_tick_ = 0;  // the replayed run's next tick
   std::vector<std::pair<long, double>> apply_;  // replayed setpoints: (in force from step, value)
   std::size_t applied_ = 0;

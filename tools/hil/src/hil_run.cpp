@@ -194,7 +194,7 @@ struct RunOut {
   std::vector<long> replay_steps;
   std::vector<double> replay_delay, replay_t;
   std::vector<long> replay_apply;
-  std::vector<char> replay_reset;
+  std::vector<char> replay_engaged;
   long ticks_not_run = 0;
   // Real time with --compare-lockstep: the eval given that delay, and the settle difference.
   double eval_sensor_ms = -1, eval_actuation_ms = -1, eval_predicted_ms = -1, settle_diff = -1;
@@ -346,18 +346,23 @@ void check_solver_heap(const HilOptions& o, const fs::path& dir, const std::stri
 // The plant step from which setpoint v, sent at the tick on plant step `from`, was in force on
 // the rig (truth's setpoint column), or -1 when it was the one in force already (or not seen
 // within 0.5 s): a tick that woke late put its setpoint in force a step later than the median.
-long in_force_from(const Csv& truth, const std::vector<long>& row_of_step, long from, double v) {
+long in_force_from(const Csv& truth, const std::vector<long>& row_of_step, double dt_plant, long from,
+                   double v) {
   const auto& sp = truth.col("setpoint");
   const double q = 0.75e-3;  // within the SpeedSetpoint's quantum
   if (from < 0 || from >= static_cast<long>(row_of_step.size()) || row_of_step[static_cast<std::size_t>(from)] < 0) return -1;
   const std::size_t i0 = static_cast<std::size_t>(row_of_step[static_cast<std::size_t>(from)]);
   if (std::abs(sp[i0] - v) <= q) return -1;
-  for (std::size_t j = i0 + 1; j < sp.size() && j <= i0 + 50; ++j)
-    if (std::abs(sp[j] - v) <= q) return from + static_cast<long>(j - i0) - 1;  // the step ending at row j
+  const auto& t = truth.col("t");
+  for (std::size_t j = i0 + 1; j < sp.size() && t[j] - t[i0] <= 0.5; ++j)
+    if (std::abs(sp[j] - v) <= q) return std::lround(t[j - 1] / dt_plant);  // the step ending at row j
   return -1;
 }
 
-void replay_ticks(const LoopDelay& d, const Csv& tele, const Csv& truth, double dt_plant, RunOut& r) {
+// sensor_delay: the frames report the state this long before (the truth's step a tick is placed
+// on is the state's); delay: the [controller] delay the daemon adds to the measured part.
+void replay_ticks(const LoopDelay& d, const Csv& tele, const Csv& truth, double dt_plant,
+                  double sensor_delay, double delay, RunOut& r) {
   const auto& mode = tele.txt("mode");
   const auto& busy = tele.col("solver_busy");
   const auto& ld = tele.col("loop_delay_ms");
@@ -374,34 +379,33 @@ void replay_ticks(const LoopDelay& d, const Csv& tele, const Csv& truth, double 
   }
   double prev_busy = 0;
   long last = -1;
-  bool was_engaged = false, engaged_before = false, reset_due = false;
   for (std::size_t i = 0; i < mode.size(); ++i) {
     const bool was_busy = busy[i] > prev_busy;
     prev_busy = busy[i];
-    const bool engaged = mode[i] == "ACTIVE" || mode[i] == "FALLBACK";
-    if (engaged && !was_engaged && engaged_before) reset_due = true;  // re-engaged after a FAULT
-    engaged_before = engaged_before || engaged;
-    was_engaged = engaged;
-    const bool runs = engaged || mode[i] == "STANDBY";
-    if (!runs || !std::isfinite(d.status_t[i])) continue;
-    const long step = std::lround(d.status_t[i] / dt_plant);
+    const bool engaged = mode[i] == "ACTIVE";  // FALLBACK: SoftSpeed drives, the optimizer tracks
+    const bool runs = engaged || mode[i] == "STANDBY" || mode[i] == "FALLBACK";
+    if (!runs) continue;
+    if (!std::isfinite(d.status_t[i])) {
+      ++r.ticks_not_run;
+      continue;
+    }
+    const long step = std::lround((d.status_t[i] + sensor_delay) / dt_plant);
     if (was_busy || step < last) {
       ++r.ticks_not_run;
       continue;
     }
     r.replay_steps.push_back(step);
-    r.replay_delay.push_back(1e-3 * ld[i]);
+    r.replay_delay.push_back(1e-3 * ld[i] - delay);  // the measured part, as Measurement carries it
     r.replay_t.push_back(tt[i]);
-    r.replay_apply.push_back(engaged && sent[i] == 1 ? in_force_from(truth, row_of_step, step, sp[i]) : -1);
-    r.replay_reset.push_back(engaged && reset_due ? 1 : 0);
-    if (engaged) reset_due = false;
+    r.replay_apply.push_back(engaged && sent[i] == 1 ? in_force_from(truth, row_of_step, dt_plant, step, sp[i]) : -1);
+    r.replay_engaged.push_back(engaged ? 1 : 0);
     last = step;
   }
 }
 
 // Real time: the measured loop delay's percentiles, and what the daemon's MPCs predicted over.
 void summarize_delay(const LoopDelay& d, const Csv& tele, const Csv& truth, double period, double dt_plant,
-                     RunOut& r) {
+                     double sensor_delay, double delay, RunOut& r) {
   r.delay_n = d.plant_ms.size();
   r.delay_unmatched = d.unmatched;
   r.status_unfound = d.unfound;
@@ -438,7 +442,7 @@ void summarize_delay(const LoopDelay& d, const Csv& tele, const Csv& truth, doub
   for (std::size_t i = 0; i < ld.size(); ++i)
     if (sent[i] == 1) used.push_back(ld[i]);
   if (!used.empty()) r.predicted_p50_ms = percentile(used, 50);
-  replay_ticks(d, tele, truth, dt_plant, r);
+  replay_ticks(d, tele, truth, dt_plant, sensor_delay, delay, r);
 }
 
 // The run's CSVs and logs into KPIs and checks; its trace written to trace_file.
@@ -452,7 +456,7 @@ eval::Trace read_run(const HilOptions& o, const Models& m, const eval::ScenarioS
     if (o.realtime) {
       const bool motor = rig::load_rig_config(ConfigDoc::load(o.plant_config).root()).report_motor_torque;
       const LoopDelay d = measure_loop_delay(truth, tele, motor ? "motor_torque" : "surface_torque");
-      summarize_delay(d, tele, truth, m.cs.period, spec.dt_plant, r);
+      summarize_delay(d, tele, truth, m.cs.period, spec.dt_plant, spec.sensor_delay, m.cs.delay, r);
       tr = hil_trace(truth, tele, d.status_t, m.cs.period, spec.r0, r.phase_steps * spec.dt_plant);
       r.guard = read_guard(truth, tele, d.status_t, daemon::supervisor::SpeedGuard(m.guard));
     } else {
@@ -525,13 +529,14 @@ void compare_with_eval(const HilOptions& o, const Models& m, const eval::Scenari
 // The ticks eval replayed: plant time of each one's status frame, the delay predicted over, the
 // daemon's clock, when its setpoint was in force (blank: the median delay after) and a reset.
 void write_replay_csv(const fs::path& file, const eval::ScenarioSpec& s) {
-  std::string out = "t,loop_delay_ms,daemon_t,in_force_t,reset\n";
+  std::string out = "t,measured_delay_ms,daemon_t,in_force_t,engaged\n";
   char b[128];
   for (std::size_t i = 0; i < s.replay_steps.size(); ++i) {
     const long a = s.replay_apply[i];
-    std::snprintf(b, sizeof b, "%.3f,%.4f,%.4f,%.3f,%d\n", static_cast<double>(s.replay_steps[i]) * s.dt_plant,
-                  1e3 * s.replay_delay[i], s.replay_t[i], a >= 0 ? static_cast<double>(a) * s.dt_plant : std::nan(""),
-                  static_cast<int>(s.replay_reset[i]));
+    char in_force[32] = "";  // blank: the median delay after the tick
+    if (a >= 0) std::snprintf(in_force, sizeof in_force, "%.3f", static_cast<double>(a) * s.dt_plant);
+    std::snprintf(b, sizeof b, "%.3f,%.4f,%.4f,%s,%d\n", static_cast<double>(s.replay_steps[i]) * s.dt_plant,
+                  1e3 * s.replay_delay[i], s.replay_t[i], in_force, static_cast<int>(s.replay_engaged[i]));
     out += b;
   }
   write_file_atomic(file, out);
@@ -553,19 +558,23 @@ void compare_realtime_with_eval(const HilOptions& o, const Models& m, const eval
     r.fail("--compare-lockstep: no setpoint change found in the truth to measure the loop delay by");
     return;
   }
+  if (r.replay_steps.empty()) {
+    r.fail("--compare-lockstep: no tick of stickslipd's telemetry placed on a plant step to replay");
+    return;
+  }
   eval::ScenarioSpec s = spec;
   s.control_offset = r.phase_steps;  // the ticks on the plant steps the daemon locked to
   s.replay_steps = r.replay_steps;   // ... at the very ticks it ran, on its frames' values
   s.replay_delay = r.replay_delay;   // each predicting over the daemon's delay of that tick
   s.replay_t = r.replay_t;           // ... on the daemon's clock
   s.replay_apply = r.replay_apply;   // each setpoint in force from the step it was on the rig
-  s.replay_reset = r.replay_reset;   // re-engaging after a FAULT as stickslipd did
+  s.replay_engaged = r.replay_engaged;  // ... and where it did not drive, tracking only
   s.bus_quantized = true;
   if (r.first_engaged_t > s.t_on) s.t_on = r.first_engaged_t;
   s.actuation_delay = std::max(0.0, 1e-3 * r.delay_p50_ms - spec.sensor_delay);
   control::ControllerSettings cs = m.cs;
   cs.nmpc.max_time = cs.linear_mpc.max_time = 5.0;
-  cs.delay = 0;  // the whole delay is each tick's replay_delay
+  // cs.delay as the daemon's: each tick's replay_delay is the measured part it added.
   r.eval_sensor_ms = 1e3 * s.sensor_delay;
   r.eval_actuation_ms = 1e3 * s.actuation_delay;
   r.eval_predicted_ms = r.predicted_p50_ms;  // the median of the replayed ticks' delays

@@ -198,6 +198,7 @@ class CoreBase {
   uint8_t ctr_sp_ = 0, ctr_status_ = 0, ctr_hb_ = 0, ctr_sup_ = 0;
   uint64_t tick_no_ = 0;
   int64_t t0_ns_ = -1;
+  int64_t last_tick_ns_ = -1;  // the last tick's time (a period none ran: see read())
 };
 
 // The tick with its optimizer: `Solver` is the concrete type the deadline worker runs

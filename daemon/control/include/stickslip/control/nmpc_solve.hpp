@@ -136,9 +136,9 @@ void nmpc_track(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
                 double setpoint_in_force, double t);
 // One control period with `applied` in force, at the controller's time t [s]. Before the state
 // has started (no reset or track yet) it resets from m first and `applied` is not used: nothing
-// was applied yet.
+// was applied yet. told: `applied` is what the caller applied (stickslipd), not the state's own.
 Command nmpc_step(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, const Measurement& m,
-                  double target, const AppliedSetpoints& applied, double t);
+                  double target, const AppliedSetpoints& applied, double t, bool told);
 // Cost and gradient at p (moves values) from the state's estimate with `in_force` as p_{-1};
 // counts the evaluation and keeps the best feasible point of the solve.
 double nmpc_evaluate(const NmpcProblem& pb, NmpcWorkspace& ws, NmpcState& st, double target,

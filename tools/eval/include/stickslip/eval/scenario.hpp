@@ -43,9 +43,11 @@ struct ScenarioSpec {
   std::vector<double> replay_delay;
   std::vector<double> replay_t;  // the daemon's clock at each (what its controllers were given) [s]
   // The plant step from which each one's setpoint was in force on the rig (-1: actuation_delay
-  // after it), and whether it re-engaged after a FAULT (stickslipd resets its controller).
+  // after it), and whether stickslipd was engaged (ACTIVE) at it: after the switch-on a tick not
+  // engaged (STANDBY after a FAULT, FALLBACK) only tracks and sends nothing, and the next engaged
+  // one resets the controller, as stickslipd does.
   std::vector<long> replay_apply;
-  std::vector<char> replay_reset;
+  std::vector<char> replay_engaged;
   // The measurements rounded as the TopDriveStatus frame carries them (2 mrad/s, 1 N m), and the
   // setpoint the drive acts on as the SpeedSetpoint frame does (1 mrad/s).
   bool bus_quantized = false;
