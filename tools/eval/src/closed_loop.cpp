@@ -14,7 +14,7 @@
 #include "stickslip/plant/delay_line.hpp"
 #include "stickslip/plant/dynamics.hpp"
 #include "stickslip/plant/simulator.hpp"
-#include "stickslip/proto/rig_messages.hpp"
+#include "stickslip/proto/as_decoded.hpp"
 
 namespace stickslip::eval {
 
@@ -136,28 +136,19 @@ class ClosedLoop {
 
   // The measurement as the bus carries it (the codec's own rounding), if the spec asks.
   Measurement measured(double speed, double torque) const {
-    Measurement m{speed, torque};
-    if (!spec_.bus_quantized) return m;
     proto::TopDriveStatus st;
     st.speed = speed;
     st.motor_torque = torque;
-    can_frame f{};
-    if (proto::encode(st, 0, f) == proto::EncodeResult::Ok && proto::unpack(f, st) == proto::DecodeResult::Ok) {
-      m.top_drive_speed = st.speed;
-      m.torque = st.motor_torque;
-    }
-    return m;
+    if (spec_.bus_quantized) proto::as_decoded(st);
+    return Measurement{st.speed, st.motor_torque};
   }
 
   // The setpoint as the drive decodes it, if the spec asks for the bus's rounding (1 mrad/s).
   double sent(double u) const {
-    if (!spec_.bus_quantized) return u;
     proto::SpeedSetpoint sp;
     sp.speed = u;
-    can_frame f{};
-    return proto::encode(sp, 0, f) == proto::EncodeResult::Ok && proto::unpack(f, sp) == proto::DecodeResult::Ok
-               ? sp.speed
-               : u;
+    if (spec_.bus_quantized) proto::as_decoded(sp);
+    return sp.speed;
   }
 
   // What the drive's sensors read at plant time t (reported sensor_delay later).
