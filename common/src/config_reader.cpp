@@ -34,17 +34,77 @@ double finite_element(const ConfigTable& t, const toml::node& n, const std::stri
   if (!std::isfinite(*v)) t.fail(at, what + "must be finite");
   return *v;
 }
+thread_local ConfigReadLog* t_read_log = nullptr;
+thread_local int t_read_depth = 0;  // > 0 inside an accessor: its own inner calls are not noted
+
+// Marks an accessor's extent: what it calls (positive_or -> positive -> number) is its own.
+struct ReadScope {
+  ReadScope() { ++t_read_depth; }
+  ~ReadScope() { --t_read_depth; }
+  ReadScope(const ReadScope&) = delete;
+  ReadScope& operator=(const ReadScope&) = delete;
+};
+
+// string.section[2].length -> string.section[].length: one entry for every row of an array.
+std::string without_indices(const std::string& key) {
+  std::string out;
+  for (size_t i = 0; i < key.size(); ++i) {
+    if (key[i] == '[') {
+      size_t j = i + 1;
+      while (j < key.size() && key[j] >= '0' && key[j] <= '9') ++j;
+      if (j < key.size() && key[j] == ']' && j > i + 1) {
+        out += "[]";
+        i = j;
+        continue;
+      }
+    }
+    out += key[i];
+  }
+  return out;
+}
+
+std::string quoted(std::string s) { return "\"" + s + "\""; }
 }  // namespace
 
-ConfigTable::ConfigTable(const toml::table* t, std::string path, bool layered)
-    : t_(t), path_(std::move(path)), layered_(layered) {}
+ConfigReadLog::ConfigReadLog() : outer_(t_read_log) { t_read_log = this; }
+ConfigReadLog::~ConfigReadLog() { t_read_log = outer_; }
+
+void ConfigReadLog::note(ConfigKeyRead r) {
+  for (ConfigKeyRead& have : reads_)
+    if (have.key == r.key && have.file == r.file) {
+      if (have.probe && !r.probe) {  // tested for first: the loader reads it only when given
+        r.required = false;
+        have = std::move(r);
+      } else if (!r.probe) {
+        have.type_varies |= r.type != have.type;
+        have.default_varies |= r.fallback != have.fallback;
+      }
+      return;
+    }
+  reads_.push_back(std::move(r));
+}
+
+void ConfigTable::note(std::string_view key, const std::string& type, std::string fallback,
+                       bool required) const {
+  if (!t_read_log || t_read_depth > 0) return;
+  t_read_log->note({source_, without_indices(key_path(key)), type, std::move(fallback), required, false});
+}
+
+void ConfigTable::note(std::string_view key, const char* type, std::string fallback,
+                       bool required) const {
+  note(key, std::string(type), std::move(fallback), required);
+  const ReadScope scope;
+}
+
+ConfigTable::ConfigTable(const toml::table* t, std::string path, bool layered, std::string source)
+    : t_(t), path_(std::move(path)), layered_(layered), source_(std::move(source)) {}
 
 std::string ConfigTable::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
 void ConfigTable::fail(std::string_view key, const std::string& why) const {
-  if (layered_ && has(key)) {  // which of the files set it
+  if (layered_ && t_ && t_->contains(key)) {  // which of the files set it
     const toml::source_region& at = t_->get(key)->source();
     if (at.path)
       throw InputError(key_path(key), why + " (set in " + *at.path + ":" +
@@ -53,9 +113,14 @@ void ConfigTable::fail(std::string_view key, const std::string& why) const {
   throw InputError(key_path(key), why);
 }
 
-bool ConfigTable::has(std::string_view key) const { return t_ && t_->contains(key); }
+bool ConfigTable::has(std::string_view key) const {
+  if (t_read_log && t_read_depth == 0) t_read_log->note({source_, without_indices(key_path(key)), "", "", false, true});
+  return t_ && t_->contains(key);
+}
 
 double ConfigTable::number(std::string_view key) const {
+  note(key, "number", "", true);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (a number is required)");
   auto v = as_number(*t_->get(key));
@@ -65,22 +130,30 @@ double ConfigTable::number(std::string_view key) const {
 }
 
 double ConfigTable::number_or(std::string_view key, double fallback) const {
+  note(key, "number", toml_float(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? number(key) : fallback;
 }
 
 double ConfigTable::positive(std::string_view key) const {
+  note(key, "number > 0", "", true);
+  const ReadScope scope;
   double v = number(key);
   if (!(v > 0)) fail(key, "must be > 0, got " + fmt(v));
   return v;
 }
 
 double ConfigTable::positive_or(std::string_view key, double fallback) const {
+  note(key, "number > 0", toml_float(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? positive(key) : fallback;
 }
 
 double ConfigTable::nonnegative_or(std::string_view key, double fallback) const {
+  note(key, "number >= 0", toml_float(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
   double v = number(key);
@@ -89,6 +162,8 @@ double ConfigTable::nonnegative_or(std::string_view key, double fallback) const 
 }
 
 double ConfigTable::number_in(std::string_view key, double lo, double hi) const {
+  note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", "", true);
+  const ReadScope scope;
   double v = number(key);
   if (v < lo || v > hi) fail(key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
   return v;
@@ -96,11 +171,15 @@ double ConfigTable::number_in(std::string_view key, double lo, double hi) const 
 
 double ConfigTable::number_in_or(std::string_view key, double lo, double hi,
                                  double fallback) const {
+  note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", toml_float(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? number_in(key, lo, hi) : fallback;
 }
 
 double ConfigTable::positive_or_inf(std::string_view key, double fallback) const {
+  note(key, "number > 0, or inf", toml_float(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
   const toml::node* n = t_->get(key);
@@ -109,6 +188,8 @@ double ConfigTable::positive_or_inf(std::string_view key, double fallback) const
 }
 
 long ConfigTable::integer_in(std::string_view key, long lo, long hi) const {
+  note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "", true);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (an integer is required)");
   auto i = t_->get(key)->as_integer();
@@ -121,11 +202,16 @@ long ConfigTable::integer_in(std::string_view key, long lo, long hi) const {
 }
 
 long ConfigTable::integer_in_or(std::string_view key, long lo, long hi, long fallback) const {
+  note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+       std::to_string(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? integer_in(key, lo, hi) : fallback;
 }
 
 std::string ConfigTable::string(std::string_view key) const {
+  note(key, "string", "", true);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (a string is required)");
   auto s = t_->get(key)->as_string();
@@ -134,12 +220,18 @@ std::string ConfigTable::string(std::string_view key) const {
 }
 
 std::string ConfigTable::string_or(std::string_view key, std::string fallback) const {
+  note(key, "string", quoted(fallback), false);
+  const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? string(key) : fallback;
 }
 
 std::string ConfigTable::choice(std::string_view key, const std::vector<std::string>& allowed,
                                 std::string fallback) const {
+  std::string names;
+  for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + quoted(a);
+  note(key, "one of " + names, quoted(fallback), false);
+  const ReadScope scope;
   std::string v = string_or(key, std::move(fallback));
   for (const auto& a : allowed)
     if (a == v) return v;
@@ -149,6 +241,8 @@ std::string ConfigTable::choice(std::string_view key, const std::vector<std::str
 }
 
 bool ConfigTable::boolean_or(std::string_view key, bool fallback) const {
+  note(key, "boolean", fallback ? "true" : "false", false);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
   auto b = t_->get(key)->as_boolean();
@@ -157,6 +251,8 @@ bool ConfigTable::boolean_or(std::string_view key, bool fallback) const {
 }
 
 std::vector<double> ConfigTable::numbers(std::string_view key) const {
+  note(key, "array of numbers", "", true);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (an array of numbers is required)");
   auto a = t_->get(key)->as_array();
@@ -169,6 +265,8 @@ std::vector<double> ConfigTable::numbers(std::string_view key) const {
 }
 
 std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t width) const {
+  note(key, "array of rows of " + std::to_string(width) + " numbers", "", true);
+  const ReadScope scope;
   seen_.emplace(key);
   const std::string w = std::to_string(width);
   if (!has(key)) fail(key, "missing (an array of rows of " + w + " numbers is required)");
@@ -188,20 +286,26 @@ std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t 
 }
 
 std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
+  note(key, "table", "", false);
+  const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return std::nullopt;
   auto t = t_->get(key)->as_table();
   if (!t) fail(key, "must be a table");
-  return ConfigTable(t, key_path(key), layered_);
+  return ConfigTable(t, key_path(key), layered_, source_);
 }
 
 ConfigTable ConfigTable::required_table(std::string_view key) const {
+  note(key, "table", "", true);
+  const ReadScope scope;
   auto t = table(key);
   if (!t) fail(key, "missing (a table [" + key_path(key) + "] is required)");
   return *t;
 }
 
 std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
+  note(key, "array of tables", "", false);
+  const ReadScope scope;
   seen_.emplace(key);
   std::vector<ConfigTable> out;
   if (!has(key)) return out;
@@ -210,7 +314,7 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
   for (size_t i = 0; i < a->size(); ++i) {
     auto t = a->get(i)->as_table();
     if (!t) fail(std::string(key) + "[" + std::to_string(i) + "]", "must be a table");
-    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]", layered_);
+    out.emplace_back(t, key_path(key) + "[" + std::to_string(i) + "]", layered_, source_);
   }
   return out;
 }
@@ -281,6 +385,6 @@ ConfigDoc ConfigDoc::load(const std::filesystem::path& file) {
 
 // Every document's failures name the file and line a value was set in (a merged one's: the
 // file among its layers; a single file's: itself).
-ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", true); }
+ConfigTable ConfigDoc::root() const { return ConfigTable(doc_.get(), "", true, source_); }
 
 }  // namespace stickslip

@@ -13,6 +13,14 @@ set_tests_properties(systemd_verify systemd_security systemd_network PROPERTIES 
 add_test(NAME docs_budget COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_budget.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_budget PROPERTIES TIMEOUT 60 LABELS system)
 
+# docs/reference/config.md is what the loaders read today: every key read has a unit and meaning,
+# every meaning a loader that reads it, and the file is the generator's output byte for byte.
+if(TARGET stickslip)
+  add_test(NAME config_reference COMMAND $<TARGET_FILE:stickslip> config reference --check
+           ${PROJECT_SOURCE_DIR}/docs/reference/config.md)
+  set_tests_properties(config_reference PROPERTIES TIMEOUT 60 LABELS system)
+endif()
+
 # The layers of docs/architecture.md: includes only go down, stickslipd links neither CVODE nor
 # the rig library.
 if(TARGET stickslipd)

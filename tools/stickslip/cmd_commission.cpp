@@ -104,12 +104,15 @@ void run(const Args& a) {
   const bool tty = ::isatty(2);
   std::string last_stage;
   auto progress = [&](const std::string& stage, int done, int total) {
-    if (a.quiet) return;
+    if (a.quiet || (stage == last_stage && !tty)) return;
+    if (!tty) {  // a log or a pipe: one line a stage, no bar redrawn into it
+      std::fprintf(stderr, "commission: %s (%d)\n", stage.c_str(), total);
+      last_stage = stage;
+      return;
+    }
     if (stage != last_stage) {
       if (!last_stage.empty()) std::fprintf(stderr, "\n");
       last_stage = stage;
-    } else if (!tty && done != total) {
-      return;  // no bar redraws into a log
     }
     const int width = 30;
     const int fill = total > 0 ? width * done / total : width;
@@ -119,7 +122,7 @@ void run(const Args& a) {
   };
   if (a.bank) return run_bank(a, progress);
   reduction::CommissionResult r = reduction::commission(a.config, progress);
-  if (!a.quiet) std::fprintf(stderr, "\n");
+  if (!a.quiet && tty) std::fprintf(stderr, "\n");
   // everything is computed: write the directory atomically (a failure leaves no artifact)
   AtomicDir dir(a.out);
   std::string warn;

@@ -21,18 +21,21 @@ struct Args {
 };
 
 void run(const Args& a) {
+  // Everything is loaded and checked before the first line is printed: a refused file prints
+  // its error only.
   const ConfigDoc doc = ConfigDoc::load_layered(a.file);
-  std::printf("# effective controller settings of %s\n# layers:", a.file.c_str());
-  for (std::size_t i = 0; i < doc.layers().size(); ++i)
-    std::printf("%s %s", i ? " over" : "", doc.layers()[i].c_str());
+  std::string layers;
+  for (std::size_t i = 0; i < doc.layers().size(); ++i) layers += (i ? " over " : " ") + doc.layers()[i];
   if (a.well.empty()) {
-    std::printf("\n%s", control::controller_settings_toml(control::load_controller_settings(doc.root())).c_str());
+    const std::string text = control::controller_settings_toml(control::load_controller_settings(doc.root()));
+    std::printf("# effective controller settings of %s\n# layers:%s\n%s", a.file.c_str(), layers.c_str(), text.c_str());
     return;
   }
   const ConfigDoc wdoc = ConfigDoc::load(a.well);
   const plant::CheckedWell w = plant::load_checked_well(wdoc.root());
   const control::WellSettings ws = control::load_well_settings(doc.root(), w.figures);
-  std::printf("\n# for the well %s\n# derived from the well (a key the file gives overrides its formula):\n",
+  std::printf("# effective controller settings of %s\n# layers:%s\n", a.file.c_str(), layers.c_str());
+  std::printf("# for the well %s\n# derived from the well (a key the file gives overrides its formula):\n",
               a.well.c_str());
   std::string text = control::derivations_text(ws, w.figures);
   for (std::size_t p = 0, q; p < text.size(); p = q + 1) {

@@ -8,6 +8,16 @@
 
 namespace stickslip::control {
 
+const char* integrator_name(Integrator i) {
+  switch (i) {
+    case Integrator::kRk4: return "rk4";
+    case Integrator::kExpRk4: return "etdrk4";
+    case Integrator::kRosenbrock: return "rosenbrock";
+    case Integrator::kAuto: break;
+  }
+  return "auto";
+}
+
 namespace {
 
 void read_estimator(const ConfigTable& t, EstimatorConfig& e) {
@@ -38,20 +48,12 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
   }
   c.hold = t.nonnegative_or("hold", c.hold);
   c.h_max = t.positive_or("h_max", c.h_max);
-  if (t.has("integrator")) {
-    const std::string i = t.string("integrator");
-    if (i == "auto")
-      c.integrator = Integrator::kAuto;
-    else if (i == "rk4")
-      c.integrator = Integrator::kRk4;
-    else if (i == "etdrk4")
-      c.integrator = Integrator::kExpRk4;
-    else if (i == "rosenbrock")
-      c.integrator = Integrator::kRosenbrock;
-    else
-      t.fail("integrator",
-             "is \"" + i + "\"; expected \"auto\", \"rk4\", \"etdrk4\" or \"rosenbrock\"");
-  }
+  const std::string i = t.choice("integrator", {"auto", "rk4", "etdrk4", "rosenbrock"},
+                                 integrator_name(c.integrator));
+  c.integrator = i == "rk4"          ? Integrator::kRk4
+                 : i == "etdrk4"     ? Integrator::kExpRk4
+                 : i == "rosenbrock" ? Integrator::kRosenbrock
+                                     : Integrator::kAuto;
   c.q = t.positive_or("q", c.q);
   c.r_du = t.nonnegative_or("r_du", c.r_du);
   c.band = t.positive_or("band", c.band);

@@ -17,16 +17,6 @@ std::string nums(const std::vector<double>& v) {
   return s + "]";
 }
 
-const char* integrator_name(Integrator i) {
-  switch (i) {
-    case Integrator::kRk4: return "rk4";
-    case Integrator::kExpRk4: return "etdrk4";
-    case Integrator::kRosenbrock: return "rosenbrock";
-    case Integrator::kAuto: break;
-  }
-  return "auto";
-}
-
 void estimator(std::ostringstream& o, const char* table, const EstimatorConfig& e) {
   o << "\n[" << table << "]\nq_friction = " << num(e.q_friction) << "\nq_input = " << num(e.q_input)
     << "\nq_disturbance = " << num(e.q_disturbance)

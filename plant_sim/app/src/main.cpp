@@ -115,24 +115,14 @@ void set_torque_sensor(const plant::Model& m, const plant::ModelError& e, const 
 
 int run(const Args& a) {
   // plant_sim.toml holds the rig only; the well comes from --well (one file per well).
-  std::string ifname = "vcan0";
-  rig::RigConfig rc;
-  std::string mode = "realtime";
+  rig::PlantSimConfig pc;
   if (!a.config.empty()) {
     const ConfigDoc doc = ConfigDoc::load(a.config);
-    const ConfigTable root = doc.root();
-    if (root.has("well"))
-      root.fail("well", "was replaced by `plant_sim --well WELL`: plant_sim.toml holds the rig "
-                        "settings only, the well comes from the command line (docs/daemon.md "
-                        "\"Bring up a well\")");
-    if (auto b = root.table("bus")) {
-      ifname = b->string_or("interface", ifname);
-      b->reject_unknown();
-    }
-    rc = rig::load_rig_config(root);
-    mode = root.choice("mode", {"realtime", "lockstep"}, mode);
-    root.reject_unknown();
+    pc = rig::load_plant_sim_config(doc.root());
   }
+  std::string ifname = pc.interface_name;
+  rig::RigConfig rc = pc.rig;
+  const std::string mode = pc.mode;
   const fs::path well_path = a.well;
   if (!a.interface_name.empty()) ifname = a.interface_name;
   const bool lockstep = a.lockstep || mode == "lockstep";

@@ -31,6 +31,22 @@ RigConfig load_rig_config(const ConfigTable& root) {
   return c;
 }
 
+PlantSimConfig load_plant_sim_config(const ConfigTable& root) {
+  PlantSimConfig c;
+  if (root.has("well"))
+    root.fail("well", "was replaced by `plant_sim --well WELL`: plant_sim.toml holds the rig "
+                      "settings only, the well comes from the command line (docs/daemon.md "
+                      "\"Bring up a well\")");
+  if (auto b = root.table("bus")) {
+    c.interface_name = b->string_or("interface", c.interface_name);
+    b->reject_unknown();
+  }
+  c.rig = load_rig_config(root);
+  c.mode = root.choice("mode", {"realtime", "lockstep"}, c.mode);
+  root.reject_unknown();
+  return c;
+}
+
 plant::LoopDelays run_delays(const RigConfig& cfg, const Scenario& sc) {
   plant::LoopDelays d = cfg.delays;
   if (sc.sensor_delay) d.sensor = *sc.sensor_delay;

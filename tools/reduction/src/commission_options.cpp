@@ -290,38 +290,43 @@ CommissionFigures commission_figures(const plant::CheckedWell& well, const plant
   return c;
 }
 
-CommissionOptions load_commission_options(const ConfigTable& root, const plant::CheckedWell& w,
-                                          const plant::SimOptions& so, const std::string& where) {
+CommissionOptions read_commission_table(const ConfigTable& root) {
   CommissionOptions o;
   const auto t = root.table("commission");
-  if (t) {
-    if (t->has("omega")) o.omega = t->number_in("omega", 0.5, 100.0);
-    if (t->has("size_pool")) o.size_pool = t->numbers("size_pool");
-    if (t->has("sizes")) o.sizes = t->numbers("sizes");
-    for (const auto* v : {&o.size_pool, &o.sizes})
-      for (double x : *v)
-        if (!(x > 0) || !std::isfinite(x)) t->fail(v == &o.sizes ? "sizes" : "size_pool", "sizes must be positive [rad/s]");
-    if (o.size_pool.empty()) t->fail("size_pool", "must not be empty");
-    std::sort(o.size_pool.begin(), o.size_pool.end());
-    if (t->has("order")) o.order = static_cast<int>(t->integer_in("order", 1, 200));
-    o.min_order = static_cast<int>(t->integer_in_or("min_order", 1, 200, o.min_order));
-    o.max_order = static_cast<int>(t->integer_in_or("max_order", o.min_order, 200, o.max_order));
-    o.method = t->choice("method", {"auto", "truncation", "residualization"}, o.method);
-    o.target_fit = t->number_in_or("target_fit", 0.0, 100.0, o.target_fit);
-    o.torque_weight = t->number_in_or("torque_weight", 1e-6, 1e6, o.torque_weight);
-    o.stick_fit = t->number_in_or("stick_fit", -1e9, 100.0, o.stick_fit);
-    o.horizon = t->number_in_or("horizon", 0.1, 600.0, o.horizon);
-    o.dt_max = t->number_in_or("dt_max", 1e-4, 1.0, o.dt_max);
-    o.threads = static_cast<int>(t->integer_in_or("threads", 1, 8, o.threads));
-    if (t->has("linear_omega")) o.linear_omega = t->number_in("linear_omega", 0.1, 100.0);
-    o.linear_order = static_cast<int>(t->integer_in_or("linear_order", 1, 200, o.linear_order));
-    if (t->has("selection")) o.selection = parse_cases(*t, "selection");
-    if (t->has("validation")) o.validation = parse_cases(*t, "validation");
-    if (t->has("stability_speeds")) o.stability_speeds = t->numbers("stability_speeds");
-    o.solve_budget_ms = t->number_in_or("solve_budget_ms", 0.0, 1e4, o.solve_budget_ms);
-    o.merge_wall_channels = t->number_in_or("merge_wall_channels", 0.0, 1.0, o.merge_wall_channels);
-    t->reject_unknown();
-  }
+  if (!t) return o;
+  if (t->has("omega")) o.omega = t->number_in("omega", 0.5, 100.0);
+  if (t->has("size_pool")) o.size_pool = t->numbers("size_pool");
+  if (t->has("sizes")) o.sizes = t->numbers("sizes");
+  for (const auto* v : {&o.size_pool, &o.sizes})
+    for (double x : *v)
+      if (!(x > 0) || !std::isfinite(x)) t->fail(v == &o.sizes ? "sizes" : "size_pool", "sizes must be positive [rad/s]");
+  if (o.size_pool.empty()) t->fail("size_pool", "must not be empty");
+  std::sort(o.size_pool.begin(), o.size_pool.end());
+  if (t->has("order")) o.order = static_cast<int>(t->integer_in("order", 1, 200));
+  o.min_order = static_cast<int>(t->integer_in_or("min_order", 1, 200, o.min_order));
+  o.max_order = static_cast<int>(t->integer_in_or("max_order", o.min_order, 200, o.max_order));
+  o.method = t->choice("method", {"auto", "truncation", "residualization"}, o.method);
+  o.target_fit = t->number_in_or("target_fit", 0.0, 100.0, o.target_fit);
+  o.torque_weight = t->number_in_or("torque_weight", 1e-6, 1e6, o.torque_weight);
+  o.stick_fit = t->number_in_or("stick_fit", -1e9, 100.0, o.stick_fit);
+  o.horizon = t->number_in_or("horizon", 0.1, 600.0, o.horizon);
+  o.dt_max = t->number_in_or("dt_max", 1e-4, 1.0, o.dt_max);
+  o.threads = static_cast<int>(t->integer_in_or("threads", 1, 8, o.threads));
+  if (t->has("linear_omega")) o.linear_omega = t->number_in("linear_omega", 0.1, 100.0);
+  o.linear_order = static_cast<int>(t->integer_in_or("linear_order", 1, 200, o.linear_order));
+  if (t->has("selection")) o.selection = parse_cases(*t, "selection");
+  if (t->has("validation")) o.validation = parse_cases(*t, "validation");
+  if (t->has("stability_speeds")) o.stability_speeds = t->numbers("stability_speeds");
+  o.solve_budget_ms = t->number_in_or("solve_budget_ms", 0.0, 1e4, o.solve_budget_ms);
+  o.merge_wall_channels = t->number_in_or("merge_wall_channels", 0.0, 1.0, o.merge_wall_channels);
+  t->reject_unknown();
+  return o;
+}
+
+CommissionOptions load_commission_options(const ConfigTable& root, const plant::CheckedWell& w,
+                                          const plant::SimOptions& so, const std::string& where) {
+  CommissionOptions o = read_commission_table(root);
+  const auto t = root.table("commission");
   o.figures = commission_figures(w, so, where);
   Rules r(t, o);
   r.operating_point();

@@ -17,11 +17,41 @@ class table;
 
 namespace stickslip {
 
+// What a loader reads of a key: for the generated reference of every config file (`stickslip
+// config reference`), taken from the reader's own calls rather than a hand-kept list. `key` has
+// array indices as `[]` (string.section[].length); `type` the reader's check ("number > 0",
+// "one of a, b"); `fallback` the default as TOML text, empty when the key is required or has
+// none; `probe` a presence test only (the type is known once a file sets the key).
+struct ConfigKeyRead {
+  std::string file;  // the document read (ConfigDoc::source), "" for a table made by hand
+  std::string key, type, fallback;
+  bool required = false, probe = false;
+  // Read again with another default (or range): it follows other keys.
+  bool default_varies = false, type_varies = false;
+};
+
+// Receives every key read on this thread while a ConfigReadLog is alive (nested: the innermost).
+class ConfigReadLog {
+ public:
+  ConfigReadLog();
+  ~ConfigReadLog();
+  ConfigReadLog(const ConfigReadLog&) = delete;
+  ConfigReadLog& operator=(const ConfigReadLog&) = delete;
+  // Each file's key once, the first typed read winning over presence tests, in first-read order.
+  const std::vector<ConfigKeyRead>& reads() const { return reads_; }
+  void note(ConfigKeyRead r);
+
+ private:
+  std::vector<ConfigKeyRead> reads_;
+  ConfigReadLog* outer_;
+};
+
 class ConfigTable {
  public:
   // `layered`: a failure names the file and line the value was set in (ConfigDoc::root sets it
   // for every document; a merged one's values come from several files, ConfigDoc::load_layered).
-  ConfigTable(const toml::table* t, std::string path, bool layered = false);
+  // `source`: the document's name, for ConfigReadLog (ConfigDoc::root sets it).
+  ConfigTable(const toml::table* t, std::string path, bool layered = false, std::string source = "");
 
   bool has(std::string_view key) const;
   const std::string& path() const { return path_; }
@@ -61,9 +91,14 @@ class ConfigTable {
   [[noreturn]] void fail(std::string_view key, const std::string& why) const;
 
  private:
+  // Tells the thread's ConfigReadLog, if any, what is read of `key` (before the read: the
+  // outermost accessor's description is the one kept).
+  void note(std::string_view key, const char* type, std::string fallback, bool required) const;
+  void note(std::string_view key, const std::string& type, std::string fallback, bool required) const;
   const toml::table* t_;
   std::string path_;
   bool layered_ = false;
+  std::string source_;
   mutable std::set<std::string, std::less<>> seen_;
 };
 

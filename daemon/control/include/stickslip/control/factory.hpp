@@ -40,6 +40,8 @@ struct ControllerSettings {
 // (unknown keys are refused). Missing tables keep the defaults. A file may be layered: `base =
 // "controllers.toml"` and only the keys that differ (ConfigDoc::load_layered).
 ControllerSettings load_controller_settings(const ConfigTable& root);
+// An integrator as [nmpc] integrator writes it ("auto", "rk4", "etdrk4", "rosenbrock").
+const char* integrator_name(Integrator i);
 ControllerSettings load_controller_settings(const std::filesystem::path& file);
 // Every setting a controllers file can give, as one file of TOML without a base: the effective
 // settings of a layered file (`stickslip config controllers FILE`). It reads back as `s`.

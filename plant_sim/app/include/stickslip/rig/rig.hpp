@@ -45,6 +45,16 @@ struct RigConfig {
 
 // Loads [rig] and [driller] (validated, unknown keys refused).
 RigConfig load_rig_config(const ConfigTable& root);
+
+// plant_sim.toml: the bus, the rig and the timing mode; the well comes from `--well`.
+struct PlantSimConfig {
+  std::string interface_name = "vcan0";
+  RigConfig rig;
+  std::string mode = "realtime";  // or "lockstep"
+};
+// Validated, unknown keys refused; a `well` key (the file named the well until it moved to the
+// command line) is refused naming what replaced it.
+PlantSimConfig load_plant_sim_config(const ConfigTable& root);
 // The delays a run has: the scenario's where it sets them, else the config's.
 plant::LoopDelays run_delays(const RigConfig& cfg, const Scenario& sc);
 

@@ -92,6 +92,9 @@ struct CommissionOptions {
 // `where` (the config's path) prefixes the errors.
 CommissionOptions load_commission_options(const ConfigTable& root, const plant::CheckedWell& w,
                                           const plant::SimOptions& so, const std::string& where);
+// The [commission] table's own keys, validated, nothing derived yet (the first half of
+// load_commission_options).
+CommissionOptions read_commission_table(const ConfigTable& root);
 
 struct Candidate {
   std::vector<int> subset;   // indices into the size pool
