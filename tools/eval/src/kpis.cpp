@@ -62,13 +62,22 @@ std::vector<double> bit_tail(const Trace& tr, double seconds) {
 }
 
 double overshoot_percent(const ScenarioSpec& spec, const Trace& tr, size_t first) {
-  // (A step at a switch-on in stick-slip has no overshoot to speak of: the bit is slipping.)
   const bool in_stick_slip = spec.start_at_rest && spec.t_step <= spec.t_on;
-  if (!(spec.t_step >= 0 && spec.r1 != spec.r0 && !in_stick_slip)) return -1;
+  const bool step = spec.t_step >= 0 && spec.r1 != spec.r0 && !in_stick_slip;
+  const double sign = step && spec.r1 < spec.r0 ? -1.0 : 1.0;
+  // A step: the peak past the new target, of the step. A cure (or a step at a switch-on in
+  // stick-slip): the bit passes through the target while it slips, so the peak above the target
+  // counts from its last time below half the target (the last stick, or near it; from the
+  // switch-on if there is none), of the target: the overspeed of the last breakaway.
+  size_t from = first;
+  if (!step)
+    for (size_t i = first; i < tr.t.size(); ++i)
+      if (tr.bit[i] < 0.5 * spec.r1) from = i;
   double peak = -INFINITY;
-  for (size_t i = first; i < tr.t.size(); ++i)
-    peak = std::max(peak, (spec.r1 > spec.r0 ? 1.0 : -1.0) * (tr.bit[i] - spec.r1));
-  return std::max(0.0, 100.0 * peak / std::abs(spec.r1 - spec.r0));
+  for (size_t i = from; i < tr.t.size(); ++i) peak = std::max(peak, sign * (tr.bit[i] - spec.r1));
+  if (!(peak > -INFINITY)) return 0;
+  const double scale = step ? std::abs(spec.r1 - spec.r0) : std::abs(spec.r1);
+  return scale > 0 ? std::max(0.0, 100.0 * peak / scale) : 0;
 }
 
 // RMS of the estimator's bit-speed error after switch-on; -1 without an estimate.

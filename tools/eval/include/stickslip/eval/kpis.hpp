@@ -10,7 +10,9 @@ struct Kpis {
   double settle = -1;        // time from t_ref until bit speed stays within +-5 % [s]; <0: never
   double sse_percent = 0;    // |mean(last 5 s) - r| / r [%]
   double ssi = 0;            // stick-slip index over the last 10 s
-  double overshoot_percent = -1;  // steps: max(w - r1) / |r1 - r0| [%]; -1: not applicable
+  // Steps: max(w - r1) / |r1 - r0|; cures: max(w - r1) / r1 from the bit's last time below
+  // r1 / 2 (its last breakaway) [%].
+  double overshoot_percent = 0;
   long violations = 0;       // ticks whose setpoint broke a bound or the slew limit
   long flagged = 0;          // ticks with a non-zero status (rate-limited, solver flags)
   double max_torque = 0;     // peak surface torque after t_ref [N m]
