@@ -40,6 +40,12 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
   add_test(NAME daemon_commission
     COMMAND sh -c "test -f '${DAEMON_TEST_ARTIFACT}/reduced_model.toml' || '$<TARGET_FILE:stickslip>' commission '${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml' --out '${DAEMON_TEST_ARTIFACT}' --no-closed-loop")
   set_tests_properties(daemon_commission PROPERTIES FIXTURES_SETUP daemon_artifact TIMEOUT 900 LABELS daemon)
+  # `stickslip up` on the fixture's artifact: up (ACTIVE on the well's law, cured within 2 T1: the
+  # fixture has no closed-loop record), then Ctrl-C: nothing left running, telemetry complete.
+  add_test(NAME daemon_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_up.sh $<TARGET_FILE:stickslip>
+           ${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml ${DAEMON_TEST_ARTIFACT} ${DAEMON_TEST_DIR}/up)
+  set_tests_properties(daemon_up PROPERTIES FIXTURES_REQUIRED daemon_artifact RUN_SERIAL TRUE
+                       TIMEOUT 300 LABELS daemon)
   # The two lockstep runs are not RUN_SERIAL: they do not depend on the machine's speed (the
   # plant waits for each tick, no solve is cut on time) and use ~0.4 of a core (15 s of CPU in a
   # 40 s run, 12-21), so other tests run beside them; the real-time ones below stay RUN_SERIAL,

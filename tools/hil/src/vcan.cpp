@@ -34,7 +34,9 @@ bool inside_vcan() {
 
 int reexec_in_vcan(double timeout_s, const std::string& host_description) {
   std::vector<std::string> argv = self_argv();
-  std::string cmd = "STICKSLIP_IN_VCAN=1 " + std::string(kHostMachineEnv) + "=" + shell_word(host_description) + " ";
+  // exec: vcan-run replaces the shell, so a Ctrl-C reaches it (it stops the command and reports
+  // its status) rather than killing a shell in between.
+  std::string cmd = "exec env STICKSLIP_IN_VCAN=1 " + std::string(kHostMachineEnv) + "=" + shell_word(host_description) + " ";
   cmd += std::string(STICKSLIP_SOURCE_DIR) + "/tools/vcan-run --timeout " +
          std::to_string(static_cast<long>(timeout_s)) + " --";
   argv[0] = fs::read_symlink("/proc/self/exe").string();
