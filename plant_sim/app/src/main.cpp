@@ -113,168 +113,176 @@ void set_torque_sensor(const plant::Model& m, const plant::ModelError& e, const 
   rc.torque_sensor_bias = e.sensor_bias * std::abs(plant::steady_torque(m, m.nominal, target));
 }
 
-int run(const Args& a) {
+// What a run is made of, from the configs and the command line: the rig, the plant, the scenario.
+struct RunSetup {
+  std::string ifname;
+  rig::RigConfig rc;
+  bool lockstep = false;
+  plant::SimOptions sopt;
+  plant::Model model;
+  std::shared_ptr<const plant::WellAtDepth> well;  // the string at other bit depths
+  rig::Scenario sc;
+};
+
+// The scenario's controller replaced by --controller (the first event gets one if it has none).
+void set_controller(rig::Scenario& sc, const std::string& name) {
+  const int k = proto::controller_kind(name);
+  if (k < 0) throw InputError("--controller", "unknown controller '" + name + "'");
+  for (auto& e : sc.events)
+    if (e.controller) e.controller = k;
+  if (sc.events.empty() || !sc.events.front().controller) {
+    rig::Event e;
+    e.controller = k;
+    sc.events.insert(sc.events.begin(), e);
+  }
+}
+
+RunSetup load_run(const Args& a) {
   // plant_sim.toml holds the rig only; the well comes from --well (one file per well).
   rig::PlantSimConfig pc;
-  if (!a.config.empty()) {
-    const ConfigDoc doc = ConfigDoc::load(a.config);
-    pc = rig::load_plant_sim_config(doc.root());
-  }
-  std::string ifname = pc.interface_name;
-  rig::RigConfig rc = pc.rig;
-  const std::string mode = pc.mode;
-  const fs::path well_path = a.well;
-  if (!a.interface_name.empty()) ifname = a.interface_name;
-  const bool lockstep = a.lockstep || mode == "lockstep";
-
-  const ConfigDoc wdoc = ConfigDoc::load(well_path);
+  if (!a.config.empty()) pc = rig::load_plant_sim_config(ConfigDoc::load(a.config).root());
+  RunSetup r;
+  r.ifname = a.interface_name.empty() ? pc.interface_name : a.interface_name;
+  r.rc = pc.rig;
+  r.lockstep = a.lockstep || pc.mode == "lockstep";
+  const ConfigDoc wdoc = ConfigDoc::load(a.well);
   const plant::WellConfig wcfg = plant::load_well_config(wdoc.root());
-  const plant::SimOptions sopt = plant::load_sim_options(wdoc.root());
-  rig::Scenario sc;
+  r.sopt = plant::load_sim_options(wdoc.root());
   if (!a.scenario.empty()) {
-    sc = rig::load_scenario(a.scenario);
+    r.sc = rig::load_scenario(a.scenario);
   } else {
-    sc.name = "service";
-    sc.duration = 1e12;
+    r.sc.name = "service";
+    r.sc.duration = 1e12;
   }
   const plant::ModelError err = plant::parse_model_error(a.model_error, "--model-error");
-  rig::check_model_error(err, sc, "--model-error");
-  const plant::Model model = plant::apply_model_error(plant::build_model(wcfg), err);
-  // The string at other bit depths, for a scenario's bit_depth events (the string is drilled).
-  const std::shared_ptr<const plant::WellAtDepth> well = plant::well_at_depth(wcfg);
-  set_torque_sensor(model, err, sc, rc);
-  if (a.duration > 0) sc.duration = a.duration;
-  if (!a.controller.empty()) {
-    const int k = proto::controller_kind(a.controller);
-    if (k < 0) throw InputError("--controller", "unknown controller '" + a.controller + "'");
-    for (auto& e : sc.events)
-      if (e.controller) e.controller = k;
-    if (sc.events.empty() || !sc.events.front().controller) {
-      rig::Event e;
-      e.controller = k;
-      sc.events.insert(sc.events.begin(), e);
-    }
-  }
+  rig::check_model_error(err, r.sc, "--model-error");
+  r.model = plant::apply_model_error(plant::build_model(wcfg), err);
+  r.well = plant::well_at_depth(wcfg);
+  set_torque_sensor(r.model, err, r.sc, r.rc);
+  if (a.duration > 0) r.sc.duration = a.duration;
+  if (!a.controller.empty()) set_controller(r.sc, a.controller);
+  if (a.sensor_delay_ms >= 0) r.sc.sensor_delay = 1e-3 * a.sensor_delay_ms;
+  if (a.actuation_delay_ms >= 0) r.sc.actuation_delay = 1e-3 * a.actuation_delay_ms;
+  if (r.sc.sensor_delay) plant::check_delay("--sensor-delay", *r.sc.sensor_delay);
+  if (r.sc.actuation_delay) plant::check_delay("--actuation-delay", *r.sc.actuation_delay);
+  return r;
+}
 
-  if (a.sensor_delay_ms >= 0) sc.sensor_delay = 1e-3 * a.sensor_delay_ms;
-  if (a.actuation_delay_ms >= 0) sc.actuation_delay = 1e-3 * a.actuation_delay_ms;
-  if (sc.sensor_delay) plant::check_delay("--sensor-delay", *sc.sensor_delay);
-  if (sc.actuation_delay) plant::check_delay("--actuation-delay", *sc.actuation_delay);
-  rig::Rig rig(model, sopt, rc, sc, well);
-  proto::CanSocket sock;
-  // The frames the DBC lists PLANT_SIM as a receiver of: setpoints, the heartbeat, and the
-  // controller's status (in lockstep, the end of its tick).
-  if (std::string e = sock.open(ifname, proto::rx::kPlantSim); !e.empty()) throw InputError(ifname, e);
-  std::unique_ptr<proto::BusLog> bus_log;
-  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
-
-  runtime::RealtimeOptions ro;
-  ro.fifo_priority = a.fifo;
-  ro.cpu = a.cpu;
-  for (const auto& w : runtime::apply_realtime(ro).warnings)
-    std::fprintf(stderr, "plant_sim: warning: %s\n", w.c_str());
-
-  TruthLog log(a.csv);
-  runtime::LatencyHistogram late;
-  std::fprintf(stderr,
-               "plant_sim: %s (%s) on %s, %s, %.0f Hz status, delay sensor %g ms + actuation %g ms, "
-               "scenario '%s' (%.1f s)\n",
-               model.name.c_str(), well_path.c_str(), ifname.c_str(), lockstep ? "lockstep" : "real time",
-               rc.rate_hz, 1e3 * rig.delays().sensor, 1e3 * rig.delays().actuation,
-               sc.name.c_str(), sc.duration);
-
-  can_frame out[rig::Rig::kMaxStatusFrames];
-  auto publish = [&] {
-    const int n = rig.status_frames(out);
-    for (int i = 0; i < n; ++i) sock.send(out[i]);
-  };
-  double next_hb = 0, next_drill = 0;
-  auto periodic = [&] {
-    const double t = rig.time();
-    if (!lockstep && t >= next_hb - 1e-6) {
-      sock.send(rig.heartbeat_frame());
-      next_hb = t + 0.1;
+// The rig's side of the bus: what it sends each step, and when.
+class RigBus {
+ public:
+  RigBus(rig::Rig& rig, proto::CanSocket& sock, const rig::RigConfig& rc, bool lockstep)
+      : rig_(rig), sock_(sock), driller_period_(rc.driller_period), lockstep_(lockstep) {}
+  // The heartbeat (real time: every 0.1 s) and the driller panel (every period, or on a change).
+  void periodic() {
+    const double t = rig_.time();
+    if (!lockstep_ && t >= next_hb_ - 1e-6) {
+      sock_.send(rig_.heartbeat_frame());
+      next_hb_ = t + 0.1;
     }
     can_frame d;
-    if (t >= next_drill - 1e-6 || rig.driller_changed()) {
-      if (rig.driller_frame(d)) sock.send(d);
-      next_drill = t + rc.driller_period;
-    }
-  };
-  int rc_exit = 0;
-  proto::RxFrame rx;
-  if (!lockstep) {
-    const double dt = 1.0 / rc.rate_hz;
-    runtime::FixedRateLoop loop(static_cast<int64_t>(1e9 * dt));
-    // Causal, as a drive acts on a setpoint at its next cycle after it arrives: at the wake-up
-    // T_k+1 the plant steps [t_k, t_k+1] with the setpoints taken at t_k, publishes the status
-    // of t_k+1 and only then takes what arrived in (T_k, T_k+1] (the bus read after the step),
-    // which acts from t_k+1. (Reading before the step let a setpoint that came at T_k + 3 ms act
-    // from t_k: a loop delay of 0 in plant time.) The watchdog still counts from the arrival.
-    rig.set_receive_window(dt);
-    while (!g_stop && !rig.finished()) {
-      const runtime::Tick t = loop.wait_next();
-      late.record(t.lateness_ns);
-      if (!rig.advance(dt)) rc_exit = 3;
-      periodic();
-      publish();
-      sock.flush();
-      while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
-      log.push(Row{rig.sample(), t.lateness_ns, t.due_ns});
-    }
-  } else {
-    // Lockstep: one control period per ControllerStatus. The initial state is published until
-    // the controller's first tick.
-    // The plant advances in 1/rate_hz substeps (as `stickslip eval` steps it) per tick.
-    const int sub = std::max(1, static_cast<int>(std::lround(rc.control_period * rc.rate_hz)));
-    const double dt = rc.control_period / sub;
-    // In lockstep the PlantHeartbeat closes every period (after the status frames): it is the
-    // controller's tick trigger, so a muted TopDriveStatus (fault injection) is noticed there.
-    auto close_period = [&] { sock.send(rig.heartbeat_frame()); };
-    periodic();
-    publish();
-    close_period();
-    log.push(Row{rig.sample(), 0});
-    double silent = 0;
-    bool ever_ticked = false;
-    while (!g_stop && !rig.finished()) {
-      if (!sock.wait(10)) {
-        silent += 0.01;
-        if (silent >= a.lockstep_timeout) {
-          std::fprintf(stderr, "plant_sim: no ControllerStatus for %.1f s in lockstep; stopping\n",
-                       a.lockstep_timeout);
-          rc_exit = 4;
-          break;
-        }
-        // Nobody ticking yet: offer the start state again every 0.5 s (start stickslipd
-        // first, so it takes the first one).
-        if (!ever_ticked && std::fmod(silent, 0.5) < 0.0099) {
-          next_drill = next_hb = 0;
-          periodic();
-          publish();
-          close_period();
-        }
-        continue;
-      }
-      silent = 0;
-      bool tick = false;
-      while (sock.recv(rx) == proto::IoResult::Ok) {
-        if ((rx.frame.can_id & CAN_SFF_MASK) == proto::ControllerStatus::kId)
-          tick = true;
-        else
-          rig.on_frame(rx.frame);
-      }
-      if (!tick) continue;
-      ever_ticked = true;
-      for (int i = 0; i < sub; ++i)
-        if (!rig.advance(dt)) rc_exit = 3;
-      periodic();
-      publish();
-      close_period();
-      sock.flush();
-      log.push(Row{rig.sample(), 0});
+    if (t >= next_drill_ - 1e-6 || rig_.driller_changed()) {
+      if (rig_.driller_frame(d)) sock_.send(d);
+      next_drill_ = t + driller_period_;
     }
   }
+  void publish() {
+    const int n = rig_.status_frames(out_);
+    for (int i = 0; i < n; ++i) sock_.send(out_[i]);
+  }
+  // Lockstep: the PlantHeartbeat closes every period (after the status frames): it is the
+  // controller's tick trigger, so a muted TopDriveStatus (fault injection) is noticed there.
+  void close_period() { sock_.send(rig_.heartbeat_frame()); }
+  void restart_schedule() { next_drill_ = next_hb_ = 0; }
+
+ private:
+  rig::Rig& rig_;
+  proto::CanSocket& sock_;
+  double driller_period_;
+  bool lockstep_;
+  double next_hb_ = 0, next_drill_ = 0;
+  can_frame out_[rig::Rig::kMaxStatusFrames];
+};
+
+// Real time: causal, as a drive acts on a setpoint at its next cycle after it arrives: at the
+// wake-up T_k+1 the plant steps [t_k, t_k+1] with the setpoints taken at t_k, publishes the
+// status of t_k+1 and only then takes what arrived in (T_k, T_k+1] (the bus read after the
+// step), which acts from t_k+1. (Reading before the step let a setpoint that came at T_k + 3 ms
+// act from t_k: a loop delay of 0 in plant time.) The watchdog still counts from the arrival.
+int run_realtime(rig::Rig& rig, RigBus& bus, proto::CanSocket& sock, double rate_hz, TruthLog& log,
+                 runtime::LatencyHistogram& late) {
+  int rc = 0;
+  proto::RxFrame rx;
+  const double dt = 1.0 / rate_hz;
+  runtime::FixedRateLoop loop(static_cast<int64_t>(1e9 * dt));
+  rig.set_receive_window(dt);
+  while (!g_stop && !rig.finished()) {
+    const runtime::Tick t = loop.wait_next();
+    late.record(t.lateness_ns);
+    if (!rig.advance(dt)) rc = 3;
+    bus.periodic();
+    bus.publish();
+    sock.flush();
+    while (sock.recv(rx) == proto::IoResult::Ok) rig.on_frame(rx.frame);
+    log.push(Row{rig.sample(), t.lateness_ns, t.due_ns});
+  }
+  return rc;
+}
+
+// Lockstep: one control period per ControllerStatus, in 1/rate_hz substeps (as `stickslip eval`
+// steps it). The initial state is published until the controller's first tick.
+int run_lockstep(rig::Rig& rig, RigBus& bus, proto::CanSocket& sock, const rig::RigConfig& rcfg,
+                 double timeout_s, TruthLog& log) {
+  int rc = 0;
+  proto::RxFrame rx;
+  const int sub = std::max(1, static_cast<int>(std::lround(rcfg.control_period * rcfg.rate_hz)));
+  const double dt = rcfg.control_period / sub;
+  bus.periodic();
+  bus.publish();
+  bus.close_period();
+  log.push(Row{rig.sample(), 0});
+  double silent = 0;
+  bool ever_ticked = false;
+  while (!g_stop && !rig.finished()) {
+    if (!sock.wait(10)) {
+      silent += 0.01;
+      if (silent >= timeout_s) {
+        std::fprintf(stderr, "plant_sim: no ControllerStatus for %.1f s in lockstep; stopping\n", timeout_s);
+        return 4;
+      }
+      // Nobody ticking yet: offer the start state again every 0.5 s (start stickslipd first, so
+      // it takes the first one).
+      if (!ever_ticked && std::fmod(silent, 0.5) < 0.0099) {
+        bus.restart_schedule();
+        bus.periodic();
+        bus.publish();
+        bus.close_period();
+      }
+      continue;
+    }
+    silent = 0;
+    bool tick = false;
+    while (sock.recv(rx) == proto::IoResult::Ok) {
+      if ((rx.frame.can_id & CAN_SFF_MASK) == proto::ControllerStatus::kId)
+        tick = true;
+      else
+        rig.on_frame(rx.frame);
+    }
+    if (!tick) continue;
+    ever_ticked = true;
+    for (int i = 0; i < sub; ++i)
+      if (!rig.advance(dt)) rc = 3;
+    bus.periodic();
+    bus.publish();
+    bus.close_period();
+    sock.flush();
+    log.push(Row{rig.sample(), 0});
+  }
+  return rc;
+}
+
+void report(rig::Rig& rig, proto::CanSocket& sock, const TruthLog& log,
+            const proto::BusLog* bus_log, const runtime::LatencyHistogram& late, bool lockstep) {
   const auto& st = rig.stats();
   std::fprintf(stderr,
                "plant_sim: stopped at t = %.2f s; setpoints used %llu, rx rejected %llu, "
@@ -291,7 +299,37 @@ int run(const Args& a) {
                  static_cast<double>(late.percentile(99)) / 1e3,
                  static_cast<double>(late.max()) / 1e3,
                  static_cast<unsigned long long>(late.count()));
-  return rc_exit;
+}
+
+int run(const Args& a) {
+  RunSetup r = load_run(a);
+  rig::Rig rig(r.model, r.sopt, r.rc, r.sc, r.well);
+  proto::CanSocket sock;
+  // The frames the DBC lists PLANT_SIM as a receiver of: setpoints, the heartbeat, and the
+  // controller's status (in lockstep, the end of its tick).
+  if (std::string e = sock.open(r.ifname, proto::rx::kPlantSim); !e.empty()) throw InputError(r.ifname, e);
+  std::unique_ptr<proto::BusLog> bus_log;
+  if (!a.bus_log.empty()) bus_log = std::make_unique<proto::BusLog>(sock, a.bus_log);
+
+  runtime::RealtimeOptions ro;
+  ro.fifo_priority = a.fifo;
+  ro.cpu = a.cpu;
+  for (const auto& w : runtime::apply_realtime(ro).warnings)
+    std::fprintf(stderr, "plant_sim: warning: %s\n", w.c_str());
+
+  TruthLog log(a.csv);
+  runtime::LatencyHistogram late;
+  std::fprintf(stderr,
+               "plant_sim: %s (%s) on %s, %s, %.0f Hz status, delay sensor %g ms + actuation %g ms, "
+               "scenario '%s' (%.1f s)\n",
+               r.model.name.c_str(), a.well.c_str(), r.ifname.c_str(), r.lockstep ? "lockstep" : "real time",
+               r.rc.rate_hz, 1e3 * rig.delays().sensor, 1e3 * rig.delays().actuation,
+               r.sc.name.c_str(), r.sc.duration);
+  RigBus bus(rig, sock, r.rc, r.lockstep);
+  const int rc = r.lockstep ? run_lockstep(rig, bus, sock, r.rc, a.lockstep_timeout, log)
+                            : run_realtime(rig, bus, sock, r.rc.rate_hz, log, late);
+  report(rig, sock, log, bus_log.get(), late, r.lockstep);
+  return rc;
 }
 
 }  // namespace
