@@ -5,6 +5,7 @@
 #include <array>
 
 #include "stickslip/proto/rig_messages.hpp"
+#include "stickslip/proto/lockstep.hpp"
 
 using namespace stickslip::proto;
 
@@ -193,4 +194,24 @@ TEST_CASE("decode_any dispatches by id and the DBC receiver lists keep SimTruth 
                                                  ControllerHeartbeat::kId});
   CHECK(rx::kLogger.size() == kMessages.size());
   CHECK(describe(SpeedSetpoint{1.5}) == "SpeedSetpoint speed=1.500 rad/s");
+}
+
+TEST_CASE("the lockstep handshake: a PlantHeartbeat closes the period, a ControllerStatus ends the tick") {
+  using namespace stickslip::proto;
+  can_frame hb{}, st{}, sp{};
+  hb.can_id = PlantHeartbeat::kId;
+  st.can_id = ControllerStatus::kId;
+  sp.can_id = SpeedSetpoint::kId;
+  CHECK(lockstep::closes_period(hb));
+  CHECK_FALSE(lockstep::closes_period(st));
+  CHECK_FALSE(lockstep::closes_period(sp));
+  CHECK(lockstep::ends_tick(st));
+  CHECK_FALSE(lockstep::ends_tick(hb));
+  CHECK_FALSE(lockstep::ends_tick(sp));
+  // The same 11 bits in an extended or an error frame are neither.
+  can_frame eff = hb, err = st;
+  eff.can_id |= CAN_EFF_FLAG;
+  err.can_id |= CAN_ERR_FLAG;
+  CHECK_FALSE(lockstep::closes_period(eff));
+  CHECK_FALSE(lockstep::ends_tick(err));
 }

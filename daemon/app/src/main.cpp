@@ -30,6 +30,7 @@
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/proto/controller_names.hpp"
+#include "stickslip/proto/lockstep.hpp"
 #include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/fixed_rate.hpp"
 #include "stickslip/runtime/histogram.hpp"
@@ -92,9 +93,7 @@ class SocketBus final : public daemon::Bus {
       can_frame f;
       while (n_ < buf_.size() && read_one(f)) {
         buf_[n_++] = f;
-        // plant_sim --lockstep ends every period with a PlantHeartbeat.
-        if ((f.can_id & (CAN_EFF_FLAG | CAN_ERR_FLAG | CAN_SFF_MASK)) == proto::PlantHeartbeat::kId)
-          return true;
+        if (proto::lockstep::closes_period(f)) return true;  // proto/lockstep.hpp
       }
       if (n_ == buf_.size()) return true;
       const int64_t left = until - runtime::now_ns();

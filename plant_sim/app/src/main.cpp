@@ -28,6 +28,7 @@
 #include "stickslip/proto/bus_log.hpp"
 #include "stickslip/proto/can_socket.hpp"
 #include "stickslip/proto/controller_names.hpp"
+#include "stickslip/proto/lockstep.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/rig/rig.hpp"
 #include "stickslip/runtime/clock.hpp"
@@ -229,7 +230,7 @@ int run_realtime(rig::Rig& rig, RigBus& bus, proto::CanSocket& sock, double rate
   return rc;
 }
 
-// Lockstep: one control period per ControllerStatus, in 1/rate_hz substeps (as `stickslip eval`
+// Lockstep (the handshake: proto/lockstep.hpp): one control period per ControllerStatus, in 1/rate_hz substeps (as `stickslip eval`
 // steps it). The initial state is published until the controller's first tick.
 int run_lockstep(rig::Rig& rig, RigBus& bus, proto::CanSocket& sock, const rig::RigConfig& rcfg,
                  double timeout_s, TruthLog& log) {
@@ -263,7 +264,7 @@ int run_lockstep(rig::Rig& rig, RigBus& bus, proto::CanSocket& sock, const rig::
     silent = 0;
     bool tick = false;
     while (sock.recv(rx) == proto::IoResult::Ok) {
-      if ((rx.frame.can_id & CAN_SFF_MASK) == proto::ControllerStatus::kId)
+      if (proto::lockstep::ends_tick(rx.frame))  // proto/lockstep.hpp
         tick = true;
       else
         rig.on_frame(rx.frame);
