@@ -12,7 +12,7 @@ add_subdirectory(wells)
 file(GLOB STICKSLIP_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stickslip/*.cpp)
 add_executable(stickslip ${STICKSLIP_CLI_SOURCES})
 target_link_libraries(stickslip PRIVATE stickslip_hil stickslip_plant stickslip_proto stickslip_heap_hook CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+)
 foreach(lib stickslip_reduction stickslip_eval stickslip_tune stickslip_qualify stickslip_floor stickslip_wells stickslip_control)
   if(TARGET ${lib})
     target_link_libraries(stickslip PRIVATE ${lib})

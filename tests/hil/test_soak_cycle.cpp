@@ -51,10 +51,10 @@ TEST_CASE("soak cycle: the episodes of two minutes, in order, and a scenario pla
     CAPTURE(i, e.label);
     CHECK(e.label == labels[i % 6]);
     CHECK(e.cycle == static_cast<int>(i / 6));
-    const double t = 60.0 * static_cast<double>(i / 6) + soak::kBuild + soak::kHold * static_cast<double>(i % 6);
+    const double t = 60.0 * static_cast<double>(i / 6) + soak::kBuild + soak::Cycle{}.hold * static_cast<double>(i % 6);
     CHECK(e.t == Approx(t));
     // Each ends at the next event: the next episode, or the next cycle's disable.
-    CHECK(e.end == Approx(i == 11 ? 123.0 : t + soak::kHold));
+    CHECK(e.end == Approx(i == 11 ? 123.0 : t + soak::Cycle{}.hold));
   }
   CHECK(s.episodes[3].r0 == 15.0);
   CHECK(s.episodes[3].r == 5.0);
@@ -78,7 +78,7 @@ TEST_CASE("soak cycle: the episodes of two minutes, in order, and a scenario pla
 }
 
 TEST_CASE("soak cycle: drilling, the cycle's disabled phase stops the top drive as a connection") {
-  const soak::Schedule s = soak::make_schedule(120, "nmpc", kWob, 30, 12);
+  const soak::Schedule s = soak::make_schedule(120, "nmpc", kWob, soak::Cycle{}, 30, 12);
   REQUIRE(s.episodes.size() == 12);  // the same episodes
   const rig::Scenario sc = rig::parse_scenario(ConfigDoc::parse(s.scenario, "soak_scenario.toml").root());
   CHECK(sc.drilling.on());
@@ -154,4 +154,30 @@ TEST_CASE("fault suite: the safety guarantees over every tick of a run") {
   CHECK(v.guarantee_broken);
   CHECK(v.why == "1 setpoints sent in STANDBY or FAULT");
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("soak cycle: at the well's speeds, each episode the bound plus the band's tail") {
+  eval::WellTargets t;
+  t.cure = 6;
+  t.second_from = 9;
+  t.top = 15;
+  t.low = 5;
+  const soak::Cycle c = soak::well_cycle(t, 8.4);
+  CHECK(c.cure == 6.0);
+  CHECK(c.steps[0] == 9.0);
+  CHECK(c.steps[1] == 15.0);
+  CHECK(c.steps[2] == 5.0);
+  CHECK(c.steps[3] == 6.0);
+  CHECK(c.hold == Approx(8.4 + soak::kBandTail));
+  const soak::Schedule s = soak::make_schedule(200, "nmpc", kWob, c);
+  REQUIRE(s.episodes.size() >= 6);
+  CHECK(s.episodes[0].label == "cure at 6");
+  CHECK(s.episodes[0].t == Approx(soak::kBuild));
+  CHECK(s.episodes[1].label == "6 -> 9");
+  CHECK(s.episodes[1].t == Approx(soak::kBuild + c.hold));
+  CHECK(s.episodes[4].label == "5 -> 6");
+  CHECK(s.episodes[5].label == "WOB +30 % at 6");
+  CHECK(s.cycle.hold == Approx(c.hold));
+  // The thesis well's targets with the 4 s bound: the cycle of 60 s it always had.
+  CHECK(soak::well_cycle(eval::WellTargets{}, 4.0).seconds() == Approx(60.0));
 }

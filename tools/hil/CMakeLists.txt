@@ -8,6 +8,7 @@ target_include_directories(stickslip_hil PUBLIC include PRIVATE src)
 target_link_libraries(stickslip_hil PUBLIC stickslip_rig stickslip_plant stickslip_proto stickslip_common)
 # stickslipd's config (its [guard] and baseline) and speed guard, to judge its trips.
 target_link_libraries(stickslip_hil PUBLIC stickslipd_core)
+target_link_libraries(stickslip_hil PRIVATE nlohmann_json::nlohmann_json)
 foreach(lib stickslip_eval stickslip_control stickslip_model)
   if(TARGET ${lib})
     target_link_libraries(stickslip_hil PUBLIC ${lib})

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The real-time NMPC cure N times with the loop-delay compensation on and N times with it off
 # (stickslip hil --realtime --repeat N, one boot of tools/vcan-run each), then the settle times'
-# min / p25 / median / p75 / max and the measured loop delay per set: the table of docs/daemon.md
-# "Real-time HIL: the NMPC cure".
+# min / p25 / median / p75 / max and the measured loop delay per set: the table of docs/journal.md
+# "2026-12-20: Real-time HIL: the causal plant loop, the loop delay and the NMPC cure".
 #   tools/hil/rt_cure_runs.sh [N] [SCENARIO] [OUT]     (default 10, tests/system/scenarios/cure-short.toml)
 # Needs the build (build/) and the test artifact (build/tests/system/vcan/commission, see
 # tests/system/CMakeLists.txt); STICKSLIP_BUILD=dir for another build tree.

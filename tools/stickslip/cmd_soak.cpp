@@ -29,7 +29,7 @@ void run(Args a) {
   if (!(a.o.duration >= hil::kSoakMinDuration))
     throw InputError("--duration", "must be at least " + std::to_string(static_cast<int>(hil::kSoakMinDuration)) +
                                        " s (the first episode of the cycle, the cure, ends 15 s in)");
-  if (!(a.o.max_cure_s > 0)) throw InputError("--max-cure", "must be > 0 s");
+  if (a.o.max_cure_s < 0) throw InputError("--max-cure", "must be > 0 s (or 0: the well's goal)");
   if (a.o.rop != 0 && a.o.rop < 0.1) throw InputError("--rop", std::to_string(a.o.rop) + " m/h; give 0 (no drilling) or 0.1 to 500");
   if (a.o.rop == 0 && a.o.time_compression != 1)
     throw InputError("--time-compression", "only with --rop (nothing is drilled without it)");
@@ -66,7 +66,8 @@ void setup(CLI::App& app) {
                   "fail if the solver answered with a failed status more often (default 0; -1: report only)");
   sub->add_option("--max-cure", o.max_cure_s,
                   "fail if an episode (cure, target step, WOB step) is not settled within this many "
-                  "seconds of plant time (default 4)");
+                  "seconds of plant time (default: the well's goal, max(2 T1, 1.5 x commissioning's in-process cure); "
+                  "each episode lasts it + 5 s)");
   sub->add_flag("--skip-if-loaded", a->skip_if_loaded,
                 "if the 1-minute load average is above 0.75 per CPU, over-limit misses exit 77 "
                 "(skipped) instead of failing; the guarantees and episodes are judged all the same");
@@ -96,8 +97,10 @@ void setup(CLI::App& app) {
   sub->add_option("--bin-dir", o.bin_dir, "where stickslipd and plant_sim are");
   sub->footer(
       "Runs inside tools/vcan-run for the duration plus start-up. The driller panel (plant_sim)\n"
-      "repeats a 60 s cycle: the law disabled (the driller's speed 3 then 7 rad/s: stick-slip\n"
-      "builds), enabled (cure at 7), targets 7 -> 10 -> 15 -> 5 -> 7, WOB +30 %; its scenario is\n"
+      "repeats a cycle at the well's speeds: the law disabled (the driller's speed 3 rad/s, then the\n"
+      "cure target: stick-slip builds), enabled (the cure), targets to a stable speed, the range's\n"
+      "top and bottom and back (7 -> 10 -> 15 -> 5 -> 7 on thesis-1200m, 60 s with --max-cure 4),\n"
+      "WOB +30 %; its scenario is\n"
       "OUT/soak_scenario.toml. The report has each kind of episode's settle times and the worst\n"
       "episode, the safety guarantees, misses by cause, FAULT episodes with their reason, and the\n"
       "percentiles and histograms of loop lateness, solve time and status-to-setpoint latency.\n\n"

@@ -14,7 +14,6 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "machine.hpp"
@@ -26,6 +25,7 @@
 #include "stickslip/hil/rig_processes.hpp"
 #include "stickslip/hil/rig_well.hpp"
 #include "stickslip/hil/vcan.hpp"
+#include "stickslip/hil/well_goal.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/well_figures.hpp"
 
@@ -49,6 +49,13 @@ struct Plan {
   std::string law, law_why, goal_why;
 };
 
+// A path as the user would write it: relative to the working directory when under it.
+std::string shown(const fs::path& p) {
+  const fs::path r = fs::relative(p);
+  const std::string s = r.string();
+  return r.empty() || s.rfind("..", 0) == 0 ? p.string() : s;
+}
+
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
@@ -58,23 +65,6 @@ bool stop_asked() {
   return f && fs::exists(f);
 }
 
-// The artifact's closed-loop record: the default law, why, and its main-set cure (-1: none).
-void read_closed_loop(const fs::path& dir, Plan& p) {
-  std::ifstream in(dir / daemon::kClosedLoopJson);
-  if (!in) return;
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) return;
-  p.law = j.value("default_law", p.law);
-  p.law_why = j.value("default_reason", p.law_why);
-  for (const auto& r : j.value("runs", nlohmann::json::array()))
-    if (r.value("set", "") == "main" && r.value("scenario", "") == "cure" &&
-        r.value("controller", "") == p.law && r.value("tuned", false) && r.value("settle", -1.0) > 0) {
-      p.goal = 1.5 * r.value("settle", -1.0);
-      p.goal_why = "1.5 x the in-process cure commissioning measured for " + p.law + " (" +
-                   std::to_string(r.value("settle", -1.0)).substr(0, 4) + " s)";
-    }
-}
-
 // Commissioning when the artifact is missing or does not match the well; the artifact checked.
 hil::RigWell ready_artifact(const Args& a) {
   hil::RigWell w{a.well, a.artifact, ""};
@@ -82,7 +72,7 @@ hil::RigWell ready_artifact(const Args& a) {
   try {
     return hil::resolve_rig_well(w);
   } catch (const InputError& e) {
-    std::printf("up: the artifact %s cannot be used (%s): commissioning the well\n", w.artifact.c_str(), e.what());
+    std::printf("up: the artifact %s cannot be used (%s): commissioning the well\n", shown(w.artifact).c_str(), e.what());
   }
   std::fflush(stdout);
   std::vector<std::string> argv{fs::read_symlink("/proc/self/exe").string(), "commission", a.well, "--out", w.artifact};
@@ -102,13 +92,11 @@ Plan make_plan(const Args& a, const hil::RigWell& w) {
   Plan p;
   p.cure = t.cure;
   p.t_on = t.t_on;
-  p.law = "nmpc";
-  p.law_why = "no closed-loop record in the artifact (commissioned with --no-closed-loop): the shipped default";
-  read_closed_loop(w.artifact, p);
-  if (p.goal <= 0) {
-    p.goal = 2 * cw.figures.t1;
-    p.goal_why = "2 T1 (no closed-loop cure in the artifact to measure against)";
-  }
+  const hil::WellGoal g = hil::well_goal(w.artifact, cw.figures.t1);
+  p.law = g.law;
+  p.law_why = g.law_why;
+  p.goal = g.seconds;
+  p.goal_why = g.why;
   if (a.goal > 0) {
     p.goal = a.goal;
     p.goal_why = "--goal";
@@ -183,7 +171,7 @@ int run_rig(const Args& a, const Plan& p) {
                                    a.plant_config, a.bin_dir);
   hil::RigProcesses rig(s);
   if (!rig.start_daemon()) {
-    std::printf("up: stickslipd exited at start-up (see %s)\n", rig.daemon_log().c_str());
+    std::printf("up: stickslipd exited at start-up (see %s)\n", shown(rig.daemon_log()).c_str());
     return 1;
   }
   rig.start_plant(scenario);
@@ -235,7 +223,7 @@ int run_rig(const Args& a, const Plan& p) {
   const int drc = rig.stop_daemon(3.0);
   rig.stop_plant(3.0);
   std::printf("up: stopped (%s); stickslipd exit %d; telemetry %s, truth %s\n", why_end.c_str(), drc,
-              rig.telemetry().c_str(), rig.truth().c_str());
+              shown(rig.telemetry()).c_str(), shown(rig.truth()).c_str());
   if (up_at < 0) {
     std::printf("up: never up: not ACTIVE on %s with the bit cured for 5 s\n", p.law.c_str());
     rc = 1;
@@ -252,7 +240,7 @@ int run(Args a) {
     a.artifact = fs::absolute(w.artifact).string();
     const Plan p = make_plan(a, w);
     std::printf("up: well %s, artifact %s\nup: law %s (%s)\nup: cure target %.3g rad/s, switch-on at %.1f s\n",
-                a.well.c_str(), a.artifact.c_str(), p.law.c_str(), p.law_why.c_str(), p.cure, p.t_on);
+                shown(a.well).c_str(), shown(a.artifact).c_str(), p.law.c_str(), p.law_why.c_str(), p.cure, p.t_on);
     std::fflush(stdout);
     // The guest gets the plan on its command line (reexec_in_vcan passes this argv on).
     setenv("STICKSLIP_UP_PLAN", (std::to_string(p.cure) + " " + std::to_string(p.t_on) + " " +
@@ -277,7 +265,7 @@ void setup(CLI::App& app) {
   sub->add_option("--artifact", a->artifact, "its commissioning directory (default out/commission/NAME; made if missing or stale)");
   sub->add_option("--out", a->out, "run directory: telemetry, truth, logs (default out/up/NAME)");
   sub->add_option("--duration", a->duration, "stop this long after the switch-on [s] (default: run until Ctrl-C)");
-  sub->add_option("--goal", a->goal, "the cure must settle within this after the switch-on [s] (default: 1.5 x commissioning's in-process cure, else 2 T1)");
+  sub->add_option("--goal", a->goal, "the cure must settle within this after the switch-on [s] (default: the well's goal, max(2 T1, 1.5 x commissioning's in-process cure))");
   sub->add_flag("--no-closed-loop", a->no_closed_loop, "commission the model only if commissioning is needed (seconds instead of minutes)");
   sub->add_option("--daemon-config", a->daemon_config, "stickslipd's rig and daemon settings")->check(CLI::ExistingFile);
   sub->add_option("--plant-config", a->plant_config, "plant_sim's rig settings")->check(CLI::ExistingFile);

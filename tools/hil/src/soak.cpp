@@ -1,4 +1,5 @@
 #include "stickslip/hil/soak.hpp"
+#include "stickslip/hil/well_goal.hpp"
 
 #include <unistd.h>
 
@@ -23,6 +24,9 @@
 #include "stickslip/hil/logs.hpp"
 #include "stickslip/hil/rig_processes.hpp"
 #include "stickslip/plant/config.hpp"
+#include "stickslip/plant/well_figures.hpp"
+#include "stickslip/eval/well_targets.hpp"
+#include "stickslip/daemon/well_inputs.hpp"
 #include "stickslip/proto/candump_log.hpp"
 #include "stickslip/proto/rig_messages.hpp"
 
@@ -131,11 +135,14 @@ double load_average() {
   return load;
 }
 
-// The soak's cycle for the duration as a plant_sim scenario (soak_cycle.hpp).
+// The soak's cycle for the duration as a plant_sim scenario (soak_cycle.hpp), at the well's
+// speeds (eval's targets for it), each episode held for the bound plus the band's tail.
 soak::Schedule schedule_for(const SoakOptions& o) {
   const ConfigDoc wdoc = ConfigDoc::load(o.well.well);
-  const plant::Model pm = plant::load_model(wdoc.root());
-  return soak::make_schedule(o.duration, o.controller, pm.nominal.bit.normal, o.rop, o.time_compression);
+  const plant::CheckedWell w = plant::load_checked_well(wdoc.root());
+  const eval::WellTargets t = eval::well_targets(w, plant::load_sim_options(wdoc.root()));
+  return soak::make_schedule(o.duration, o.controller, w.model.nominal.bit.normal,
+                             soak::well_cycle(t, o.max_cure_s), o.rop, o.time_compression);
 }
 
 soak::Schedule write_soak_scenario(const SoakOptions& o, const fs::path& out) {
@@ -232,6 +239,7 @@ struct SoakStats {
               on_solver = 0, sent_disengaged = 0, fault_ticks = 0;
   long misses = 0, solver_failures = 0, solver_busy = 0, guard_trips = 0;
   double budget_ms = 10;
+  soak::Cycle cycle;
   Causes causes;
   std::vector<FaultEpisode> faults;
   std::vector<soak::EpisodeResult> episodes;
@@ -443,6 +451,7 @@ void read_depths(const Csv& t, SoakStats& s) {
 SoakStats read_stats(const SoakOptions& o, const soak::Schedule& sc, const fs::path& out) {
   SoakStats s;
   s.budget_ms = budget_ms(o.daemon_config);
+  s.cycle = sc.cycle;
   const Csv t = read_csv(out / "telemetry.csv", {"mode", "source"});
   const Csv tr = read_csv(out / "truth.csv", {});
   count_ticks(t, s);
@@ -518,8 +527,10 @@ void print_episodes(const SoakOptions& o, const SoakStats& s) {
 }
 
 void print_report(const SoakOptions& o, const SoakStats& s) {
-  std::printf("soak: %.0f s real time, controller %s, the cycle (%.0f s: disable/cure at 7, 7->10->15->5->7, WOB +30 %%), %zu ticks (%zu ACTIVE, %zu fallback)\n",
-              o.duration, o.controller.c_str(), soak::cycle_seconds(), s.ticks, s.active, s.fallback);
+  const soak::Cycle& c = s.cycle;
+  std::printf("soak: %.0f s real time, controller %s, the cycle (%.0f s: disable/cure at %g, %g->%g->%g->%g->%g, WOB +30 %%), %zu ticks (%zu ACTIVE, %zu fallback)\n",
+              o.duration, o.controller.c_str(), c.seconds(), c.cure, c.cure, c.steps[0], c.steps[1],
+              c.steps[2], c.steps[3], s.ticks, s.active, s.fallback);
   std::printf("  host                       %s%s\n", o.host.c_str(), o.loaded ? " (loaded: timing figures not judged)" : "");
   if (!o.inject_solver.empty()) std::printf("  injected solver fault      --inject-solver %s\n", o.inject_solver.c_str());
   print_episodes(o, s);
@@ -583,7 +594,7 @@ void write_json(const SoakOptions& o, const SoakStats& s, const fs::path& out) {
       .field("depth_first_m", s.depth_first).field("depth_last_m", s.depth_last)
       .field("models_used", static_cast<long>(s.models.size()))
       .field("host", o.host).field("loaded", o.loaded).field("inject_solver", o.inject_solver)
-      .field("cycle_s", soak::cycle_seconds()).field("max_cure_s", o.max_cure_s)
+      .field("cycle_s", s.cycle.seconds()).field("max_cure_s", o.max_cure_s)
       .field("ticks", static_cast<long>(s.ticks)).field("active_ticks", static_cast<long>(s.active))
       .field("fallback_ticks", static_cast<long>(s.fallback)).field("deadline_misses", s.misses)
       .field("solver_failures", s.solver_failures).field("solver_busy", s.solver_busy)
@@ -715,7 +726,15 @@ bool wait_until_idle(double wait_s) {
   return false;
 }
 
-SoakOutcome run_soak(const SoakOptions& o) {
+SoakOutcome run_soak(const SoakOptions& given) {
+  SoakOptions o = given;
+  if (!(o.max_cure_s > 0)) {  // the well's goal (well_goal.hpp)
+    const ConfigDoc wdoc = ConfigDoc::load(o.well.well);
+    const double t1 = plant::load_checked_well(wdoc.root()).figures.t1;
+    const WellGoal g = well_goal(daemon::artifact_dir(o.well.inputs()), t1);
+    o.max_cure_s = g.seconds;
+    std::printf("soak: episodes judged against the well's goal, %.2f s: %s\n", g.seconds, g.why.c_str());
+  }
   const fs::path out = o.out;
   fs::create_directories(out);
   const soak::Schedule sc = o.report_only ? schedule_of_run(o, out) : run_processes(o, out);

@@ -1,13 +1,20 @@
 #include "soak_cycle.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace stickslip::hil::soak {
 
-// The first episode (the cure) ends by then, with a second of start-up to spare.
-static_assert(kSoakMinDuration >= kBuild + kHold + 1.0);
+Cycle well_cycle(const eval::WellTargets& t, double max_cure_s) {
+  Cycle c;
+  c.cure = t.cure;
+  const double steps[4] = {t.second_from, t.top, t.low, t.cure};
+  std::copy(std::begin(steps), std::end(steps), c.steps);
+  c.hold = max_cure_s + kBandTail;
+  return c;
+}
 
 const char* to_string(Kind k) {
   switch (k) {
@@ -31,10 +38,11 @@ std::string num(double v) {
 // The scenario text and the episode list, written together so that they cannot disagree.
 class Writer {
  public:
-  Writer(double duration, const std::string& controller) : duration_(duration), ctl_(controller) {
+  Writer(double duration, const std::string& controller, double start_speed)
+      : duration_(duration), ctl_(controller) {
     s_ << "# written by `stickslip soak`: the soak's cycle (tools/hil/src/soak_cycle.hpp) repeated\n"
        << "name = \"soak\"\nduration = " << num(duration + 3.0) << "\nstart = \"steady\"\n"
-       << "start_speed = " << num(kCycleSpeed) << "\n";
+       << "start_speed = " << num(start_speed) << "\n";
   }
   bool fits(double t) const { return t < duration_; }
   // An event; `body` its keys. An episode, if `ep`, starts at it (and ends at the next event).
@@ -49,7 +57,7 @@ class Writer {
   }
   Schedule finish() {
     if (!open_.empty()) close(duration_ + 3.0);
-    return Schedule{std::move(eps_), s_.str() + tail_};
+    return Schedule{Cycle{}, std::move(eps_), s_.str() + tail_};
   }
   // The [drilling] table, after the events (the cycle's stops are its connections).
   void drilling(double rop, double time_compression) {
@@ -81,41 +89,43 @@ std::string label_step(double a, double b) {
 }  // namespace
 
 Schedule make_schedule(double duration, const std::string& controller, double wob_nominal,
-                       double rop, double time_compression) {
-  Writer w(duration, controller);
+                       const Cycle& cy, double rop, double time_compression) {
+  Writer w(duration, controller, cy.cure);
   const double kick_speed = rop > 0 ? 0.0 : kKickSpeed;
-  const double steps[] = {10.0, 15.0, 5.0, kCycleSpeed};
+  const double speed = cy.cure, hold = cy.hold;
   double t = 0;
   for (int c = 0; w.fits(t); ++c) {
     // The panel disables the law: the drive at the driller's speed (a dip to kKickSpeed, then
     // the cycle's speed), the WOB back to nominal.
-    w.event(t, "enable = false\n" + w.ctl() + "target = " + num(kCycleSpeed) + "\ntop_drive = " +
+    w.event(t, "enable = false\n" + w.ctl() + "target = " + num(speed) + "\ntop_drive = " +
                    num(kick_speed) + "\nweight_on_bit = " + num(wob_nominal) + "\n");
     if (!w.fits(t + kKick)) break;
-    w.event(t + kKick, "top_drive = " + num(kCycleSpeed) + "\n");
+    w.event(t + kKick, "top_drive = " + num(speed) + "\n");
     t += kBuild;
     if (!w.fits(t)) break;
     char cure[32];
-    std::snprintf(cure, sizeof cure, "cure at %g", kCycleSpeed);
-    w.episode(t, "enable = true\n" + w.ctl() + "target = " + num(kCycleSpeed) + "\n",
-              Episode{Kind::Cure, cure, 0, 0, kCycleSpeed, kCycleSpeed, c});
-    double r = kCycleSpeed;
-    for (double next : steps) {
-      t += kHold;
+    std::snprintf(cure, sizeof cure, "cure at %g", speed);
+    w.episode(t, "enable = true\n" + w.ctl() + "target = " + num(speed) + "\n",
+              Episode{Kind::Cure, cure, 0, 0, speed, speed, c});
+    double r = speed;
+    for (double next : cy.steps) {
+      t += hold;
       if (!w.fits(t)) break;
       w.episode(t, "target = " + num(next) + "\n", Episode{Kind::Step, label_step(r, next), 0, 0, r, next, c});
       r = next;
     }
-    t += kHold;
+    t += hold;
     if (!w.fits(t)) break;
     char wob[48];
     std::snprintf(wob, sizeof wob, "WOB +%.0f %% at %g", 100 * kWobStep, r);
     w.episode(t, "weight_on_bit = " + num(wob_nominal * (1 + kWobStep)) + "\n",
               Episode{Kind::Wob, wob, 0, 0, r, r, c});
-    t += kHold;
+    t += hold;
   }
   if (rop > 0) w.drilling(rop, time_compression);
-  return w.finish();
+  Schedule out = w.finish();
+  out.cycle = cy;
+  return out;
 }
 
 std::vector<EpisodeResult> episode_kpis(const Schedule& s, const Csv& truth) {
@@ -155,7 +165,7 @@ std::vector<EpisodeResult> episode_kpis(const Schedule& s, const Csv& truth) {
       spec.t_on = e.t;
     } else {
       spec.start_at_rest = false;
-      spec.t_on = e.t - kHold;
+      spec.t_on = e.t - s.cycle.hold;
       if (e.kind == Kind::Step) spec.t_step = e.t;
       else {
         spec.wob_step = kWobStep;

@@ -3,30 +3,40 @@
 // written as a plant_sim scenario, and the episodes it makes, each judged from plant_sim's truth
 // with eval's KPIs (compute_kpis: settle, overshoot, SSI, peak torque).
 //
-// One cycle (kBuild + 6 kHold = 60 s of plant time):
-//   the panel disables the law: the drive runs at the driller's own speed, 3 rad/s for kKick s
-//   and then 7 rad/s, with the nominal WOB; stick-slip builds (fully within about 1 s of the
-//   return to 7: at 7 rad/s the steady state of this plant is unstable but, left alone, grows
-//   by only ~0.01 rad/s in 30 s, so the driller's speed change is the kick). At kBuild the law
-//   is enabled with a 7 rad/s target and cures it                                "cure at 7"
-//   target 7 -> 10, 10 -> 15, 15 -> 5, 5 -> 7, each held kHold s                  "7 -> 10" ...
-//   weight on bit +30 % at 7 rad/s (as eval's WOB scenario), held kHold s          "WOB +30 % at 7"
+// One cycle (kBuild + 6 hold; 60 s on thesis-1200m with the 4 s bound), its speeds the well's
+// (eval's well_targets: the cure target, a stable speed, the range's top and bottom):
+//   the panel disables the law: the drive runs at the driller's own speed, kKickSpeed for kKick
+//   s and then the cure target, with the nominal WOB; stick-slip builds (on thesis-1200m at
+//   7 rad/s the steady state is unstable but, left alone, grows by only ~0.01 rad/s in 30 s, so
+//   the driller's speed change is the kick). At kBuild the law is enabled and cures it  "cure at 7"
+//   target cure -> stable, stable -> top, top -> low, low -> cure, each held `hold` s  "7 -> 10" ...
+//   weight on bit +30 % at the cure target (as eval's WOB scenario), held `hold` s     "WOB +30 % at 7"
 #include <string>
 #include <vector>
 
 #include "stickslip/eval/kpis.hpp"
+#include "stickslip/eval/well_targets.hpp"
 #include "stickslip/hil/logs.hpp"
 #include "stickslip/hil/soak.hpp"
 
 namespace stickslip::hil::soak {
 
 // Seconds of plant time and rad/s. kBuild: disabled long enough for full stick-slip (measured
-// with `stickslip sim --start steady --top-drive-speed 0:7,0.1:3,1:7`: bit speed 0.2..13 rad/s
-// from the second second on); kHold: a settle time within the bound (4 s) plus the 5 s in the
-// +-5 % band that eval's settle time asks for at the end of its trace.
-inline constexpr double kBuild = 6.0, kKick = 1.0, kKickSpeed = 3.0, kHold = 9.0, kWobStep = 0.3,
-                        kCycleSpeed = 7.0;
-inline constexpr double cycle_seconds() { return kBuild + 6 * kHold; }
+// on thesis-1200m with `stickslip sim --start steady --top-drive-speed 0:7,0.1:3,1:7`: bit speed
+// 0.2..13 rad/s from the second second on).
+inline constexpr double kBuild = 6.0, kKick = 1.0, kKickSpeed = 3.0, kWobStep = 0.3;
+// The settle time eval's KPI needs in the +-5 % band at the end of an episode, after the bound.
+inline constexpr double kBandTail = 5.0;
+
+// The cycle's speeds and holds for a well.
+struct Cycle {
+  double cure = 7;                            // the cure target [rad/s]
+  double steps[4] = {10.0, 15.0, 5.0, 7.0};   // the targets after it, the last back to the cure
+  double hold = 9;                            // each episode [s]: the bound + kBandTail
+  double seconds() const { return kBuild + 6 * hold; }
+};
+// From the well's targets and the episodes' settle bound [s].
+Cycle well_cycle(const eval::WellTargets& t, double max_cure_s);
 
 enum class Kind { Cure, Step, Wob };
 const char* to_string(Kind k);
@@ -40,6 +50,7 @@ struct Episode {
 };
 
 struct Schedule {
+  Cycle cycle;
   std::vector<Episode> episodes;
   std::string scenario;  // the plant_sim scenario (TOML)
 };
@@ -49,7 +60,7 @@ struct Schedule {
 // drive for kKick s instead of slowing it to kKickSpeed: the stop of a connection, though the
 // depth does not hold through it (the scenario has no connection_every).
 Schedule make_schedule(double duration, const std::string& controller, double wob_nominal,
-                       double rop = 0, double time_compression = 1);
+                       const Cycle& cycle = {}, double rop = 0, double time_compression = 1);
 
 // One episode as it ran: its KPIs from the truth, and whether it can be judged.
 struct EpisodeResult {

@@ -1,8 +1,8 @@
 #pragma once
 // `stickslip soak`: plant_sim and stickslipd in real time on vcan0 for a duration, with the
 // driller panel cycling the controller through its work (tools/hil/src/soak_cycle.hpp: disable
-// and stick-slip, enable and cure, target steps 7 -> 10 -> 15 -> 5 -> 7, a WOB step, over and
-// over). Then per-episode KPIs from plant_sim's truth (cure time distribution, worst episode),
+// and stick-slip, enable and cure, target steps across the well's range (7 -> 10 -> 15 -> 5 -> 7
+// on thesis-1200m), a WOB step, over and over). Then per-episode KPIs from plant_sim's truth (cure time distribution, worst episode),
 // the safety guarantees per tick, misses by cause, FAULT episodes with their reason, and the
 // timing figures: deadline misses, loop lateness, solve time and status-to-setpoint latency
 // percentiles with histograms, frames lost (alive-counter gaps in the candump log), plant_sim's
@@ -21,7 +21,9 @@ struct SoakOptions {
   std::string plant_config = std::string(STICKSLIP_SOURCE_DIR) + "/config/plant_sim.toml";
   long max_misses = 0;            // the goal: no miss; < 0: misses are reported, not judged
   long max_solver_failures = 0;   // < 0: reported, not judged
-  double max_cure_s = 4.0;        // an episode's settle time bound [s of plant time]
+  // An episode's settle time bound [s of plant time]; 0: the well's goal (well_goal.hpp). Each
+  // episode lasts the bound + 5 s (the band's tail eval's settle time asks for).
+  double max_cure_s = 0;
   int fifo = 0;                   // SCHED_FIFO priority for stickslipd (0: none)
   double skip_if_stalled_ms = 0;  // 0: off
   bool loaded = false;            // the machine was busy (--skip-if-loaded): timing not judged
