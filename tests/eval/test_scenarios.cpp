@@ -5,7 +5,7 @@
 // "never worse than the best tuned baseline" (config/controllers-tuned-thesis-1200m.toml, made
 // by `stickslip tune`) for every scenario of eval's main and robust sets. A goal the NMPC misses
 // today is asserted in a test case tagged [!mayfail] whose name says so: Catch2 reports its
-// failed checks, ctest stays green, and docs/controllers.md gives the measured miss.
+// failed checks, ctest stays green, and docs/journal.md gives the measured miss.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -97,7 +97,7 @@ void check_settle(const RunResult& r, double limit) {
 
 // An open-loop "escape" of the driller's kind: from the setpoint in force, up at the slew limit
 // by `up`, hold, back down to the target at the slew limit. Not a controller anyone should ship;
-// it probes what 1 rad/s^2 can do at all (docs/controllers.md, "what the physics allows").
+// it probes what 1 rad/s^2 can do at all (docs/controllers.md, "Why 1 rad/s^2 does not cure").
 class Escape final : public Controller {
  public:
   Escape(double period, const Limits& l, double up, double hold)

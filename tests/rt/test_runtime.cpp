@@ -29,7 +29,7 @@ TEST_CASE("fixed-rate loop keeps its grid and measures lateness", "[runtime]") {
     h.record(t.lateness_ns);
   }
   CHECK(h.count() == 100);
-  // Generous bound for a shared CI machine; the benchmark figures are in docs/daemon.md.
+  // Generous bound for a shared CI machine; the measured figures are in docs/journal.md (the soaks).
   CHECK(h.percentile(50) < 5 * kNsPerMs);
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Print the tables of docs/controllers.md's orders 2-8 bench sections from their compact data.
+"""Print the tables of docs/journal.md's orders 2-8 bench entries from their compact data.
 
 Data (beside this script):
   orders-1221.csv       one row per `stickslip bench nmpc` run (12-20 and 12-21, issue 22)
