@@ -46,6 +46,11 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
            ${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml ${DAEMON_TEST_ARTIFACT} ${DAEMON_TEST_DIR}/up)
   set_tests_properties(daemon_up PROPERTIES FIXTURES_REQUIRED daemon_artifact RUN_SERIAL TRUE
                        TIMEOUT 300 LABELS daemon)
+  # docs/tutorial.md's command lines as written, in a scratch directory (the soak shortened to
+  # 60 s, as the page says); fails when a figure the page shows moves beyond its tolerance.
+  add_test(NAME tutorial COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tutorial.py ${PROJECT_SOURCE_DIR}
+           ${PROJECT_BINARY_DIR} --max-duration 60)
+  set_tests_properties(tutorial PROPERTIES RUN_SERIAL TRUE TIMEOUT 900 LABELS daemon)
   # The two lockstep runs are not RUN_SERIAL: they do not depend on the machine's speed (the
   # plant waits for each tick, no solve is cut on time) and use ~0.4 of a core (15 s of CPU in a
   # 40 s run, 12-21), so other tests run beside them; the real-time ones below stay RUN_SERIAL,
