@@ -82,7 +82,7 @@ void run_bank(const Args& a, const reduction::Progress& progress) {
     throw InputError("--json", "not with --depths: each depth's commission.json is in its directory");
   const std::vector<double> depths = reduction::parse_depths(a.depths);  // before any work
   const reduction::BankResult b = reduction::commission_bank(a.config, depths, progress);
-  if (!a.quiet) std::fprintf(stderr, "\n");
+  if (!a.quiet && ::isatty(2)) std::fprintf(stderr, "\n");
   AtomicDir dir(a.out);
   std::string warn;
   const bool plots = reduction::write_bank_outputs(b, dir.staging().string(), &warn, !a.no_plots);

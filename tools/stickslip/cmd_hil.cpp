@@ -147,7 +147,7 @@ void setup(CLI::App& app) {
       "  build/tools/stickslip hil tests/system/scenarios/cure-short.toml --well config/thesis-1200m.toml --controller nmpc "
       "--realtime --repeat 10 --json rt.json\n"
       "  tools/hil/rt_cure_runs.sh 10   (the cure 10 times with, 10 without the delay compensation: "
-      "the table of docs/daemon.md)\n"
+      "the table of docs/journal.md, 2026-12-20)\n"
       "  build/tools/stickslip hil tests/system/scenarios/guard.toml --well config/thesis-1200m.toml --controller nmpc \\\n"
       "      --no-compare --inject-solver stall@+1 --expect-guard stall   (a forced stall: ctest daemon_hil_guard_stall)\n"
       "  build/tools/stickslip hil config/scenarios/step-7-10.toml --controller softspeed,nmpc --well config/thesis-1200m.toml \\\n"
