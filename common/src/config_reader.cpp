@@ -86,14 +86,8 @@ void ConfigReadLog::note(ConfigKeyRead r) {
 
 void ConfigTable::note(std::string_view key, const std::string& type, std::string fallback,
                        bool required) const {
-  if (!t_read_log || t_read_depth > 0) return;
+  if (!t_read_log || t_read_depth > 0) return;  // callers test t_read_log first: no strings built
   t_read_log->note({source_, without_indices(key_path(key)), type, std::move(fallback), required, false});
-}
-
-void ConfigTable::note(std::string_view key, const char* type, std::string fallback,
-                       bool required) const {
-  note(key, std::string(type), std::move(fallback), required);
-  const ReadScope scope;
 }
 
 ConfigTable::ConfigTable(const toml::table* t, std::string path, bool layered, std::string source)
@@ -119,7 +113,7 @@ bool ConfigTable::has(std::string_view key) const {
 }
 
 double ConfigTable::number(std::string_view key) const {
-  note(key, "number", "", true);
+  if (t_read_log) note(key, "number", "", true);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (a number is required)");
@@ -130,14 +124,14 @@ double ConfigTable::number(std::string_view key) const {
 }
 
 double ConfigTable::number_or(std::string_view key, double fallback) const {
-  note(key, "number", toml_float(fallback), false);
+  if (t_read_log) note(key, "number", toml_float(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? number(key) : fallback;
 }
 
 double ConfigTable::positive(std::string_view key) const {
-  note(key, "number > 0", "", true);
+  if (t_read_log) note(key, "number > 0", "", true);
   const ReadScope scope;
   double v = number(key);
   if (!(v > 0)) fail(key, "must be > 0, got " + fmt(v));
@@ -145,14 +139,14 @@ double ConfigTable::positive(std::string_view key) const {
 }
 
 double ConfigTable::positive_or(std::string_view key, double fallback) const {
-  note(key, "number > 0", toml_float(fallback), false);
+  if (t_read_log) note(key, "number > 0", toml_float(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? positive(key) : fallback;
 }
 
 double ConfigTable::nonnegative_or(std::string_view key, double fallback) const {
-  note(key, "number >= 0", toml_float(fallback), false);
+  if (t_read_log) note(key, "number >= 0", toml_float(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
@@ -162,7 +156,7 @@ double ConfigTable::nonnegative_or(std::string_view key, double fallback) const 
 }
 
 double ConfigTable::number_in(std::string_view key, double lo, double hi) const {
-  note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", "", true);
+  if (t_read_log) note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", "", true);
   const ReadScope scope;
   double v = number(key);
   if (v < lo || v > hi) fail(key, "must be in [" + fmt(lo) + ", " + fmt(hi) + "], got " + fmt(v));
@@ -171,14 +165,14 @@ double ConfigTable::number_in(std::string_view key, double lo, double hi) const 
 
 double ConfigTable::number_in_or(std::string_view key, double lo, double hi,
                                  double fallback) const {
-  note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", toml_float(fallback), false);
+  if (t_read_log) note(key, "number in [" + fmt(lo) + ", " + fmt(hi) + "]", toml_float(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? number_in(key, lo, hi) : fallback;
 }
 
 double ConfigTable::positive_or_inf(std::string_view key, double fallback) const {
-  note(key, "number > 0, or inf", toml_float(fallback), false);
+  if (t_read_log) note(key, "number > 0, or inf", toml_float(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
@@ -188,7 +182,7 @@ double ConfigTable::positive_or_inf(std::string_view key, double fallback) const
 }
 
 long ConfigTable::integer_in(std::string_view key, long lo, long hi) const {
-  note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "", true);
+  if (t_read_log) note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", "", true);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (an integer is required)");
@@ -202,7 +196,7 @@ long ConfigTable::integer_in(std::string_view key, long lo, long hi) const {
 }
 
 long ConfigTable::integer_in_or(std::string_view key, long lo, long hi, long fallback) const {
-  note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+  if (t_read_log) note(key, "integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
        std::to_string(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
@@ -210,7 +204,7 @@ long ConfigTable::integer_in_or(std::string_view key, long lo, long hi, long fal
 }
 
 std::string ConfigTable::string(std::string_view key) const {
-  note(key, "string", "", true);
+  if (t_read_log) note(key, "string", "", true);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (a string is required)");
@@ -220,7 +214,7 @@ std::string ConfigTable::string(std::string_view key) const {
 }
 
 std::string ConfigTable::string_or(std::string_view key, std::string fallback) const {
-  note(key, "string", quoted(fallback), false);
+  if (t_read_log) note(key, "string", quoted(fallback), false);
   const ReadScope scope;
   seen_.emplace(key);
   return has(key) ? string(key) : fallback;
@@ -230,7 +224,7 @@ std::string ConfigTable::choice(std::string_view key, const std::vector<std::str
                                 std::string fallback) const {
   std::string names;
   for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + quoted(a);
-  note(key, "one of " + names, quoted(fallback), false);
+  if (t_read_log) note(key, "one of " + names, quoted(fallback), false);
   const ReadScope scope;
   std::string v = string_or(key, std::move(fallback));
   for (const auto& a : allowed)
@@ -241,7 +235,7 @@ std::string ConfigTable::choice(std::string_view key, const std::vector<std::str
 }
 
 bool ConfigTable::boolean_or(std::string_view key, bool fallback) const {
-  note(key, "boolean", fallback ? "true" : "false", false);
+  if (t_read_log) note(key, "boolean", fallback ? "true" : "false", false);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return fallback;
@@ -251,7 +245,7 @@ bool ConfigTable::boolean_or(std::string_view key, bool fallback) const {
 }
 
 std::vector<double> ConfigTable::numbers(std::string_view key) const {
-  note(key, "array of numbers", "", true);
+  if (t_read_log) note(key, "array of numbers", "", true);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) fail(key, "missing (an array of numbers is required)");
@@ -265,7 +259,7 @@ std::vector<double> ConfigTable::numbers(std::string_view key) const {
 }
 
 std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t width) const {
-  note(key, "array of rows of " + std::to_string(width) + " numbers", "", true);
+  if (t_read_log) note(key, "array of rows of " + std::to_string(width) + " numbers", "", true);
   const ReadScope scope;
   seen_.emplace(key);
   const std::string w = std::to_string(width);
@@ -286,7 +280,7 @@ std::vector<std::vector<double>> ConfigTable::rows(std::string_view key, size_t 
 }
 
 std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
-  note(key, "table", "", false);
+  if (t_read_log) note(key, "table", "", false);
   const ReadScope scope;
   seen_.emplace(key);
   if (!has(key)) return std::nullopt;
@@ -296,7 +290,7 @@ std::optional<ConfigTable> ConfigTable::table(std::string_view key) const {
 }
 
 ConfigTable ConfigTable::required_table(std::string_view key) const {
-  note(key, "table", "", true);
+  if (t_read_log) note(key, "table", "", true);
   const ReadScope scope;
   auto t = table(key);
   if (!t) fail(key, "missing (a table [" + key_path(key) + "] is required)");
@@ -304,7 +298,7 @@ ConfigTable ConfigTable::required_table(std::string_view key) const {
 }
 
 std::vector<ConfigTable> ConfigTable::tables(std::string_view key) const {
-  note(key, "array of tables", "", false);
+  if (t_read_log) note(key, "array of tables", "", false);
   const ReadScope scope;
   seen_.emplace(key);
   std::vector<ConfigTable> out;

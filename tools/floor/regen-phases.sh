@@ -3,8 +3,8 @@
 # Each preset commissioned with its closed-loop stage (every controller tuned for the well),
 # then `stickslip floor --set phases` with the shipped and the tuned settings (in-process, no
 # loop delay, the MPCs' solve budget 0.1 s), the table by tools/floor/phases_table.py. The wells
-# side by side; ~50 min of CPU for the three (2026-12-25: commissioning ~2 min, the floor of
-# ten phases 640-700 s CPU each). Scratch first, moved into docs/eval only when all succeeded.
+# side by side; ~40 min of CPU for the three (2026-12-25: commissioning ~3 min each, the
+# floor of ten phases 530-660 s CPU each). Scratch first, moved into docs/eval only when all succeeded.
 #
 #   tools/floor/regen-phases.sh [BUILD_DIR] [WELL...]   # default: build, the three presets
 set -euo pipefail

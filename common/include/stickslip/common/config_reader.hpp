@@ -92,8 +92,8 @@ class ConfigTable {
 
  private:
   // Tells the thread's ConfigReadLog, if any, what is read of `key` (before the read: the
-  // outermost accessor's description is the one kept).
-  void note(std::string_view key, const char* type, std::string fallback, bool required) const;
+  // outermost accessor's description is the one kept). Callers test for a log first, so no
+  // description is built without one.
   void note(std::string_view key, const std::string& type, std::string fallback, bool required) const;
   const toml::table* t_;
   std::string path_;

@@ -38,7 +38,9 @@ struct SoakOptions {
 
 enum class SoakOutcome { Passed, Skipped };
 
-// The shortest soak with an episode to judge: the first cure ends 15 s into the cycle.
+// The shortest soak accepted: the first cure ends kBuild + hold into the cycle (15 s on
+// thesis-1200m with the 4 s bound; longer on a well with a longer goal, whose shorter soak then
+// has no episode to judge).
 inline constexpr double kSoakMinDuration = 16.0;
 
 // A deadline check means nothing on a machine that is already saturated. Waits up to wait_s for
