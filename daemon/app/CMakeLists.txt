@@ -8,7 +8,8 @@ target_link_libraries(stickslipd_supervisor PUBLIC stickslip_rt)
 
 # The tick (core), config, controller set and telemetry are a library so tests drive the tick
 # with frames in memory.
-add_library(stickslipd_core STATIC src/config.cpp src/well_inputs.cpp src/core.cpp src/controllers.cpp
+add_library(stickslipd_core STATIC src/config.cpp src/well_inputs.cpp src/bus_io.cpp src/supervision.cpp src/controller_manager.cpp src/core.cpp
+  src/controllers.cpp
   src/telemetry.cpp src/model_bank.cpp)
 target_include_directories(stickslipd_core PUBLIC include)
 target_link_libraries(stickslipd_core PUBLIC stickslipd_supervisor stickslip_control stickslip_model

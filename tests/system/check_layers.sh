@@ -46,6 +46,21 @@ if [ -n "$bad" ]; then
   fail=1
 fi
 
+# The tick's three parts (daemon/app: bus_io, supervision, controller_manager) side by side:
+# none includes another; core.hpp passes between them.
+parts=(bus_io supervision controller_manager)
+for p in "${parts[@]}"; do
+  others=$(printf '%s|' "${parts[@]}" | sed "s/\b$p|//; s/|$//")
+  for f in "$src/daemon/app/include/stickslip/daemon/$p.hpp" "$src/daemon/app/src/$p.cpp"; do
+    bad=$(grep -nE "#include \"stickslip/daemon/($others|core)\.hpp\"" "$f" || true)
+    if [ -n "$bad" ]; then
+      echo "layers: ${f#$src/} includes another part of the tick:"
+      echo "$bad" | sed 's/^/  /'
+      fail=1
+    fi
+  done
+done
+
 libs=$(ldd "$daemon_bin")
 if grep -qi 'sundials' <<<"$libs"; then
   echo "layers: $daemon_bin links CVODE (SUNDIALS):"; grep -i sundials <<<"$libs" | sed 's/^/  /'
@@ -55,5 +70,5 @@ if nm -C "$daemon_bin" | grep -qE ' (T|W) stickslip::rig::'; then
   echo "layers: $daemon_bin contains code of the rig library (plant_sim/app)"
   fail=1
 fi
-[ $fail -eq 0 ] && echo "layers: every include goes down; stickslipd links neither CVODE nor the rig"
+[ $fail -eq 0 ] && echo "layers: every include goes down; the tick's parts stand side by side; stickslipd links neither CVODE nor the rig"
 exit $fail

@@ -15,43 +15,25 @@
 // Nothing here allocates, logs or blocks, apart from the bus calls and the solver hand-off
 // (tests/daemon/test_stickslipd_core.cpp proves it with an operator-new counter and a seccomp
 // syscall probe).
-#include <linux/can.h>
-
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
 
-#include "stickslip/control/baselines.hpp"
 #include "stickslip/control/controller.hpp"
-#include "stickslip/control/mismatch.hpp"
+#include "stickslip/daemon/bus_io.hpp"
 #include "stickslip/daemon/config.hpp"
+#include "stickslip/daemon/controller_manager.hpp"
 #include "stickslip/daemon/model_bank.hpp"
 #include "stickslip/daemon/solve_job.hpp"
+#include "stickslip/daemon/supervision.hpp"
 #include "stickslip/daemon/supervisor/deadline_worker.hpp"
-#include "stickslip/daemon/supervisor/fallback.hpp"
-#include "stickslip/daemon/supervisor/state_machine.hpp"
 #include "stickslip/daemon/telemetry_row.hpp"
-#include "stickslip/proto/bus_stats.hpp"
 #include "stickslip/runtime/clock.hpp"
 #include "stickslip/runtime/spsc_queue.hpp"
 
 namespace stickslip::daemon {
-
-// The bus as the tick sees it. recv: non-blocking, false when nothing is pending.
-class Bus {
- public:
-  virtual ~Bus() = default;
-  virtual bool recv(can_frame& f) noexcept = 0;
-  virtual void send(const can_frame& f) noexcept = 0;
-  virtual void flush() noexcept {}
-  // From the arrival of the last TopDriveStatus to the last SpeedSetpoint sent (0 if unknown).
-  virtual int64_t setpoint_latency_ns() const noexcept { return 0; }
-  // The newest TopDriveStatus's age now, from its receive time (0 if unknown, and in lockstep,
-  // where the plant waits for the tick).
-  virtual int64_t status_age_ns() const noexcept { return 0; }
-};
 
 struct EventRecord {
   double t;
@@ -82,30 +64,32 @@ struct TickCommand {
   bool engaged = false;  // ACTIVE or FALLBACK: a setpoint is sent
 };
 
-// Everything of the tick that does not depend on the optimizer's type: the read and write
-// phases, the laws that run in place, the fallback, and what the optimizer's answers mean.
+// The tick without the optimizer's type: it passes between the hardware interface (BusIo), the
+// supervision (Supervision) and the controller manager (ControllerManager), in the order read,
+// update, write, and owns what belongs to the tick itself: the setpoint in force, the clock, the
+// counts and the queues to the logging thread.
 class CoreBase {
  public:
   CoreBase(const CoreBase&) = delete;
   CoreBase& operator=(const CoreBase&) = delete;
 
-  supervisor::Mode mode() const { return sm_.mode(); }
+  supervisor::Mode mode() const { return sup_.mode(); }
   const CoreStats& stats() const { return stats_; }
-  proto::BusStats& bus_stats() { return bus_stats_; }
-  const supervisor::SetpointGuard& guard() const { return guard_; }
-  int active_controller() const { return kind_; }
-  double last_setpoint() const { return guard_.last(); }
+  proto::BusStats& bus_stats() { return io_.stats(); }
+  const supervisor::SetpointGuard& guard() const { return sup_.setpoint_guard(); }
+  int active_controller() const { return ctl_.kind(); }
+  double last_setpoint() const { return sup_.setpoint_guard().last(); }
   bool setpoint_sent_last_tick() const { return sent_; }
   bool healthy() const { return healthy_; }
   // The model-bank member in use for the reported bit depth, and the model-mismatch monitor.
-  int model_index() const { return model_; }
+  int model_index() const { return ctl_.model_index(); }
   // The member the optimizer last answered with: model_index() once a switch has been made (it
   // may wait for the estimates to agree, OptimizerSolver); its depth is telemetry's model_depth.
-  int model_in_use() const { return model_in_use_; }
-  double model_depth() const { return models_.depths[static_cast<std::size_t>(model_in_use_)]; }
-  const control::MismatchMonitor& mismatch() const { return monitor_; }
-  const supervisor::SpeedGuard& speed_guard() const { return speed_guard_; }
-  supervisor::Transition last_transition() const { return last_tr_; }
+  int model_in_use() const { return ctl_.model_in_use(); }
+  double model_depth() const { return ctl_.model_depth(); }
+  const control::MismatchMonitor& mismatch() const { return sup_.mismatch(); }
+  const supervisor::SpeedGuard& speed_guard() const { return sup_.speed_guard(); }
+  supervisor::Transition last_transition() const { return sup_.last_transition(); }
 
   runtime::SpscQueue<TelemetryRow, 4096>& telemetry() { return *telemetry_; }
   runtime::SpscQueue<EventRecord, 256>& events() { return *events_; }
@@ -123,9 +107,11 @@ class CoreBase {
   TickInput read(int64_t now_ns);
   // update, the parts without the optimizer. engage(): false when not engaged (STANDBY, FAULT).
   bool engage(const TickInput& in);
+  bool runs_law() const noexcept { return ctl_.has_law(); }
   void track_law(const TickInput& in);
   double step_law(const TickInput& in);
   SolveJob job(const TickInput& in, bool track) const;
+  void note_estimate(const SolveAnswer& ans) noexcept { ctl_.note_estimate(ans); }
   void on_tracking_answer(Exchange e, const SolveAnswer& ans);
   supervisor::Source on_optimizer_answer(Exchange e, const SolveAnswer& ans, int64_t wait_ns,
                                          double& u);
@@ -133,25 +119,10 @@ class CoreBase {
   // write: guard -> SpeedSetpoint, ControllerStatus, heartbeat, telemetry row.
   void write(const TickInput& in, const TickCommand& cmd, int64_t now_ns, int64_t lateness_ns);
 
-  // The controller the driller selected: a law run in place, or an optimizer on the worker.
-  control::Controller* law_ = nullptr;
-  Optimizer optimizer_ = Optimizer::None;
-  double bit_estimate_ = 0;
-  int model_in_use_ = 0;
-  double nis_ = -1;  // this tick's normalised innovation squared (< 0: no estimator update)
-  void note_estimate(const SolveAnswer& ans) noexcept;
-
  private:
-  struct Receivers;
-  void read_frames(int64_t now_ns);
-  bool bad_burst(int64_t now_ns);
-  supervisor::Observations observe(int64_t now_ns);
   void follow_driller();
-  void step_mode(double t, const supervisor::Observations& o);
-  void select(int kind);
-  void follow_depth(double bit_depth);
-  supervisor::GuardTrip step_guard(const supervisor::Observations& o, double speed);
   void choose_controller();
+  void step_mode(double t, const supervisor::Observations& o);
   void send_setpoint(double u);
   void send_status(double t);
   void send_supervisor_status();
@@ -163,39 +134,15 @@ class CoreBase {
 
   const DaemonConfig& cfg_;
   double period_, drive_inertia_;
-  Bus& bus_;
-  std::array<control::Controller*, 5> laws_;
-  control::Controller& fallback_;
-  supervisor::StateMachine sm_;
-  supervisor::FallbackPolicy policy_;
-  supervisor::SetpointGuard guard_;
-  proto::BusStats bus_stats_;
-  std::unique_ptr<Receivers> rx_;
+  BusIo io_;
+  Supervision sup_;
+  ControllerManager ctl_;
   std::unique_ptr<runtime::SpscQueue<TelemetryRow, 4096>> telemetry_;
   std::unique_ptr<runtime::SpscQueue<EventRecord, 256>> events_;
   CoreStats stats_;
-  // bad-frame window
-  int64_t window_start_ = 0;
-  uint64_t window_rx_ = 0, window_bad_ = 0, rejected_seen_ = 0;
-  bool burst_ = false;
-  // controller state
-  int kind_ = 0;
-  int driller_kind_ = 0;  // what the panel asked for (kind_ differs under a mismatch fallback)
-  double target_ = 0;
-  // model bank over depth, and the check of the model against the string
-  BankModels models_;
-  int model_ = 0;
-  double bit_depth_ = 0;
-  control::MismatchMonitor monitor_;
-  supervisor::SpeedGuard speed_guard_;
-  supervisor::Transition last_tr_;
-  bool transitioned_ = false;  // this tick
-  bool need_reset_ = true, fallback_engaged_ = false, sent_ = false, healthy_ = false;
+  // the setpoint in force (what the drive decoded) now and a period before
   double sp_in_force_ = 0, prev_sp_in_force_ = 0;
-  bool estimator_ok_ = true, engaged_ = false;
-  int good_streak_ = 0, fail_streak_ = 0;
-  int64_t last_solve_ns_ = 0;
-  uint8_t ctr_sp_ = 0, ctr_status_ = 0, ctr_hb_ = 0, ctr_sup_ = 0;
+  bool engaged_ = false, sent_ = false, healthy_ = false;
   uint64_t tick_no_ = 0;
   int64_t t0_ns_ = -1;
   int64_t last_tick_ns_ = -1;  // the last tick's time (a period none ran: see read())
@@ -236,14 +183,14 @@ class Core final : public CoreBase {
     SolveAnswer ans;
     if (!engage(in)) {  // no setpoint; keep the selected controller's estimator converging
       if (in.mode == Mode::Standby && in.plant_fresh) {
-        if (law_ != nullptr) track_law(in);
+        if (runs_law()) track_law(in);
         else if (solve_by_deadline(job(in, true), deadline_ns, ans) == Exchange::Answered)
           note_estimate(ans);
       }
       return {};
     }
     double u = last_setpoint();
-    if (law_ != nullptr) return with_fallback(in, Source::Solver, step_law(in));
+    if (runs_law()) return with_fallback(in, Source::Solver, step_law(in));
     if (in.mode == Mode::Fallback) {
       // FALLBACK: SoftSpeed drives; the optimizer only tracks (its estimator follows what is
       // applied). Tracking answered in time, tick after tick, is the sign that the worker is
