@@ -60,6 +60,17 @@ if(TARGET stickslipd)
             --well ${PROJECT_SOURCE_DIR}/config/field-1200m.toml --artifact ${CMAKE_CURRENT_BINARY_DIR}/no-such-artifact)
   set_tests_properties(daemon_cli_missing_artifact PROPERTIES TIMEOUT 30 LABELS daemon
     PASS_REGULAR_EXPRESSION "no commissioning artifact for [^;]*field-1200m.toml; run `stickslip commission [^ ]*field-1200m.toml --out [^ ]*no-such-artifact`")
+  # Without a model (a well commissioning refused) the optimizers cannot be asked for.
+  add_test(NAME daemon_cli_no_model_optimizer
+    COMMAND $<TARGET_FILE:stickslipd> --config ${PROJECT_SOURCE_DIR}/config/stickslipd.toml
+            --well ${PROJECT_SOURCE_DIR}/config/field-1200m.toml --no-model --controller linear-mpc)
+  set_tests_properties(daemon_cli_no_model_optimizer PROPERTIES TIMEOUT 30 LABELS daemon
+    PASS_REGULAR_EXPRESSION "--controller: linear-mpc needs the well's reduced model, and --no-model runs without one")
+  add_test(NAME daemon_cli_no_artifact
+    COMMAND $<TARGET_FILE:stickslipd> --config ${PROJECT_SOURCE_DIR}/config/stickslipd.toml
+            --well ${PROJECT_SOURCE_DIR}/config/field-1200m.toml)
+  set_tests_properties(daemon_cli_no_artifact PROPERTIES TIMEOUT 30 LABELS daemon
+    PASS_REGULAR_EXPRESSION "--artifact: required \\(or --no-model for a well commissioning refused\\)")
 endif()
 if(TARGET plant_sim)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/old_plant_sim.toml "well = \"thesis-1200m.toml\"\n")

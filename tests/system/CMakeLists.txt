@@ -46,6 +46,11 @@ if(TARGET stickslip AND TARGET stickslipd AND TARGET plant_sim)
            ${PROJECT_SOURCE_DIR}/config/thesis-1200m.toml ${DAEMON_TEST_ARTIFACT} ${DAEMON_TEST_DIR}/up)
   set_tests_properties(daemon_up PROPERTIES FIXTURES_REQUIRED daemon_artifact RUN_SERIAL TRUE
                        TIMEOUT 300 LABELS daemon)
+  # ... and on a well commissioning refuses: it says so and runs the law stickslipd ships without
+  # a model (stickslipd --no-model).
+  add_test(NAME daemon_up_refused COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_up_refused.sh
+           $<TARGET_FILE:stickslip> ${PROJECT_SOURCE_DIR} ${DAEMON_TEST_DIR}/up-refused)
+  set_tests_properties(daemon_up_refused PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 LABELS daemon)
   # docs/tutorial.md's command lines as written, in a scratch directory (the soak shortened to
   # 60 s, as the page says); fails when a figure the page shows moves beyond its tolerance.
   add_test(NAME tutorial COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tutorial.py ${PROJECT_SOURCE_DIR}

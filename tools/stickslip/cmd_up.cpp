@@ -19,6 +19,7 @@
 #include "machine.hpp"
 #include "stickslip/common/config_reader.hpp"
 #include "stickslip/common/error.hpp"
+#include "stickslip/daemon/config.hpp"
 #include "stickslip/daemon/well_inputs.hpp"
 #include "stickslip/eval/well_targets.hpp"
 #include "stickslip/hil/process.hpp"
@@ -28,6 +29,7 @@
 #include "stickslip/hil/well_goal.hpp"
 #include "stickslip/plant/config.hpp"
 #include "stickslip/plant/well_figures.hpp"
+#include "stickslip/proto/controller_names.hpp"
 
 namespace stickslip::cli {
 namespace {
@@ -46,7 +48,7 @@ struct Args {
 // What the well gives the run (host side, written into the guest's command line).
 struct Plan {
   double cure = 7, t_on = 10, goal = 0;
-  std::string law, law_why, goal_why;
+  std::string law, law_why, goal_why, target_why;
 };
 
 // A path as the user would write it: relative to the working directory when under it.
@@ -66,6 +68,9 @@ bool stop_asked() {
 }
 
 // Commissioning when the artifact is missing or does not match the well; the artifact checked.
+// A well the config reader accepts but commissioning refuses (no stable steady state to reduce
+// the model at, docs/commissioning.md) has no model: the rig then runs without one (no_model),
+// on the law stickslipd ships for it.
 hil::RigWell ready_artifact(const Args& a) {
   hil::RigWell w{a.well, a.artifact, ""};
   if (w.artifact.empty()) w.artifact = hil::default_artifact(w.well).string();
@@ -79,22 +84,48 @@ hil::RigWell ready_artifact(const Args& a) {
   if (a.no_closed_loop) argv.push_back("--no-closed-loop");
   const pid_t pid = hil::spawn(argv, "");
   const int rc = hil::wait_for(pid, 1e9);
-  if (rc != 0)
-    throw InputError(a.well, "commissioning refused the well or failed (status " + std::to_string(rc) +
-                                 "); its output above says why");
-  return hil::resolve_rig_well(w);
+  if (rc == 0) return hil::resolve_rig_well(w);
+  if (rc != 2) throw InputError(a.well, "commissioning failed (status " + std::to_string(rc) + "); its output above says why");
+  plant::load_checked_well(ConfigDoc::load(a.well).root());  // a well file that is itself wrong: stop here
+  std::printf("up: commissioning refused the well (its reason above), so there is no reduced model for the NMPC "
+              "or the linear MPC: running without one (stickslipd --no-model), on the law it ships for such a well\n");
+  return hil::RigWell{a.well, "", "", true};
+}
+
+// Without a commissioned model eval's targets may not exist (no stable speed up to the drive's
+// top): the string is then in stick-slip at every target, and the run uses the range's top.
+eval::WellTargets targets_or_top(const plant::CheckedWell& cw, const plant::SimOptions& so, bool no_model,
+                                 std::string& why) {
+  try {
+    eval::WellTargets t = eval::well_targets(cw, so);
+    why = "eval's cure target for the well";
+    return t;
+  } catch (const InputError& e) {
+    if (!no_model) throw;
+    eval::WellTargets t;
+    t.cure = cw.figures.drilling_hi;
+    t.t_on = std::max(10.0, std::ceil(5.0 * cw.figures.t1));
+    why = std::string("the drilling range's top (") + e.what() + ")";
+    return t;
+  }
 }
 
 Plan make_plan(const Args& a, const hil::RigWell& w) {
   const ConfigDoc doc = ConfigDoc::load(a.well);
   const plant::CheckedWell cw = plant::load_checked_well(doc.root());
-  const eval::WellTargets t = eval::well_targets(cw, plant::load_sim_options(doc.root()));
   Plan p;
+  const eval::WellTargets t = targets_or_top(cw, plant::load_sim_options(doc.root()), w.no_model, p.target_why);
   p.cure = t.cure;
   p.t_on = t.t_on;
-  const hil::WellGoal g = hil::well_goal(w.artifact, cw.figures.t1);
+  // No model, no artifact: the goal has no closed-loop cure to scale (hil::well_goal says so).
+  const hil::WellGoal g = hil::well_goal(w.no_model ? fs::path() : fs::path(w.artifact), cw.figures.t1);
   p.law = g.law;
   p.law_why = g.law_why;
+  if (w.no_model) {  // what stickslipd runs with --no-model, and why (its own loader decides)
+    const daemon::DaemonConfig dc = daemon::load_daemon_config(a.daemon_config, w.inputs());
+    p.law = proto::controller_name(dc.controller);
+    p.law_why = dc.controller_from;
+  }
   p.goal = g.seconds;
   p.goal_why = g.why;
   if (a.goal > 0) {
@@ -167,8 +198,9 @@ int run_rig(const Args& a, const Plan& p) {
   fs::create_directories(a.out);
   const fs::path scenario = fs::path(a.out) / "up_scenario.toml";
   std::ofstream(scenario) << scenario_text(p, a.duration > 0 ? p.t_on + a.duration : 1e6);
-  hil::RigSetup s = hil::rig_setup(a.out, hil::RigWell{a.well, a.artifact, ""}, a.daemon_config,
-                                   a.plant_config, a.bin_dir);
+  hil::RigWell w{a.well, a.artifact, ""};
+  w.no_model = a.artifact.empty();
+  hil::RigSetup s = hil::rig_setup(a.out, w, a.daemon_config, a.plant_config, a.bin_dir);
   hil::RigProcesses rig(s);
   if (!rig.start_daemon()) {
     std::printf("up: stickslipd exited at start-up (see %s)\n", shown(rig.daemon_log()).c_str());
@@ -237,10 +269,11 @@ int run(Args a) {
   a.out = fs::absolute(a.out).string();
   if (!hil::inside_vcan()) {
     const hil::RigWell w = ready_artifact(a);
-    a.artifact = fs::absolute(w.artifact).string();
+    a.artifact = w.no_model ? "" : fs::absolute(w.artifact).string();
     const Plan p = make_plan(a, w);
-    std::printf("up: well %s, artifact %s\nup: law %s (%s)\nup: cure target %.3g rad/s, switch-on at %.1f s\n",
-                shown(a.well).c_str(), shown(a.artifact).c_str(), p.law.c_str(), p.law_why.c_str(), p.cure, p.t_on);
+    std::printf("up: well %s, %s\nup: law %s (%s)\nup: cure target %.3g rad/s (%s), switch-on at %.1f s\n",
+                shown(a.well).c_str(), w.no_model ? "no model" : ("artifact " + shown(a.artifact)).c_str(),
+                p.law.c_str(), p.law_why.c_str(), p.cure, p.target_why.c_str(), p.t_on);
     std::fflush(stdout);
     // The guest gets the plan on its command line (reexec_in_vcan passes this argv on).
     setenv("STICKSLIP_UP_PLAN", (std::to_string(p.cure) + " " + std::to_string(p.t_on) + " " +

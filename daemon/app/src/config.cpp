@@ -9,6 +9,7 @@
 #include "stickslip/model/artifact.hpp"
 #include "stickslip/model/bank.hpp"
 #include "stickslip/proto/controller_names.hpp"
+#include "stickslip/proto/rig_messages.hpp"
 #include "stickslip/daemon/well_inputs.hpp"
 
 namespace stickslip::daemon {
@@ -63,7 +64,7 @@ void read_controller(const ConfigTable& root, const fs::path& file, const fs::pa
     k->reject_unknown();
   }
   if (baseline.empty()) {
-    if (const auto tuned = best_tuned_baseline(dir)) {
+    if (const auto tuned = dir.empty() ? std::nullopt : best_tuned_baseline(dir)) {
       baseline = tuned->law;
       c.baseline_from = "the well's best tuned baseline in " + tuned->file.string() +
                         " (main-set objective " + objective_text(tuned->objective) + ")";
@@ -76,21 +77,38 @@ void read_controller(const ConfigTable& root, const fs::path& file, const fs::pa
   c.baseline = proto::controller_kind(baseline);
 }
 
+// No reduced model: the optimizers cannot run, so a default law that is one becomes the guard's
+// baseline (a law), said so at start.
+void without_model(DaemonConfig& c) {
+  if (!needs_model(c.controller)) return;
+  c.controller_from = std::string("--no-model: the guard's baseline in place of ") +
+                      proto::controller_name(c.controller) + " (" + c.controller_from +
+                      "), which needs the well's reduced model";
+  c.controller = c.baseline;
+}
+
 }  // namespace
+
+bool needs_model(int kind) {
+  return kind == static_cast<int>(proto::ControllerKind::Nmpc) ||
+         kind == static_cast<int>(proto::ControllerKind::LinearMpc);
+}
 
 DaemonConfig load_daemon_config(const fs::path& file, const WellInputs& w) {
   const ConfigDoc doc = ConfigDoc::load(file);
   const ConfigTable root = doc.root();
   refuse_well_keys(root);
   if (w.well.empty()) throw InputError("--well", "no well file given (the well to control)");
-  if (w.artifact.empty())
+  if (w.artifact.empty() && !w.no_model)
     throw InputError("--artifact", "no artifact given (`stickslip commission " + w.well.string() +
                                        " --out DIR` makes it)");
+  if (!w.artifact.empty() && w.no_model)
+    throw InputError("--artifact", "given with --no-model (the laws run without the artifact)");
   DaemonConfig c;
   c.well = w.well;
   const fs::path dir = artifact_dir(w);
   c.artifact = w.artifact;
-  if (fs::is_directory(w.artifact)) {
+  if (!w.no_model && fs::is_directory(w.artifact)) {
     if (model::has_bank(dir)) c.bank = dir;
     c.artifact /= model::kArtifactFileName;  // a bank's member at the well's own depth
   }
@@ -153,7 +171,8 @@ DaemonConfig load_daemon_config(const fs::path& file, const WellInputs& w) {
     c.limits.slew = l->number_in_or("slew", 1e-3, 100.0, c.limits.slew);
     l->reject_unknown();
   }
-  read_controller(root, file, artifact_dir(w), c);
+  read_controller(root, file, w.no_model ? fs::path() : artifact_dir(w), c);
+  if (w.no_model) without_model(c);
   if (auto g = root.table("guard")) {
     supervisor::SpeedGuardConfig& sg = c.guard;
     sg.min_target = g->number_in_or("min_target", 0.1, 50.0, sg.min_target);

@@ -160,20 +160,25 @@ ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
 
 ControllerSet::ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
                              const std::vector<model::Artifact>& bank, int own) {
-  const model::Artifact& a = bank.at(static_cast<size_t>(own));
-  control::InternalModels im;
-  im.nonlinear = &a.nonlinear;
-  im.linear = &a.linear;
+  control::InternalModels none;  // the laws take the well's figures only
   auto make = [&](const char* name) {
-    return control::make_controller(name, cfg.settings, plant, im, cfg.limits);
-  };
-  auto make_optimizer = [&](const char* name) {
-    return control::make_nmpc(name, cfg.settings, plant, im, cfg.limits);
+    return control::make_controller(name, cfg.settings, plant, none, cfg.limits);
   };
   softspeed_ = make("softspeed");
   fallback_ = make("softspeed");
   impedance_ = make("impedance");
   stiff_ = make("stiff-pi");
+  if (bank.empty()) {  // no model (--no-model): no optimizer; a job for one answers NoOptimizer
+    solver_ = std::make_shared<OptimizerSolver>(nullptr, nullptr, cfg.max_shifts + 1);
+    return;
+  }
+  const model::Artifact& a = bank.at(static_cast<size_t>(own));
+  control::InternalModels im;
+  im.nonlinear = &a.nonlinear;
+  im.linear = &a.linear;
+  auto make_optimizer = [&](const char* name) {
+    return control::make_nmpc(name, cfg.settings, plant, im, cfg.limits);
+  };
   std::vector<std::unique_ptr<control::Nmpc>> nmpc;
   for (const model::Artifact& m : bank) {
     control::InternalModels mi;

@@ -56,6 +56,7 @@ struct Args {
   bool no_delay_compensation = false;
   int fifo = -1, cpu = -2;
   bool lock_memory = false;
+  bool no_model = false;  // --no-model: a well commissioning refused, the laws only
 };
 
 // CanSocket as the tick's Bus. In lockstep, frames are read ahead until a TopDriveStatus (the
@@ -146,13 +147,15 @@ struct Setup {
   daemon::LoadedModels models;  // the artifact, or the members of a model bank over depth
 };
 
-daemon::WellInputs well_inputs(const Args& a) { return {a.well, a.artifact, a.controllers}; }
+daemon::WellInputs well_inputs(const Args& a) { return {a.well, a.artifact, a.controllers, a.no_model}; }
 
 daemon::DaemonConfig load_config(const Args& a) {
   daemon::DaemonConfig cfg = daemon::load_daemon_config(a.config, well_inputs(a));
   if (!a.controller.empty()) {
     cfg.controller = proto::controller_kind(a.controller);
     cfg.controller_from = "--controller";
+    if (a.no_model && daemon::needs_model(cfg.controller))
+      throw InputError("--controller", a.controller + " needs the well's reduced model, and --no-model runs without one");
   }
   if (!a.baseline.empty()) {
     cfg.baseline = proto::controller_kind(a.baseline);
@@ -190,6 +193,10 @@ Setup load(const Args& a) {
   const plant::WellConfig wc = plant::load_well_config(wdoc.root());
   Setup s;
   s.model = plant::build_model(wc);
+  if (a.no_model) {
+    s.cfg = load_config(a);
+    return s;
+  }
   model::Artifact own = daemon::load_well_artifact(w, s.model);
   s.cfg = load_config(a);
   try {
@@ -237,8 +244,13 @@ void print_banner(const Setup& s, const runtime::RealtimeReport& rr, bool lockst
                rr.pinned ? ", pinned" : "",
                heap::hooked() ? ", solver heap hooked" : ", solver heap: system (no hook)");
   // What was derived for the well, and from which file (docs/daemon.md "Bring up a well").
-  std::fprintf(stderr, "stickslipd: well %s, artifact %s (config hash %s)\n", cfg.well.c_str(),
-               cfg.artifact.c_str(), s.models.artifacts[static_cast<size_t>(s.models.models.own)].config_hash.c_str());
+  if (s.models.artifacts.empty())
+    std::fprintf(stderr, "stickslipd: well %s, no model (--no-model): the laws only, no NMPC or linear MPC\n",
+                 cfg.well.c_str());
+  else
+    std::fprintf(stderr, "stickslipd: well %s, artifact %s (config hash %s)\n", cfg.well.c_str(),
+                 cfg.artifact.c_str(),
+                 s.models.artifacts[static_cast<size_t>(s.models.models.own)].config_hash.c_str());
   std::fprintf(stderr, "stickslipd: controllers %s: %s\n", cfg.controllers.c_str(), cfg.controllers_why.c_str());
   std::fprintf(stderr, "stickslipd: default controller %s (%s); speed guard's baseline %s (%s)\n",
                proto::controller_name(cfg.controller), cfg.controller_from.c_str(),
@@ -410,9 +422,12 @@ int main(int argc, char** argv) {
   app.add_option("--well", a.well, "the well file, e.g. config/deviated-3000m.toml")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--artifact", a.artifact,
-                 "its commissioning directory (`stickslip commission WELL --out DIR`)")
-      ->required();
+  auto* artifact = app.add_option("--artifact", a.artifact,
+                                  "its commissioning directory (`stickslip commission WELL --out DIR`)");
+  app.add_flag("--no-model", a.no_model,
+               "run without a reduced model, for a well commissioning refused: the laws only "
+               "(SoftSpeed, impedance, stiff PI), the controllers derived for the well")
+      ->excludes(artifact);
   app.add_option("--controllers", a.controllers,
                  "controller settings (default: the artifact's controllers.toml, else the "
                  "controllers.toml beside --config, derived for the well)")
@@ -453,10 +468,15 @@ int main(int argc, char** argv) {
       "      --scenario config/scenarios/step-7-10.toml --lockstep\n"
       "  stickslipd --config config/stickslipd.toml --well W --artifact DIR --fifo 80 --cpu 1 --lock-memory\n"
       "  stickslipd --config config/stickslipd.toml --well W --artifact DIR --lockstep --loop-delay 40\n"
+      "  stickslipd --config config/stickslipd.toml --well W --no-model   (a well commissioning refused)\n"
       "    with: plant_sim ... --lockstep --sensor-delay 20 --actuation-delay 20\n"
       "  stickslipd --config config/stickslipd.toml --well W --artifact DIR --duration 20 --inject-solver hang@5   "
       "(test: the solver hangs from t = 5 s)");
   CLI11_PARSE(app, argc, argv);
+  if (a.artifact.empty() && !a.no_model) {
+    std::fprintf(stderr, "stickslipd: error: --artifact: required (or --no-model for a well commissioning refused)\n");
+    return 2;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {

@@ -26,6 +26,7 @@ std::string commission_command(const WellInputs& w) {
 
 ControllersSource controllers_source(const WellInputs& w, const fs::path& fallback) {
   if (!w.controllers.empty()) return {w.controllers, "given (--controllers), derived for the well"};
+  if (w.no_model) return {fallback, "derived for the well (--no-model: no artifact to take them from)"};
   const fs::path own = artifact_dir(w) / kArtifactControllers;
   if (fs::is_regular_file(own))
     return {own, "the artifact's: tuned for the well and proven in closed loop by commissioning"};

@@ -40,7 +40,9 @@ void RigProcesses::stop_candump() { terminate(dump_, 2.0); }
 std::vector<std::string> RigProcesses::daemon_argv(const fs::path& tele, const fs::path& own) const {
   std::vector<std::string> argv = s_.daemon_wrapper;
   argv.insert(argv.end(), {daemon_, "--config", s_.daemon_config, "--well", s_.well.well,
-                           "--artifact", s_.well.artifact, "--telemetry", tele.string()});
+                           "--telemetry", tele.string()});
+  if (s_.well.no_model) argv.push_back("--no-model");
+  else argv.insert(argv.end(), {"--artifact", s_.well.artifact});
   if (!s_.well.controllers.empty()) argv.insert(argv.end(), {"--controllers", s_.well.controllers});
   if (s_.daemon_bus_log) argv.insert(argv.end(), {"--bus-log", own.string()});
   if (s_.lockstep) argv.push_back("--lockstep");

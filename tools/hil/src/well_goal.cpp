@@ -20,7 +20,8 @@ WellGoal well_goal(const std::filesystem::path& artifact_dir, double t1) {
   WellGoal g;
   g.law_why = "no closed-loop record in the artifact (commissioned with --no-closed-loop): the shipped default";
   double cure = -1;
-  std::ifstream in(artifact_dir / daemon::kClosedLoopJson);
+  std::ifstream in;
+  if (!artifact_dir.empty()) in.open(artifact_dir / daemon::kClosedLoopJson);  // "": no artifact
   const auto j = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
   if (in && !j.is_discarded()) {
     g.law = j.value("default_law", g.law);

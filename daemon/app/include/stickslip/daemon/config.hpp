@@ -74,6 +74,11 @@ struct DaemonConfig {
 // settings' default_law. The guard's baseline: [controller] baseline, else the artifact's best
 // tuned baseline (closed_loop.json), else kDefaultBaseline. The artifact itself is not read
 // here (load_well_artifact).
+// With w.no_model (a well commissioning refused) no artifact is read and the controllers come
+// from the file beside `file`; a default law that needs the model becomes the guard's baseline.
 DaemonConfig load_daemon_config(const std::filesystem::path& file, const WellInputs& w);
+
+// The NMPC and the linear MPC run on the well's reduced model; the laws need none.
+bool needs_model(int kind);
 
 }  // namespace stickslip::daemon

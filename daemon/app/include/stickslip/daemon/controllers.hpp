@@ -66,8 +66,8 @@ class OptimizerSolver final {
 class ControllerSet {
  public:
   ControllerSet(const DaemonConfig& cfg, const plant::Model& plant, const model::Artifact& artifact);
-  // With a model bank: one NMPC per member (artifacts[i]); the linear MPC and the baselines on
-  // artifacts[own] and the well config's plant.
+  // With a model bank: one NMPC per member (artifacts[i]), the linear MPC on artifacts[own], the
+  // laws on the well config's plant. No artifacts (--no-model): the laws only.
   ControllerSet(const DaemonConfig& cfg, const plant::Model& plant,
                 const std::vector<model::Artifact>& artifacts, int own);
   std::array<control::Controller*, 5> laws();

@@ -18,6 +18,8 @@ struct WellInputs {
   std::filesystem::path well;         // the well file (config/deviated-3000m.toml)
   std::filesystem::path artifact;     // its commissioning directory (or the reduced_model.toml in it)
   std::filesystem::path controllers;  // overrides the artifact's controllers ("": none given)
+  // No reduced model (a well commissioning refused): the laws only, no artifact read.
+  bool no_model = false;
 };
 
 // Files commissioning writes into the artifact directory beside the reduced model

@@ -13,7 +13,8 @@ struct RigWell {
   std::string well;         // the well file
   std::string artifact;     // its commissioning directory ("": default_artifact)
   std::string controllers;  // overrides the artifact's controllers ("": none)
-  daemon::WellInputs inputs() const { return {well, artifact, controllers}; }
+  bool no_model = false;    // a well commissioning refused: stickslipd --no-model, no artifact
+  daemon::WellInputs inputs() const { return {well, artifact, controllers, no_model}; }
 };
 
 // out/commission/<the well's name> (its `name` key, else the file's stem): where

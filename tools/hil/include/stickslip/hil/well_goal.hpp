@@ -16,6 +16,7 @@ struct WellGoal {
   std::string law_why;            // why (its closed-loop record), or that there is none
 };
 
+// artifact_dir "": no artifact (a well run without a model): 2 T1.
 WellGoal well_goal(const std::filesystem::path& artifact_dir, double t1);
 
 }  // namespace stickslip::hil
