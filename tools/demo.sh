@@ -6,7 +6,8 @@
 # lockstep, each run compared with the in-process eval ("vs eval" column):
 #   1. the NMPC against the baselines tuned for the well (impedance, SoftSpeed, linear MPC, stiff PI);
 #   2. the same baselines as shipped (config/controllers.toml derived for the well), beside them;
-#   3. one real-time run of the NMPC's cure against eval replaying it.
+#   3. one real-time run of the NMPC's cure against eval replaying it;
+#   4. the lockstep runs in one table (tools/demo_table.py): tuned beside shipped, eval in brackets.
 # Writes the tables, traces and plots to out/ (DEMO_OUT). DEMO_OPEN_LOOP=1 adds the open-loop
 # runs at 5, 7, 10 and 15 rad/s.
 set -euo pipefail
@@ -20,7 +21,8 @@ baselines=impedance,softspeed,linear-mpc,stiff-pi
 
 echo "== 1/4 commissioning thesis-1200m: model reduction by balanced empirical Gramians, then each"
 echo "       baseline tuned for the well in closed loop (about two minutes here)"
-"$ss" commission config/thesis-1200m.toml --out "$art" 2>/dev/null | tail -n 12
+# its progress on stderr (a live bar on a terminal, a line per stage otherwise), then its summary
+"$ss" commission config/thesis-1200m.toml --out "$art"
 
 echo
 echo "== 2/4 HIL on vcan, lockstep: the NMPC against the baselines tuned for the well ($art/controllers.toml)"
@@ -40,6 +42,11 @@ echo "       linux the three processes share one CPU), against eval replaying th
   --controller nmpc --realtime --compare-lockstep --out "$out/hil-realtime" \
   --json "$out/hil-realtime/summary.json" || echo "demo: the real-time run failed its comparison (a loaded host?): see $out/hil-realtime"
 
+echo
+echo "== the lockstep runs side by side: each baseline tuned for the well beside it as shipped"
+/usr/bin/python3 tools/demo_table.py "$out/hil-tuned/summary.json" "$out/hil-shipped/summary.json" |
+  tee "$out/demo-table.txt"
+
 if [ "${DEMO_OPEN_LOOP:-0}" = 1 ]; then
   echo
   echo "== open loop, thesis-1200m, top drive at constant speed from rest"
@@ -54,6 +61,7 @@ fi
 echo
 echo "demo: done in $(( $(date +%s) - start )) s."
 echo "Where to look next:"
+echo "  $out/demo-table.txt                            the table above"
 echo "  $out/hil-tuned/*.png, $out/hil-shipped/*.png   bit speed, top-drive speed and torque per run"
 echo "  $art/closed_loop.md             how each baseline was tuned for the well, and its figures"
 echo "  $art/report.md                  the reduced model against the 86-state string"

@@ -29,6 +29,10 @@ if(TARGET stickslipd)
   set_tests_properties(layers PROPERTIES TIMEOUT 60 LABELS system)
 endif()
 
+# `make demo`'s closing table (tools/demo_table.py) on summaries written by the test.
+add_test(NAME demo_table COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_demo_table.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(demo_table PROPERTIES TIMEOUT 60 LABELS system)
+
 # HIL and soak on a real vcan (tools/vcan-run: netns on a CAN kernel, else user-mode linux).
 # The shipped config/stickslipd.toml and plant_sim.toml as they are, the thesis well and an
 # artifact commissioned into the build tree once (fixture): `--well W --artifact DIR`, as a user

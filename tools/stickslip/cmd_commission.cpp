@@ -53,13 +53,15 @@ void add_floor(const Args& a, const std::string& dir, qualify::QualifyResult& q)
 
 // The closed-loop stage on the model just made: writes controllers.toml (every controller's
 // settings for this well, the tuned ones and the default law) and closed_loop.md/json.
-void closed_loop(const Args& a, const reduction::CommissionResult& r, const std::string& dir) {
+void closed_loop(const Args& a, const reduction::CommissionResult& r, const std::string& dir,
+                 const reduction::Progress& progress) {
   const ConfigDoc doc = ConfigDoc::load(a.config);
   const plant::CheckedWell well = plant::load_checked_well(doc.root());
   const control::ControllerSettings shipped =
       control::load_well_settings(a.controllers, well.figures).settings;
   qualify::QualifyOptions o = a.q;
   o.quiet = a.quiet;
+  o.progress = progress;
   qualify::QualifyResult q =
       qualify::qualify(well, plant::load_sim_options(doc.root()), r.artifact, shipped, o);
   control::ControllerSettings out = q.tuned;
@@ -122,12 +124,12 @@ void run(const Args& a) {
   };
   if (a.bank) return run_bank(a, progress);
   reduction::CommissionResult r = reduction::commission(a.config, progress);
-  if (!a.quiet && tty) std::fprintf(stderr, "\n");
   // everything is computed: write the directory atomically (a failure leaves no artifact)
   AtomicDir dir(a.out);
   std::string warn;
   const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn, !a.no_plots);
-  if (a.closed_loop) closed_loop(a, r, dir.staging().string());
+  if (a.closed_loop) closed_loop(a, r, dir.staging().string(), progress);
+  if (!a.quiet && tty) std::fprintf(stderr, "\n");  // the last bar's line ends
   dir.commit();
   if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
   if (!a.json.empty()) write_file_atomic(a.json, reduction::json_summary(r));

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include <unistd.h>
+
 #include "stickslip/common/error.hpp"
 #include "stickslip/eval/closed_loop.hpp"
 #include "stickslip/runtime/clock.hpp"
@@ -16,6 +18,47 @@
 namespace stickslip::qualify {
 
 namespace {
+
+// The stage's progress and notes from its threads, one at a time (QualifyOptions::progress). A
+// note on a terminal takes the bar's line, and the bar is drawn again below it.
+class Progress {
+ public:
+  explicit Progress(const QualifyOptions& o)
+      : f_(o.quiet ? nullptr : o.progress), quiet_(o.quiet), tty_(f_ && ::isatty(2)) {}
+  void start(const std::string& stage, int total) {
+    std::lock_guard<std::mutex> g(m_);
+    stage_ = stage;
+    total_ = total;
+    done_ = 0;
+    if (f_) f_(stage_, 0, total_);
+  }
+  void step() {
+    std::lock_guard<std::mutex> g(m_);
+    ++done_;
+    if (f_) f_(stage_, std::min(done_, total_), total_);
+  }
+  void finish() {
+    std::lock_guard<std::mutex> g(m_);
+    if (f_ && done_ < total_) f_(stage_, total_, total_);  // a search that stopped short
+    done_ = total_;
+  }
+  template <class... A>
+  void note(const char* f, A... a) {
+    if (quiet_) return;
+    std::lock_guard<std::mutex> g(m_);
+    if (tty_) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, f, a...);
+    std::fprintf(stderr, "\n");
+    if (tty_ && !stage_.empty()) f_(stage_, std::min(done_, total_), total_);  // the bar again, below the note
+  }
+
+ private:
+  std::function<void(const std::string&, int, int)> f_;
+  bool quiet_, tty_;
+  std::mutex m_;
+  std::string stage_;
+  int done_ = 0, total_ = 0;
+};
 
 // The runs of `sets` at the stage's slew limit on the well's targets.
 std::vector<eval::ScenarioJob> jobs_of(const std::vector<std::string>& sets, double slew,
@@ -36,8 +79,10 @@ class Stage {
   const eval::WellTargets& targets() const { return targets_; }
 
   // One controller's search over the main set (tools/tune), quiet: the stage reports.
-  Tuned search(const std::string& c, const control::ControllerSettings& base, int global, int local) const {
+  Tuned search(const std::string& c, const control::ControllerSettings& base, int global, int local,
+               Progress& p) const {
     tune::TuneOptions t;
+    t.on_evaluation = [&p] { p.step(); };
     t.controller = c;
     t.config = w_.config.name;
     t.scenarios.sets = {"main"};
@@ -48,14 +93,14 @@ class Stage {
     const tune::TuneInputs in{w_.model, so_, base, im_, control::well_ratios(w_.figures), targets_};
     Tuned r{c, 0, tune::tune(t, in)};
     r.evaluations = static_cast<int>(r.result.history.size());
-    note("closed loop: %-10s tuned: %d evaluations, %.0f s, objective %.2f -> %.2f", c.c_str(),
+    p.note("closed loop: %-10s tuned: %d evaluations, %.0f s, objective %.2f -> %.2f", c.c_str(),
          r.evaluations, r.result.seconds, r.result.start.cost, r.result.best.cost);
     return r;
   }
 
   // Every (scenario, controller) run, `threads` at a time.
   std::vector<Row> runs(const control::ControllerSettings& shipped, const control::ControllerSettings& tuned,
-                        const std::vector<std::string>& names) const {
+                        const std::vector<std::string>& names, Progress& p) const {
     const auto jobs = jobs_of({"main", "robust", "phases"}, o_.slew, targets_);
     std::vector<Row> rows(jobs.size());
     struct Task {
@@ -72,6 +117,7 @@ class Stage {
           tasks.push_back({j, rows[j].cells.size() - 1});
         }
     }
+    p.start("closed loop: sets", static_cast<int>(tasks.size()));
     std::atomic<std::size_t> next{0};
     std::mutex failed_mutex;
     std::string failed;
@@ -89,6 +135,7 @@ class Stage {
           std::lock_guard<std::mutex> g(failed_mutex);
           failed = c.controller + ": " + e.what();
         }
+        p.step();
       }
     };
     std::vector<std::thread> pool;
@@ -97,13 +144,6 @@ class Stage {
     for (auto& t : pool) t.join();
     if (!failed.empty()) throw std::runtime_error("closed loop: " + failed);
     return rows;
-  }
-
-  template <class... A>
-  void note(const char* f, A... a) const {
-    if (o_.quiet) return;
-    std::fprintf(stderr, f, a...);
-    std::fprintf(stderr, "\n");
   }
 
  private:
@@ -201,6 +241,12 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
   const int bg = std::max(o.min_global, o.nmpc_global), bl = std::max(o.min_local, o.nmpc_local);
   std::vector<std::string> names{"nmpc"};
   names.insert(names.end(), o.baselines.begin(), o.baselines.end());
+  // The budgets' sum: SoftSpeed searches twice (period fixed, then estimated), each search also
+  // evaluates its starting point.
+  int budget = o.nmpc_global + o.nmpc_local + 1;
+  for (const auto& b : o.baselines) budget += (b == "softspeed" ? 2 : 1) * (bg + bl + 1);
+  Progress progress(o);
+  progress.start("closed loop: tuning", budget);
   r.searches.resize(names.size());
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
@@ -208,8 +254,8 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
   auto work = [&] {
     for (std::size_t i; (i = next++) < names.size();) {
       try {
-        r.searches[i] = i == 0 ? st.search("nmpc", base, o.nmpc_global, o.nmpc_local)
-                               : st.search(names[i], base, bg, bl);
+        r.searches[i] = i == 0 ? st.search("nmpc", base, o.nmpc_global, o.nmpc_local, progress)
+                               : st.search(names[i], base, bg, bl, progress);
       } catch (...) {
         std::lock_guard<std::mutex> g(error_mutex);
         error = std::current_exception();
@@ -223,10 +269,12 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
   if (error) std::rethrow_exception(error);
   r.tuned = shipped;
   for (const auto& t : r.searches) r.tuned = with_best(t, r.tuned);
-  st.note("closed loop: every controller through the main, robust and phase sets (%d threads)", o.threads);
+  progress.finish();
+  progress.note("closed loop: every controller through the main, robust and phase sets (%d threads)", o.threads);
   control::ControllerSettings run_tuned = r.tuned;
   run_tuned.nmpc.max_time = run_tuned.linear_mpc.max_time = o.solve_time;
-  r.rows = st.runs(base, run_tuned, names);
+  r.rows = st.runs(base, run_tuned, names, progress);
+  progress.finish();
   mark_winners(r.rows);
   choose_default(r, shipped.period);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -66,6 +66,7 @@ class Search {
       if (runs) runs->push_back({job.spec.name, job.spec.slew, r.kpi});
     }
     history_.push_back({x, estimate, cost, phase});
+    if (o_.on_evaluation) o_.on_evaluation();
     if (o_.quiet) return cost;
     std::fprintf(stderr, "tune: %-10s %3zu %-6s cost %8.3f  ", o_.controller.c_str(), history_.size(), phase, cost);
     for (std::size_t i = 0; i < x.size(); ++i)

@@ -14,6 +14,7 @@
 //     lowest main-set objective, marked as such.
 // Runs on every core given (the NMPC's search beside the baselines'); throws InputError before
 // any run on a bad input.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct QualifyOptions {
   double solve_time = 0.1;                   // [s] the MPCs' budget: runs are lockstep
   int threads = 2;
   bool quiet = false;
+  // Progress by stage: (stage, done, total), called under a lock from the stage's threads;
+  // "tuning" counts evaluations against the budgets' sum (a search may stop short of its
+  // budget), "sets" the runs of the main, robust and phase sets.
+  std::function<void(const std::string&, int, int)> progress;
 };
 
 // One controller's run of one scenario.

@@ -10,6 +10,7 @@
 // ones the one with less stick-slip is better (a slope for the search where no setting settles).
 // The best point replaces the shipped setting only if it improves the objective by more than one
 // control period a run (the settle time's resolution).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct TuneOptions {
   double sensor_delay = 0, actuation_delay = 0;  // [s] the rig's, as `eval --delay`
   std::string host;  // the machine, for the report
   bool quiet = false;  // no progress lines
+  // After each evaluation (quiet or not; from the thread that runs the search).
+  std::function<void()> on_evaluation;
 };
 
 // One evaluation of the objective.
