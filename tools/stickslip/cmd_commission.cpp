@@ -105,6 +105,13 @@ void run_bank(const Args& a, const reduction::Progress& progress) {
 void run(const Args& a) {
   const bool tty = ::isatty(2);
   std::string last_stage;
+  int last_total = 0;
+  const auto bar = [](const std::string& stage, int done, int total) {
+    const int width = 30;
+    const int fill = total > 0 ? width * done / total : width;
+    std::fprintf(stderr, "\r%-26s [%.*s%*s] %d/%d", stage.c_str(), fill,
+                 "##############################", width - fill, "", done, total);
+  };
   auto progress = [&](const std::string& stage, int done, int total) {
     if (a.quiet || (stage == last_stage && !tty)) return;
     if (!tty) {  // a log or a pipe: one line a stage, no bar redrawn into it
@@ -112,14 +119,15 @@ void run(const Args& a) {
       last_stage = stage;
       return;
     }
-    if (stage != last_stage) {
-      if (!last_stage.empty()) std::fprintf(stderr, "\n");
+    if (stage != last_stage) {  // the stage before is done: its bar full, on a line of its own
+      if (!last_stage.empty()) {
+        bar(last_stage, last_total, last_total);
+        std::fprintf(stderr, "\n");
+      }
       last_stage = stage;
     }
-    const int width = 30;
-    const int fill = total > 0 ? width * done / total : width;
-    std::fprintf(stderr, "\r%-26s [%.*s%*s] %d/%d", stage.c_str(), fill,
-                 "##############################", width - fill, "", done, total);
+    last_total = total;
+    bar(stage, done, total);
     std::fflush(stderr);
   };
   if (a.bank) return run_bank(a, progress);
@@ -129,7 +137,10 @@ void run(const Args& a) {
   std::string warn;
   const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn, !a.no_plots);
   if (a.closed_loop) closed_loop(a, r, dir.staging().string(), progress);
-  if (!a.quiet && tty) std::fprintf(stderr, "\n");  // the last bar's line ends
+  if (!a.quiet && tty) {  // the last stage done: its bar full, its line ended
+    bar(last_stage, last_total, last_total);
+    std::fprintf(stderr, "\n");
+  }
   dir.commit();
   if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
   if (!a.json.empty()) write_file_atomic(a.json, reduction::json_summary(r));
