@@ -4,6 +4,7 @@
 #include "stickslip/hil/hil_run.hpp"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -752,13 +753,22 @@ void json_row(JsonWriter& js, const RunOut& r) {
 }
 
 // One scenario with one controller, from the processes to the verdicts.
+// Which run of how many: a line each off a terminal; on one, a status line the run's table row
+// then replaces (run_hil clears it).
+void announce(const eval::ScenarioSpec& spec, const std::string& controller, int run, int runs) {
+  if (::isatty(2))
+    std::fprintf(stderr, "\r\033[Khil: [%d/%d] %s with %s ...", run, runs, spec.name.c_str(), controller.c_str());
+  else
+    std::fprintf(stderr, "hil: [%d/%d] %s with %s ...\n", run, runs, spec.name.c_str(), controller.c_str());
+  std::fflush(stderr);
+}
+
 RunOut hil_one(const HilOptions& o, const Models& m, const std::string& scenario_file,
                const eval::ScenarioSpec& spec, const std::string& controller, int rep) {
   const fs::path out = o.out;
   const std::string stem = fs::path(scenario_file).stem().string() + "_" + controller +
                            (o.repeat > 1 ? "_r" + std::to_string(rep + 1) : "");
   const fs::path dir = out / "runs" / stem;
-  std::fprintf(stderr, "hil: %s with %s ...\n", spec.name.c_str(), controller.c_str());
   RunOut r = run_processes(o, scenario_file, controller, dir);
   r.scenario = spec.name;
   r.controller = controller;
@@ -834,15 +844,23 @@ HilVerdict run_hil(const HilOptions& o) {
   std::ostringstream csv;
   csv << kCsvHeader;
   bool all_ok = true, any_excused = false;
+  const auto controllers_of = [&](std::size_t k) {
+    std::vector<std::string> ctls = o.controllers;
+    if (ctls.empty()) ctls.push_back(scenario_controllers[k].empty() ? "nmpc" : scenario_controllers[k]);
+    return ctls;
+  };
+  int runs = 0, run = 0;
+  for (std::size_t k = 0; k < o.scenarios.size(); ++k)
+    runs += static_cast<int>(controllers_of(k).size()) * o.repeat;
+  const bool tty = ::isatty(2);
   for (std::size_t k = 0; k < o.scenarios.size(); ++k) {
     const std::string& sf = o.scenarios[k];
-    const std::string& scenario_controller = scenario_controllers[k];
     const eval::ScenarioSpec& spec = specs[k];
-    std::vector<std::string> ctls = o.controllers;
-    if (ctls.empty()) ctls.push_back(scenario_controller.empty() ? "nmpc" : scenario_controller);
-    for (const auto& c : ctls)
+    for (const auto& c : controllers_of(k))
       for (int rep = 0; rep < o.repeat; ++rep) {
+        announce(spec, c, ++run, runs);
         const RunOut r = hil_one(o, m, sf, spec, c, rep);
+        if (tty) std::fprintf(stderr, "\r\033[K");  // the status line gives way to the row
         all_ok = print_row(o, r) && all_ok;
         any_excused = any_excused || r.excused;
         csv << csv_row(r);
