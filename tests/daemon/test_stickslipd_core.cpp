@@ -106,7 +106,9 @@ struct Rig {
   std::unique_ptr<Core> core;
   uint8_t c_status = 0, c_drill = 0;
   int64_t now = 1'000'000'000;
-  explicit Rig(int controller, double drive_latency = 0, bool delay_compensation = true) {
+  explicit Rig(int controller, double drive_latency = 0, bool delay_compensation = true,
+               bool no_model = false) {
+    cfg.no_model = no_model;
     cfg.drive_latency = drive_latency;
     cfg.delay_compensation = delay_compensation;
     cfg.settings.period = 0.02;
@@ -300,6 +302,35 @@ TEST_CASE("core: the speed guard leaves the optimizer for the baseline until the
   for (int i = 0; i < 200; ++i) tick(0.0, 1.5);
   CHECK(r.core->mode() == Mode::Active);
   CHECK(r.core->stats().guard_trips == 2);
+}
+
+// stickslipd --no-model (a well commissioning refused): a driller asking for an optimizer gets
+// the baseline law, which sends every setpoint; nothing is handed to the solver.
+TEST_CASE("core: without a model an optimizer asked for runs the baseline law", "[daemon][no-model]") {
+  const int nmpc = static_cast<int>(proto::ControllerKind::Nmpc);
+  const int baseline = static_cast<int>(proto::ControllerKind::StiffPi);
+  Rig r(baseline, 0, true, true);
+  r.solver->mode = 2;  // a solve would answer garbage: the test fails if one is asked for
+  for (int i = 0; i < 100; ++i) {
+    r.status(7.0, 1800);
+    if (i % 5 == 0) r.driller(true, nmpc, 7.0);
+    r.tick();
+  }
+  CHECK(r.core->mode() == Mode::Active);
+  CHECK(r.core->active_controller() == baseline);
+  CHECK(r.bus.last_status.active_controller == proto::ControllerKind::StiffPi);
+  CHECK(r.core->stats().solver_failures == 0);
+  CHECK(r.core->stats().misses == 0);
+  CHECK(r.core->stats().fallback_ticks == 0);
+  CHECK(r.core->setpoint_sent_last_tick());
+  // The same driller request with a model: the NMPC.
+  Rig m(baseline);
+  for (int i = 0; i < 20; ++i) {
+    m.status(7.0, 1800);
+    if (i % 5 == 0) m.driller(true, nmpc, 7.0);
+    m.tick();
+  }
+  CHECK(m.core->active_controller() == nmpc);
 }
 
 TEST_CASE("core: plant frames lost -> FAULT within 3 periods, back to STANDBY then ACTIVE", "[daemon]") {

@@ -53,8 +53,8 @@ void add_floor(const Args& a, const std::string& dir, qualify::QualifyResult& q)
 
 // The closed-loop stage on the model just made: writes controllers.toml (every controller's
 // settings for this well, the tuned ones and the default law) and closed_loop.md/json.
-void closed_loop(const Args& a, const reduction::CommissionResult& r, const std::string& dir,
-                 const reduction::Progress& progress) {
+std::string closed_loop(const Args& a, const reduction::CommissionResult& r, const std::string& dir,
+                        const reduction::Progress& progress) {
   const ConfigDoc doc = ConfigDoc::load(a.config);
   const plant::CheckedWell well = plant::load_checked_well(doc.root());
   const control::ControllerSettings shipped =
@@ -74,9 +74,11 @@ void closed_loop(const Args& a, const reduction::CommissionResult& r, const std:
   if (a.floor) add_floor(a, dir, q);
   write_file_atomic(dir + "/closed_loop.md", qualify::report_markdown(q));
   write_file_atomic(dir + "/closed_loop.json", qualify::report_json(q));
-  std::printf("%-30s %s (%s)\n", "default law", q.default_law.c_str(), q.default_reason.c_str());
-  std::printf("%-30s %.1f s wall, %.1f s CPU; %s/closed_loop.md, controllers.toml\n",
-              "closed loop", q.seconds, q.cpu_seconds, a.out.c_str());
+  char b[1024];
+  std::snprintf(b, sizeof b, "%-30s %s (%s)\n%-30s %.1f s wall, %.1f s CPU; %s/closed_loop.md, controllers.toml\n",
+                "default law", q.default_law.c_str(), q.default_reason.c_str(), "closed loop", q.seconds,
+                q.cpu_seconds, a.out.c_str());
+  return b;
 }
 
 void run_bank(const Args& a, const reduction::Progress& progress) {
@@ -136,11 +138,12 @@ void run(const Args& a) {
   AtomicDir dir(a.out);
   std::string warn;
   const bool plots = reduction::write_outputs(r, dir.staging().string(), &warn, !a.no_plots);
-  if (a.closed_loop) closed_loop(a, r, dir.staging().string(), progress);
-  if (!a.quiet && tty) {  // the last stage done: its bar full, its line ended
+  const std::string loop_summary = a.closed_loop ? closed_loop(a, r, dir.staging().string(), progress) : "";
+  if (!a.quiet && tty) {  // the last stage done: its bar full, its line ended before any summary
     bar(last_stage, last_total, last_total);
     std::fprintf(stderr, "\n");
   }
+  std::fputs(loop_summary.c_str(), stdout);
   dir.commit();
   if (!plots) std::fprintf(stderr, "stickslip: warning: %s\n", warn.c_str());
   if (!a.json.empty()) write_file_atomic(a.json, reduction::json_summary(r));
@@ -193,6 +196,8 @@ void setup(CLI::App& app) {
                 "also the physical floor of the main cases (stickslip floor): NMPC / floor in the report");
   sub->footer(
       "Options of the reduction are in the config's [commission] table (docs/commissioning.md).\n"
+      "Exit status: 0 the artifact is written; 2 a mistake in the input (named); 3 the well is refused\n"
+      "(no stable steady state below the drive's top speed: no model to make); 1 another failure.\n"
       "Examples:\n"
       "  stickslip commission config/thesis-1200m.toml --out build/commission/thesis-1200m\n"
       "  stickslip commission config/deviated-3000m.toml --out out/commission/deviated-3000m --threads 2\n"

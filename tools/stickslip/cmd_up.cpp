@@ -85,8 +85,8 @@ hil::RigWell ready_artifact(const Args& a) {
   const pid_t pid = hil::spawn(argv, "");
   const int rc = hil::wait_for(pid, 1e9);
   if (rc == 0) return hil::resolve_rig_well(w);
-  if (rc != 2) throw InputError(a.well, "commissioning failed (status " + std::to_string(rc) + "); its output above says why");
-  plant::load_checked_well(ConfigDoc::load(a.well).root());  // a well file that is itself wrong: stop here
+  if (rc != kRefusedWellStatus)  // a mistake in the well file, or a failure: nothing to run
+    throw InputError(a.well, "commissioning stopped (status " + std::to_string(rc) + "); its output above says why");
   std::printf("up: commissioning refused the well (its reason above), so there is no reduced model for the NMPC "
               "or the linear MPC: running without one (stickslipd --no-model), on the law it ships for such a well\n");
   return hil::RigWell{a.well, "", "", true};
@@ -122,7 +122,8 @@ Plan make_plan(const Args& a, const hil::RigWell& w) {
   p.law = g.law;
   p.law_why = g.law_why;
   if (w.no_model) {  // what stickslipd runs with --no-model, and why (its own loader decides)
-    const daemon::DaemonConfig dc = daemon::load_daemon_config(a.daemon_config, w.inputs());
+    daemon::DaemonConfig dc = daemon::load_daemon_config(a.daemon_config, w.inputs());
+    daemon::apply_no_model(dc);
     p.law = proto::controller_name(dc.controller);
     p.law_why = dc.controller_from;
   }

@@ -40,6 +40,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const stickslip::RefusedWell& e) {
+    std::fprintf(stderr, "stickslip: error: %s\n", e.what());
+    rc = stickslip::kRefusedWellStatus;
   } catch (const stickslip::InputError& e) {
     std::fprintf(stderr, "stickslip: error: %s\n", e.what());
     rc = 2;

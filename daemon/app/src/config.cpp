@@ -77,21 +77,19 @@ void read_controller(const ConfigTable& root, const fs::path& file, const fs::pa
   c.baseline = proto::controller_kind(baseline);
 }
 
-// No reduced model: the optimizers cannot run, so a default law that is one becomes the guard's
-// baseline (a law), said so at start.
-void without_model(DaemonConfig& c) {
-  if (!needs_model(c.controller)) return;
-  c.controller_from = std::string("--no-model: the guard's baseline in place of ") +
-                      proto::controller_name(c.controller) + " (" + c.controller_from +
-                      "), which needs the well's reduced model";
-  c.controller = c.baseline;
-}
-
 }  // namespace
 
 bool needs_model(int kind) {
   return kind == static_cast<int>(proto::ControllerKind::Nmpc) ||
          kind == static_cast<int>(proto::ControllerKind::LinearMpc);
+}
+
+void apply_no_model(DaemonConfig& c) {
+  if (!c.no_model || !needs_model(c.controller)) return;
+  c.controller_from = std::string("--no-model: the guard's baseline in place of ") +
+                      proto::controller_name(c.controller) + " (" + c.controller_from +
+                      "), which needs the well's reduced model";
+  c.controller = c.baseline;
 }
 
 DaemonConfig load_daemon_config(const fs::path& file, const WellInputs& w) {
@@ -172,7 +170,7 @@ DaemonConfig load_daemon_config(const fs::path& file, const WellInputs& w) {
     l->reject_unknown();
   }
   read_controller(root, file, w.no_model ? fs::path() : artifact_dir(w), c);
-  if (w.no_model) without_model(c);
+  c.no_model = w.no_model;
   if (auto g = root.table("guard")) {
     supervisor::SpeedGuardConfig& sg = c.guard;
     sg.min_target = g->number_in_or("min_target", 0.1, 50.0, sg.min_target);

@@ -49,8 +49,9 @@ bool ControllerManager::follow_driller(const proto::DrillerCommand& dc) {
 
 bool ControllerManager::choose(bool guard_tripped, bool mismatch) {
   int want = driller_kind_;
-  if (guard_tripped)
-    want = driller_kind_ == cfg_.baseline ? kSoftSpeed : cfg_.baseline;
+  if (cfg_.no_model && optimizer_for(want) != Optimizer::None) want = cfg_.baseline;  // no model to run it on
+  if (guard_tripped)  // the law that tripped was the baseline: SoftSpeed
+    want = want == cfg_.baseline ? kSoftSpeed : cfg_.baseline;
   else if (cfg_.mismatch_fallback && mismatch && optimizer_for(want) != Optimizer::None &&
            laws_[static_cast<std::size_t>(cfg_.baseline)] != nullptr)
     want = cfg_.baseline;

@@ -161,6 +161,7 @@ daemon::DaemonConfig load_config(const Args& a) {
     cfg.baseline = proto::controller_kind(a.baseline);
     cfg.baseline_from = "--baseline";
   }
+  daemon::apply_no_model(cfg);
   if (!a.interface_name.empty()) cfg.interface_name = a.interface_name;
   if (a.fifo >= 0) cfg.rt.fifo_priority = a.fifo;
   if (a.cpu >= -1) cfg.rt.cpu = a.cpu;
@@ -473,6 +474,10 @@ int main(int argc, char** argv) {
       "  stickslipd --config config/stickslipd.toml --well W --artifact DIR --duration 20 --inject-solver hang@5   "
       "(test: the solver hangs from t = 5 s)");
   CLI11_PARSE(app, argc, argv);
+  if (a.no_model && !a.inject.empty()) {
+    std::fprintf(stderr, "stickslipd: error: --inject-solver: with --no-model there is no solver to inject into\n");
+    return 2;
+  }
   if (a.artifact.empty() && !a.no_model) {
     std::fprintf(stderr, "stickslipd: error: --artifact: required (or --no-model for a well commissioning refused)\n");
     return 2;

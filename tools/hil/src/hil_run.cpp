@@ -859,8 +859,15 @@ HilVerdict run_hil(const HilOptions& o) {
     for (const auto& c : controllers_of(k))
       for (int rep = 0; rep < o.repeat; ++rep) {
         announce(spec, c, ++run, runs);
-        const RunOut r = hil_one(o, m, sf, spec, c, rep);
-        if (tty) std::fprintf(stderr, "\r\033[K");  // the status line gives way to the row
+        const auto clear = [tty] { if (tty) std::fprintf(stderr, "\r\033[K"); };  // gives way to the row
+        RunOut r;
+        try {
+          r = hil_one(o, m, sf, spec, c, rep);
+        } catch (...) {
+          clear();
+          throw;
+        }
+        clear();
         all_ok = print_row(o, r) && all_ok;
         any_excused = any_excused || r.excused;
         csv << csv_row(r);

@@ -95,6 +95,10 @@ class Stage {
     r.evaluations = static_cast<int>(r.result.history.size());
     p.note("closed loop: %-10s tuned: %d evaluations, %.0f s, objective %.2f -> %.2f", c.c_str(),
          r.evaluations, r.result.seconds, r.result.start.cost, r.result.best.cost);
+    if (r.result.nlopt_errors > 0)  // NLopt's own code, in the tool's words
+      p.note("closed loop: %-10s NLopt ended %d of its runs on error code %d: the search kept the best point "
+             "it had found, from fewer evaluations than its budget", c.c_str(), r.result.nlopt_errors,
+             r.result.nlopt_last_code);
     return r;
   }
 
@@ -241,10 +245,10 @@ QualifyResult qualify(const plant::CheckedWell& well, const plant::SimOptions& s
   const int bg = std::max(o.min_global, o.nmpc_global), bl = std::max(o.min_local, o.nmpc_local);
   std::vector<std::string> names{"nmpc"};
   names.insert(names.end(), o.baselines.begin(), o.baselines.end());
-  // The budgets' sum: SoftSpeed searches twice (period fixed, then estimated), each search also
-  // evaluates its starting point.
-  int budget = o.nmpc_global + o.nmpc_local + 1;
-  for (const auto& b : o.baselines) budget += (b == "softspeed" ? 2 : 1) * (bg + bl + 1);
+  // The budgets' sum: each search also evaluates its starting point and its best one again;
+  // SoftSpeed searches twice (period fixed, then estimated) around one start and one best.
+  int budget = o.nmpc_global + o.nmpc_local + 2;
+  for (const auto& b : o.baselines) budget += b == "softspeed" ? 2 * (bg + bl + 1) : bg + bl + 2;
   Progress progress(o);
   progress.start("closed loop: tuning", budget);
   r.searches.resize(names.size());

@@ -244,7 +244,7 @@ CommissionFigures commission_figures(const plant::CheckedWell& well, const plant
   if (!(re_top < 0)) {
     double w = f.speed_max - step;
     while (w >= floor && !(max_re_at(m, w, count) < 0)) w -= step;
-    throw InputError(where + ": top_drive.speed_max",
+    throw RefusedWell(where + ": top_drive.speed_max",
                      "steady rotation is not stable at the drive's top speed " + num(f.speed_max) +
                          " rad/s (largest real part of the full linearization's eigenvalues " + num(re_top) +
                          " >= 0)" +

@@ -50,6 +50,8 @@ class Search {
   const SearchSpace& space() const { return space_; }
   std::size_t runs() const { return jobs_.size(); }
   std::vector<Sample>& history() { return history_; }
+  int nlopt_errors() const { return nlopt_errors_; }
+  int nlopt_last_code() const { return nlopt_last_code_; }
 
   // The settings at x: every run, its KPIs and the summed cost.
   double evaluate(const std::vector<double>& x, bool estimate, const char* phase,
@@ -113,9 +115,13 @@ class Search {
     }
     const nlopt_result res = nlopt_optimize(opt, z.data(), &fz);
     nlopt_destroy(opt);
-    if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED && !o_.quiet)
-      std::fprintf(stderr, "tune: %s stopped with NLopt code %d; the best point so far is kept\n",
-                   nlopt_algorithm_name(alg), static_cast<int>(res));
+    if (res < 0 && res != NLOPT_ROUNDOFF_LIMITED) {
+      ++nlopt_errors_;
+      nlopt_last_code_ = static_cast<int>(res);
+      if (!o_.quiet)
+        std::fprintf(stderr, "tune: %s stopped with NLopt code %d; the best point so far is kept\n",
+                     nlopt_algorithm_name(alg), static_cast<int>(res));
+    }
   }
   // `--keep`: those parameters out of the search (their shipped values stay in the settings).
   void keep_shipped(const std::vector<std::string>& keep) {
@@ -165,6 +171,7 @@ class Search {
   const TuneInputs& in_;
   SearchSpace space_;
   std::vector<eval::ScenarioJob> jobs_;
+  int nlopt_errors_ = 0, nlopt_last_code_ = 0;
   std::vector<Sample> history_;
 };
 
@@ -216,6 +223,8 @@ TuneResult tune(const TuneOptions& o, const TuneInputs& in) {
   s.evaluate(best.x, best.estimate_period, "best", &r.best_runs);
   r.best = best;
   r.history = s.history();
+  r.nlopt_errors = s.nlopt_errors();
+  r.nlopt_last_code = s.nlopt_last_code();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

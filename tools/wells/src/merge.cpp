@@ -137,6 +137,60 @@ void table(std::ostringstream& o, const std::vector<Row>& rows) {
   }
 }
 
+// The wells by survey shape: what commissioning and the NMPC did on each, and cure/T1's median.
+void summary(std::ostringstream& o, const std::vector<Row>& rows) {
+  const std::vector<std::string> shapes{"vertical", "J", "S", "horizontal"};
+  struct Count {
+    int wells = 0, accepted = 0, cured = 0, no_slower = 0, stopped = 0, tripped = 0;
+  };
+  std::vector<Count> c(shapes.size() + 1);
+  std::vector<double> per_t1;
+  for (const Row& w : rows) {
+    const auto it = std::find(shapes.begin(), shapes.end(), w.r["shape"].get<std::string>());
+    const std::size_t k = static_cast<std::size_t>(it - shapes.begin());
+    std::vector<std::size_t> into{shapes.size()};  // "all", and the shape's column if it has one
+    if (k < shapes.size()) into.push_back(k);
+    for (std::size_t i : into) {
+      Count& x = c[i];
+      ++x.wells;
+      if (!w.r["commissioning"]["accepted"].get<bool>()) continue;
+      ++x.accepted;
+      x.cured += settle_of(w.r, "cure", "nmpc") >= 0;
+      x.no_slower += std::none_of(w.misses.begin(), w.misses.end(),
+                                  [](const std::string& m) { return m.rfind("cure:", 0) == 0; });
+      double worst = 0;
+      long trips = 0;
+      for (const Json& r : w.r["eval"]["runs"])
+        if (r["controller"] == "nmpc") {
+          worst = std::max(worst, r["sse_percent"].get<double>());
+          trips += r.value("guard_trips", 0L);
+        }
+      x.stopped += worst >= 50.0;
+      x.tripped += trips > 0;
+    }
+    const double s = settle_of(w.r, "cure", "nmpc"), t1 = w.r.value("t1_s", 0.0);
+    if (s >= 0 && t1 > 0) per_t1.push_back(s / t1);
+  }
+  o << "| | vertical | J | S | horizontal | all |\n|---|---|---|---|---|---|\n";
+  const auto line = [&](const char* name, int Count::*f) {
+    o << "| " << name << " |";
+    for (const Count& x : c) o << " " << x.*f << " |";
+    o << "\n";
+  };
+  line("wells", &Count::wells);
+  line("commissioning accepted", &Count::accepted);
+  line("NMPC cures", &Count::cured);
+  line("NMPC no slower than the best baseline in the cure (one 20 ms tick)", &Count::no_slower);
+  line("NMPC stops the string (bit-speed error >= 50 % in a run)", &Count::stopped);
+  line("the speed guard trips on the NMPC (eval's count)", &Count::tripped);
+  if (!per_t1.empty()) {
+    std::sort(per_t1.begin(), per_t1.end());
+    o << "\nNMPC cure/T1: median " << fmt("%.2f", per_t1[per_t1.size() / 2]) << " (" << fmt("%.2f", per_t1.front())
+      << "-" << fmt("%.2f", per_t1.back()) << ", " << per_t1.size() << " wells).\n";
+  }
+  o << "\n";
+}
+
 }  // namespace
 
 std::string merge(const std::string& dir_text, const std::string& command) {
@@ -180,6 +234,7 @@ std::string merge(const std::string& dir_text, const std::string& command) {
     << other << " without one. Of the accepted, the NMPC cures " << cured << " and is no slower than the best "
     << "baseline (within one 20 ms tick) in the cure on " << no_slower << ". cure/floor is filled where the "
     << "well's directory holds a floor.json (`stickslip floor`).\n\n";
+  summary(o, rows);
   table(o, rows);
   o << "\n## Refused wells\n\n";
   bool any = false;

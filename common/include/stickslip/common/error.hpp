@@ -17,4 +17,14 @@ class InputError : public std::runtime_error {
   std::string where_;
 };
 
+// A well the config reader accepts but commissioning cannot reduce, for a stated physical cause
+// (no stable steady state below the drive's top speed): the well is right, it has no model.
+// `stickslip` exits with kRefusedWellStatus on it, so that `stickslip up` can tell it from a
+// mistake in the file (InputError, status 2).
+class RefusedWell : public InputError {
+ public:
+  using InputError::InputError;
+};
+inline constexpr int kRefusedWellStatus = 3;
+
 }  // namespace stickslip

@@ -65,6 +65,9 @@ struct DaemonConfig {
   supervisor::SpeedGuardConfig guard;
   int baseline = 0;
   std::string baseline_from;
+  // No reduced model (stickslipd --no-model): the laws only; a law the driller asks for that
+  // needs the model is replaced by `baseline`.
+  bool no_model = false;
   double period() const { return settings.period; }
 };
 
@@ -75,10 +78,14 @@ struct DaemonConfig {
 // tuned baseline (closed_loop.json), else kDefaultBaseline. The artifact itself is not read
 // here (load_well_artifact).
 // With w.no_model (a well commissioning refused) no artifact is read and the controllers come
-// from the file beside `file`; a default law that needs the model becomes the guard's baseline.
+// from the file beside `file`; apply_no_model() then settles the default law.
 DaemonConfig load_daemon_config(const std::filesystem::path& file, const WellInputs& w);
 
 // The NMPC and the linear MPC run on the well's reduced model; the laws need none.
 bool needs_model(int kind);
+
+// Without a model (c.no_model), after every override of the default law and the baseline: a
+// default law that needs the model becomes the guard's baseline, said so in controller_from.
+void apply_no_model(DaemonConfig& c);
 
 }  // namespace stickslip::daemon

@@ -24,9 +24,10 @@ class ControllerManager {
 
   // The driller's controller choice, target and bit depth; true when the bank member changed.
   bool follow_driller(const proto::DrillerCommand& dc);
-  // The controller in use: the driller's; after a speed-guard trip the baseline law (SoftSpeed
-  // if the baseline itself tripped); the baseline in place of an optimizer while the model
-  // mismatches, if so configured. True when it changed (it then restarts from what is applied).
+  // The controller in use: the driller's (the baseline for an optimizer when there is no model);
+  // after a speed-guard trip the baseline law (SoftSpeed if the baseline itself tripped); the
+  // baseline in place of an optimizer while the model mismatches, if so configured. True when it
+  // changed (it then restarts from what is applied).
   bool choose(bool guard_tripped, bool mismatch);
 
   // A law run in place: STANDBY tracking, and its step (restarted first when due).
@@ -79,7 +80,8 @@ class ControllerManager {
   control::Controller* law_ = nullptr;
   Optimizer optimizer_ = Optimizer::None;
   int kind_ = 0;
-  int driller_kind_ = 0;  // what the panel asked for (kind_ differs after a guard trip)
+  int driller_kind_ = 0;  // what the panel asked for (kind_ differs after a guard trip, under a
+                          // mismatch fallback, and for an optimizer without a model)
   double target_ = 0;
   int model_ = 0, model_in_use_ = 0;
   double bit_depth_ = 0;

@@ -55,6 +55,8 @@ struct TuneResult {
   Sample start, best;
   std::vector<RunKpis> start_runs, best_runs;
   double seconds = 0;  // wall time of the search
+  // NLopt runs that ended on an error code (the best point so far is kept), and the last code.
+  int nlopt_errors = 0, nlopt_last_code = 0;
 };
 
 // The objective's term for one run (the header's formula).
