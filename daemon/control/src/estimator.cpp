@@ -25,12 +25,14 @@ Ekf::Ekf(const model::ReducedModel& m, const EstimatorConfig& cfg, double period
   F_.setZero(n, n);
   P_.setZero(n, n);
   tmp_.setZero(n, n);
+  Pn_.setZero(n, n);  // sized once: the regime switches copy into it on the control path
   H_.setZero(n);
   PH_.setZero(n);
   // Continuous process noise, discretised to first order over one period.
   Q_.setZero(n, n);
   const Eigen::VectorXd e = disturbance_direction(m);
   Q_.topLeftCorner(r_, r_) += cfg.q_friction * e * e.transpose();
+  Qf_ = (cfg.q_friction * period) * e * e.transpose();
   Q_.topLeftCorner(r_, r_) += cfg.q_input * m.B * m.B.transpose();
   Q_(r_, r_) = cfg.q_disturbance;
   Q_ *= period;
@@ -95,6 +97,15 @@ void Ekf::keep_forward(double u) {
   }
 }
 
+// Entering a scaled regime, the covariance as configured goes on beside it (Pn_, propagated and
+// updated on the same state and Jacobians); leaving it, the filter takes that covariance back,
+// so it resumes as if the friction noise had never been scaled.
+void Ekf::set_friction_noise_scale(double s) {
+  if (s != 1.0 && friction_scale_ == 1.0) Pn_ = P_;
+  if (s == 1.0 && friction_scale_ != 1.0) P_ = Pn_;
+  friction_scale_ = s;
+}
+
 void Ekf::reset(double u, double torque) {
   Eigen::VectorXd& x = x_;
   x = x_init_;
@@ -106,6 +117,7 @@ void Ekf::reset(double u, double torque) {
   Eigen::VectorXd xd = x;
   if (steady_state(m_, u, d_, xd)) x = xd;
   P_ = P0_;
+  if (friction_scale_ != 1.0) Pn_ = P0_;
   u_ = u;
   innov_ = innov_var_ = 0;
   lp_td_ = u;
@@ -141,6 +153,12 @@ void Ekf::predict(double u_from, double u_to) {
   tmp_.noalias() = F_ * P_;
   P_.noalias() = tmp_ * F_.transpose();
   P_ += Q_;
+  if (friction_scale_ != 1.0) {
+    P_.topLeftCorner(r_, r_) += (friction_scale_ - 1.0) * Qf_;
+    tmp_.noalias() = F_ * Pn_;
+    Pn_.noalias() = tmp_ * F_.transpose();
+    Pn_ += Q_;
+  }
   u_ = u_to;
 }
 
@@ -162,6 +180,14 @@ std::uint32_t Ekf::update(double u_from, double u_to, const Measurement& meas) {
     for (int i = 0; i < n; ++i) P_(i, j) -= PH_(i) * PH_(j) / s;
   tmp_ = 0.5 * (P_ + P_.transpose());
   P_ = tmp_;
+  if (friction_scale_ != 1.0) {  // the covariance as configured, on the same Jacobian
+    PH_.noalias() = Pn_ * H_;
+    const double sn = H_.dot(PH_) + cfg_.r_torque;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) Pn_(i, j) -= PH_(i) * PH_(j) / sn;
+    tmp_ = 0.5 * (Pn_ + Pn_.transpose());
+    Pn_ = tmp_;
+  }
   if (cfg_.forward_only) keep_forward(u_to);
   std::uint32_t flags = kOk;
   if (!x_.allFinite() || !P_.allFinite() || !std::isfinite(d_) || !std::isfinite(dd_)) {

@@ -68,6 +68,7 @@ void read_mpc(const ConfigTable& t, NmpcConfig& c) {
                      : TorqueReference::kMean;
   c.torque_ref_weight = t.number_in_or("torque_ref_weight", 0.0, 1.0, c.torque_ref_weight);
   c.torque_follow = t.number_in_or("torque_follow", 0.0, 1.0, c.torque_follow);
+  c.steady_friction = t.number_in_or("steady_friction", 0.0, 1.0, c.steady_friction);
   c.q_wave = t.nonnegative_or("q_wave", c.q_wave);
   c.z_wave = t.nonnegative_or("z_wave", c.z_wave);
   c.wave_pause = t.nonnegative_or("wave_pause", c.wave_pause);

@@ -24,6 +24,7 @@ void note_steadiness(const NmpcProblem& pb, NmpcState& st, double setpoint_in_fo
   const bool in_band = std::abs(st.est.bit_speed() - setpoint_in_force) <=
                        pb.cfg.band * std::abs(setpoint_in_force);
   st.steady_ticks = in_band ? std::min(st.steady_ticks + 1, pb.steady_need) : 0;
+  st.seen_steady_ticks = in_band ? std::min(st.seen_steady_ticks + 1, pb.steady_need) : 0;
 }
 
 void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
@@ -34,7 +35,8 @@ void follow_torque(const NmpcProblem& pb, NmpcState& st, double torque) {
 // The torque the wave terms hold the top to for this solve: the low-passed measurement, or the
 // model's steady torque at the target (the mean lags a new target's torque for tau_torque).
 // While running steady, torque_follow moves it towards the measured torque: a load step from
-// steady running reaches the estimated disturbance only over ~1.7 s (WOB +30 %), and a reference
+// steady running reaches the estimated disturbance only over ~1.7 s (WOB +30 %; less with
+// steady_friction, set_friction_regime), and a reference
 // that lags it takes the top drive down further than the new load needs (docs/controllers.md,
 // "The load step").
 void set_torque_ref(const NmpcProblem& pb, NmpcState& st, double target, double torque) {
@@ -56,6 +58,7 @@ void start_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m,
   st.inputs.setConstant(setpoint_in_force);
   st.torque_mean = st.torque_ref = m.torque;
   st.steady_ticks = pb.steady_need;
+  st.seen_steady_ticks = 0;
 }
 
 // One tick on: the setpoints in force now and a period ago go to the front of the history.
@@ -107,9 +110,24 @@ double loop_delay(const NmpcProblem& pb, const Measurement& m) {
   return pb.cfg.delay + age;
 }
 
+// Running steady at a target: the bit estimate seen within band of a setpoint > 0 for
+// wave_steady (torque_follow's test, from the last update, but counted from the estimator's
+// start, not from the start's assumption of steady running), outside the wave pause. Then the
+// estimator's bit-friction noise is scaled by steady_friction: that noise is there for the
+// stick transitions, and with it the EKF put a load step from steady running into the friction
+// states first, its disturbance reaching the load only ~2 s later (docs/controllers.md,
+// "The load step").
+void set_friction_regime(const NmpcProblem& pb, NmpcState& st) {
+  if (pb.cfg.steady_friction == 1.0) return;
+  const bool steady = st.inputs(0) > 0 && st.seen_steady_ticks >= pb.steady_need &&
+                      st.ticks_since_target >= pb.pause_ticks;
+  st.est.set_friction_noise_scale(steady ? pb.cfg.steady_friction : 1.0);
+}
+
 // The estimator on measurement time: the plant a loop delay ago, driven by the setpoints in
 // force a loop delay before this period and the last.
 std::uint32_t update_estimate(const NmpcProblem& pb, NmpcState& st, const Measurement& m) {
+  set_friction_regime(pb, st);
   const double lag = st.delay / pb.period;
   return st.est.update(input_ago(st, lag + 1), input_ago(st, lag), m);
 }

@@ -37,7 +37,8 @@ void mpc(std::ostringstream& o, const NmpcConfig& c) {
     << "\ntau_torque = " << num(c.tau_torque) << "\ntorque_ref = \""
     << (c.torque_ref == TorqueReference::kSteady ? "steady" : "mean")
     << "\"\ntorque_ref_weight = " << num(c.torque_ref_weight)
-    << "\ntorque_follow = " << num(c.torque_follow) << "\nq_wave = " << num(c.q_wave)
+    << "\ntorque_follow = " << num(c.torque_follow)
+    << "\nsteady_friction = " << num(c.steady_friction) << "\nq_wave = " << num(c.q_wave)
     << "\nz_wave = " << num(c.z_wave) << "\nwave_pause = " << num(c.wave_pause)
     << "\nwave_steady = " << num(c.wave_steady)
     << "\ntorque_pause = " << (c.torque_pause ? "true" : "false") << "\nmax_eval = " << c.max_eval

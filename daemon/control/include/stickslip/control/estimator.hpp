@@ -86,6 +86,11 @@ class Ekf {
   double innovation_variance() const { return innov_var_; }
   const Eigen::MatrixXd& covariance() const { return P_; }
   int order() const { return r_; }
+  // The bit-friction noise (q_friction E0 E0^T) is scaled by s from the next period on; 1: as
+  // configured. The NMPC lowers it while running steady (NmpcConfig::steady_friction). Back at
+  // 1 the filter resumes the covariance it would have had unscaled (kept beside it meanwhile).
+  void set_friction_noise_scale(double s);
+  double friction_noise_scale() const { return friction_scale_; }
 
  private:
   const model::ReducedModel& m_;
@@ -101,6 +106,9 @@ class Ekf {
 
   double d_ = 0, dd_ = 0, bias_ = 0, lp_td_ = 0, lp_bit_ = 0, u_ = 0;
   double innov_ = 0, innov_var_ = 0, var0_ = 0;
+  double friction_scale_ = 1.0;
+  Eigen::MatrixXd Qf_;  // the q_friction part of Q_ over one period (r x r)
+  Eigen::MatrixXd Pn_;  // while scaled: the covariance with the friction noise as configured
   Eigen::MatrixXd S_, F_, P_, Q_, tmp_, P0_;
   Eigen::VectorXd H_, PH_;
   Eigen::VectorXd x_init_;

@@ -40,6 +40,12 @@ struct NmpcConfig {
                               // wave_steady), the reference moves this share, in [0, 1], of the
                               // way to the measured torque: a departure from steady running is a
                               // load change the disturbance estimate has not yet seen
+  double steady_friction = 1; // while running steady at a target (the bit estimate within band
+                              // for wave_steady, outside the wave pause, the setpoint > 0), the
+                              // estimator's bit-friction noise q_friction is scaled by this, in
+                              // [0, 1]: a bit slipping steadily has no stick transitions, so a
+                              // change of its torque is a load, which goes into the disturbance
+                              // (docs/controllers.md "The load step"). 1: as configured
   double q_wave = 0;          // weight on the downward wave (T_surface - T_mean + z_wave (u - r))^2
   double z_wave = 0;          // the pipe's characteristic impedance [N m s/rad]
   double wave_pause = 0;      // q_wave is off for this long after a target change [s]

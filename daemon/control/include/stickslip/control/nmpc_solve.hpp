@@ -67,6 +67,7 @@ struct NmpcState {
   double wave_target = 0;         // the target the wave pause last restarted for
   long ticks_since_target = 0;    // solves since the target last changed (up to pause_ticks)
   long steady_ticks = 0;          // periods the bit estimate has been in band (up to steady_need)
+  long seen_steady_ticks = 0;     // as steady_ticks, from 0 at the estimator's start
   bool started = false;
   bool cold = true;               // the plan is a hold (after a reset or track), not a solved one
   bool target_changed = false;    // the target differs from the last solve's
