@@ -57,17 +57,18 @@ took() {
 cpu() { echo "$(lscpu | sed -n 's/^Model name: *//p' | head -1) (family $(lscpu | sed -n 's/^CPU family: *//p' | head -1), model $(lscpu | sed -n 's/^Model: *//p' | head -1)), $(nproc) CPUs"; }
 rev=$(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . ':!docs' || echo "+changes")
 
-# The presets' artifacts with their closed-loop stage: kept by the eval step, else made here.
-need_artifacts() {
-  [[ -d $arts/${wells[0]} ]] && return
-  local t0=$(date +%s)
-  step "commissioning ${wells[*]} (closed-loop stage) for the steps that need the artifacts"
+# The presets' artifacts with their closed-loop stage: kept by the eval step, else made here
+# (only those a step needs).
+need_artifacts() {  # [WELL...] (default: the three presets)
+  local t0=$(date +%s) w
   mkdir -p "$arts"
-  for w in "${wells[@]}"; do
+  for w in "${@:-${wells[@]}}"; do
+    [[ -d $arts/$w ]] && continue
+    step "commissioning $w (closed-loop stage) for the steps that need its artifact"
     "$S" commission "config/$w.toml" --out "$arts/$w" >"$tmp/com-$w.log" 2>&1 ||
       { cat "$tmp/com-$w.log" >&2; exit 1; }
   done
-  took "commissioning" "$t0"
+  took "artifacts" "$t0"
 }
 
 if wants eval; then
@@ -110,7 +111,7 @@ if wants phases; then
 fi
 
 if wants tune; then
-  need_artifacts
+  need_artifacts thesis-1200m
   t0=$(date +%s); step tune
   th=config/thesis-1200m.toml
   a=$arts/thesis-1200m
@@ -136,7 +137,7 @@ if wants tune; then
 fi
 
 if wants bench; then
-  need_artifacts
+  need_artifacts thesis-1200m
   t0=$(date +%s); step bench
   {
     echo "# \`stickslip bench nmpc config/thesis-1200m.toml --artifact DIR --json docs/eval/bench-nmpc.json\`"

@@ -307,6 +307,8 @@ void setup(CLI::App& app) {
   sub->footer(
       "Exit status 0 once up (ACTIVE on the well's law, the stick-slip cured within the goal) and\n"
       "stopped cleanly; 1 if it never came up, the cure missed its goal or a daemon failed.\n"
+      "A well commissioning refuses (no stable steady state below the drive's top speed) runs\n"
+      "without a model: stickslipd --no-model, the guard's baseline law, at the range's top.\n"
       "Examples (from the repository root):\n"
       "  build/tools/stickslip up config/thesis-1200m.toml                 # Ctrl-C to stop\n"
       "  build/tools/stickslip up my-well.toml --no-closed-loop --duration 30\n"
