@@ -115,12 +115,15 @@ if wants tune; then
   t0=$(date +%s); step tune
   th=config/thesis-1200m.toml
   a=$arts/thesis-1200m
+  # Written beside their place (docs/tune/NAME.new), so that each tuned file's `base` is the
+  # relative path it keeps once moved (stickslip tune writes a relative base inside one tree).
+  trap 'rm -rf "$tmp" docs/tune/*.new' EXIT
   for c in softspeed impedance; do
-    "$S" tune "$c" "$th" --out "$tmp/tune/$c" >"$tmp/tune-$c.log" 2>&1 || { cat "$tmp/tune-$c.log" >&2; exit 1; }
+    "$S" tune "$c" "$th" --out "docs/tune/$c.new" >"$tmp/tune-$c.log" 2>&1 || { cat "$tmp/tune-$c.log" >&2; exit 1; }
   done
-  "$S" tune linear-mpc "$th" --artifact "$a" --out "$tmp/tune/linear-mpc" --global-evals 150 --local-evals 50 \
+  "$S" tune linear-mpc "$th" --artifact "$a" --out docs/tune/linear-mpc.new --global-evals 150 --local-evals 50 \
     >"$tmp/tune-lmpc.log" 2>&1 || { cat "$tmp/tune-lmpc.log" >&2; exit 1; }
-  "$S" tune linear-mpc "$th" --artifact "$a" --out "$tmp/tune/linear-mpc-thesis-cost" --keep q_torque q_wave \
+  "$S" tune linear-mpc "$th" --artifact "$a" --out docs/tune/linear-mpc-thesis-cost.new --keep q_torque q_wave \
     >"$tmp/tune-lmpc-cost.log" 2>&1 || { cat "$tmp/tune-lmpc-cost.log" >&2; exit 1; }
   {
     echo "# \`stickslip eval $th --artifact DIR --controllers config/controllers-tuned-thesis-1200m.toml --set main --slews 10 --solve-time 0.1\`"
@@ -129,8 +132,8 @@ if wants tune; then
       --slews 10 --solve-time 0.1 --out "$tmp/tune-eval"
   } >"$tmp/comparison-thesis-1200m.txt"
   for c in softspeed impedance linear-mpc linear-mpc-thesis-cost; do
-    rm -rf "$tmp/tune/$c/traces"
-    rm -rf "docs/tune/$c" && mv "$tmp/tune/$c" "docs/tune/$c"
+    rm -rf "docs/tune/$c.new/traces"
+    rm -rf "docs/tune/$c" && mv "docs/tune/$c.new" "docs/tune/$c"
   done
   mv "$tmp/comparison-thesis-1200m.txt" docs/tune/comparison-thesis-1200m.txt
   took tune "$t0"
